@@ -1,0 +1,152 @@
+//! Clipping in homogeneous coordinates (Sutherland-Hodgman against planes of clip space).
+//!
+//! Triangles crossing the near plane (or w <= 0) are clipped, never dropped or drawn
+//! inverted. The far plane is clipped too. Instead of clipping to the side planes, a guard
+//! band of +-[`GUARD_BAND`] in NDC keeps window coordinates small enough for the
+//! rasterizer's fixed-point arithmetic; everything inside it is rasterized and scissored.
+
+use glam::Vec4;
+
+use crate::pipeline::MAX_VARYINGS;
+
+/// Half-width of the guard band in NDC units.
+pub const GUARD_BAND: f32 = 64.0;
+
+/// Smallest w kept: points closer to the eye plane than this are clipped away.
+const W_EPSILON: f32 = 1e-6;
+
+/// A vertex after the vertex stage: clip position and its varyings.
+#[derive(Clone, Copy, Debug)]
+pub struct ClipVertex {
+    /// Clip-space position (x, y, z, w).
+    pub position: Vec4,
+    /// Varyings (only the first `count` used).
+    pub varyings: [f32; MAX_VARYINGS],
+}
+
+/// Most vertices a triangle can have after clipping against 7 planes.
+pub const MAX_CLIPPED: usize = 3 + 7;
+
+/// Signed distances to the clip planes; inside where >= 0.
+fn plane_distances(p: Vec4) -> [f32; 7] {
+    let g = GUARD_BAND;
+    [
+        p.w - W_EPSILON,
+        p.z + p.w, // near: z >= -w
+        p.w - p.z, // far: z <= w
+        g * p.w - p.x,
+        g * p.w + p.x,
+        g * p.w - p.y,
+        g * p.w + p.y,
+    ]
+}
+
+/// Polygon storage without allocation.
+#[derive(Clone, Copy)]
+pub struct Polygon {
+    vertices: [ClipVertex; MAX_CLIPPED],
+    len: usize,
+}
+
+impl Polygon {
+    /// The vertices.
+    pub fn vertices(&self) -> &[ClipVertex] {
+        &self.vertices[..self.len]
+    }
+
+    fn push(&mut self, v: ClipVertex) {
+        self.vertices[self.len] = v;
+        self.len += 1;
+    }
+}
+
+/// Clips triangle `tri` (with `n` varyings); returns the convex polygon inside the view
+/// volume (empty when culled). Non-finite positions give an empty polygon.
+pub fn clip_triangle(tri: &[ClipVertex; 3], n: usize) -> Polygon {
+    let empty = Polygon {
+        vertices: [tri[0]; MAX_CLIPPED],
+        len: 0,
+    };
+    if tri.iter().any(|v| !v.position.is_finite()) {
+        return empty;
+    }
+    let d: [[f32; 7]; 3] = tri.each_ref().map(|v| plane_distances(v.position));
+    // Trivial accept: every vertex inside every plane (the common case).
+    if d.iter().all(|dv| dv.iter().all(|&x| x >= 0.0)) {
+        let mut p = empty;
+        tri.iter().for_each(|v| p.push(*v));
+        return p;
+    }
+    // Trivial reject: all vertices outside one plane.
+    if (0..7).any(|k| d.iter().all(|dv| dv[k] < 0.0)) {
+        return empty;
+    }
+    let mut poly = empty;
+    tri.iter().for_each(|v| poly.push(*v));
+    for plane in 0..7 {
+        let mut out = empty;
+        let verts = poly.vertices();
+        for (i, a) in verts.iter().enumerate() {
+            let b = &verts[(i + 1) % verts.len()];
+            let da = plane_distances(a.position)[plane];
+            let db = plane_distances(b.position)[plane];
+            if da >= 0.0 {
+                out.push(*a);
+            }
+            if (da >= 0.0) != (db >= 0.0) {
+                let t = da / (da - db);
+                out.push(lerp_vertex(a, b, t, n));
+            }
+        }
+        poly = out;
+        if poly.len < 3 {
+            return empty;
+        }
+    }
+    poly
+}
+
+fn lerp_vertex(a: &ClipVertex, b: &ClipVertex, t: f32, n: usize) -> ClipVertex {
+    let mut v = ClipVertex {
+        position: a.position.lerp(b.position, t),
+        varyings: [0.0; MAX_VARYINGS],
+    };
+    for k in 0..n {
+        v.varyings[k] = a.varyings[k] + (b.varyings[k] - a.varyings[k]) * t;
+    }
+    v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cv(x: f32, y: f32, z: f32, w: f32) -> ClipVertex {
+        ClipVertex {
+            position: Vec4::new(x, y, z, w),
+            varyings: [0.0; MAX_VARYINGS],
+        }
+    }
+
+    #[test]
+    fn inside_triangle_is_unchanged() {
+        let t = [cv(0.0, 0.0, 0.0, 1.0), cv(1.0, 0.0, 0.0, 1.0), cv(0.0, 1.0, 0.0, 1.0)];
+        assert_eq!(clip_triangle(&t, 0).vertices().len(), 3);
+    }
+
+    #[test]
+    fn one_vertex_behind_the_eye_gives_a_quad_in_front() {
+        let t = [cv(0.0, 0.0, 0.5, 1.0), cv(1.0, 0.0, 0.5, 1.0), cv(0.0, 0.0, -3.0, -1.0)];
+        let p = clip_triangle(&t, 0);
+        assert_eq!(p.vertices().len(), 4);
+        for v in p.vertices() {
+            assert!(v.position.w > 0.0 && v.position.z >= -v.position.w - 1e-5);
+        }
+    }
+
+    #[test]
+    fn nan_positions_are_dropped() {
+        let t = [cv(f32::NAN, 0.0, 0.0, 1.0), cv(1.0, 0.0, 0.0, 1.0), cv(0.0, 1.0, 0.0, 1.0)];
+        assert!(clip_triangle(&t, 0).vertices().is_empty());
+    }
+}

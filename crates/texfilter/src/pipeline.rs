@@ -1,0 +1,853 @@
+//! The typed pipeline: programs (a vertex and a fragment stage), draw calls recorded into
+//! a [`Frame`], and the renderer that runs them tile by tile.
+//!
+//! How a frame is rendered: the vertex stage runs once per vertex; triangles are clipped,
+//! set up and binned into screen tiles. Each tile is then rendered on its own (in
+//! parallel, with rayon), one *sample pass* at a time: pass s rasterizes every triangle at
+//! the s-th sample position of each pixel into a one-sample colour and depth buffer for the
+//! tile plus the pixel filter's margin, and the pass is gathered into the tile's pixels with
+//! the pixel filter's weights. One pass is an ordinary aliased frame, so 2x2 quads, quad
+//! derivatives and the depth test work per sample exactly as in a one-sample render, and
+//! memory stays at one tile of samples whatever the sample count. Every pixel accumulates
+//! its samples in a fixed order, so the image is bit-identical for any thread count.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
+
+use glam::{Vec2, Vec4};
+use rayon::prelude::*;
+
+use crate::clip::{clip_triangle, ClipVertex};
+use crate::framebuffer::{check_size, PixelFilter, RenderedImage};
+use crate::mesh::Mesh;
+use crate::raster::{CullMode, SamplePattern, SetupTriangle, WindowVertex, ONE};
+use crate::sampler::{self, Footprint, Sample, SamplerDescriptor};
+use crate::texture::Texture;
+use crate::{Error, Result};
+
+/// Most varyings (floats) a vertex stage may pass to the fragment stage.
+pub const MAX_VARYINGS: usize = 16;
+
+/// Side of a screen tile in pixels.
+const TILE: i32 = 32;
+
+/// The inputs of one vertex: its attributes.
+pub struct VertexInput<'a> {
+    mesh: &'a Mesh,
+    index: usize,
+}
+
+impl VertexInput<'_> {
+    /// Attribute `i` of this vertex, missing components filled with (0, 0, 0, 1); an unset
+    /// attribute reads (0, 0, 0, 1).
+    #[inline]
+    pub fn attribute(&self, i: usize) -> Vec4 {
+        self.mesh
+            .attribute(i)
+            .map_or(Vec4::W, |a| a.get(self.index))
+    }
+
+    /// The vertex index.
+    pub fn index(&self) -> usize {
+        self.index
+    }
+}
+
+/// A varying with its screen-space derivatives: what `texture(sampler, uv)` needs.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Grad2 {
+    /// Value at the sample.
+    pub value: Vec2,
+    /// d/dx (one pixel right).
+    pub ddx: Vec2,
+    /// d/dy (one pixel down).
+    pub ddy: Vec2,
+}
+
+/// What the fragment stage sees: interpolated varyings, their derivatives, the sample
+/// position, and texture lookups that total their cost.
+pub struct Fragment<'a> {
+    /// Window position of the sample (pixel (x, y) covers [x, x+1) x [y, y+1)).
+    pub position: Vec2,
+    /// Window depth in [0, 1].
+    pub depth: f32,
+    values: &'a [f32],
+    ddx: &'a [f32],
+    ddy: &'a [f32],
+    texels: u32,
+}
+
+impl Fragment<'_> {
+    /// Varying `i`.
+    #[inline]
+    pub fn varying(&self, i: usize) -> f32 {
+        self.values[i]
+    }
+
+    /// Varyings i and i+1 as a vector.
+    #[inline]
+    pub fn vec2(&self, i: usize) -> Vec2 {
+        Vec2::new(self.values[i], self.values[i + 1])
+    }
+
+    /// Varyings i..i+3 as a vector.
+    #[inline]
+    pub fn vec4(&self, i: usize) -> Vec4 {
+        Vec4::new(
+            self.values[i],
+            self.values[i + 1],
+            self.values[i + 2],
+            self.values[i + 3],
+        )
+    }
+
+    /// d(varying i)/dx.
+    pub fn ddx(&self, i: usize) -> f32 {
+        self.ddx[i]
+    }
+
+    /// d(varying i)/dy.
+    pub fn ddy(&self, i: usize) -> f32 {
+        self.ddy[i]
+    }
+
+    /// Varyings i and i+1 with their derivatives.
+    #[inline]
+    pub fn grad2(&self, i: usize) -> Grad2 {
+        Grad2 {
+            value: self.vec2(i),
+            ddx: Vec2::new(self.ddx[i], self.ddx[i + 1]),
+            ddy: Vec2::new(self.ddy[i], self.ddy[i + 1]),
+        }
+    }
+
+    /// GLSL `texture()`: filters with the derivatives carried by `uv`.
+    #[inline]
+    pub fn sample(&mut self, texture: &Texture, sampler: &SamplerDescriptor, uv: Grad2) -> Sample {
+        self.sample_grad(texture, sampler, uv.value, uv.ddx, uv.ddy)
+    }
+
+    /// GLSL `textureGrad()`: explicit derivatives.
+    #[inline]
+    pub fn sample_grad(
+        &mut self,
+        texture: &Texture,
+        sampler: &SamplerDescriptor,
+        uv: Vec2,
+        duv_dx: Vec2,
+        duv_dy: Vec2,
+    ) -> Sample {
+        let s = sampler::sample(
+            texture,
+            sampler,
+            &Footprint {
+                uv,
+                duv_dx,
+                duv_dy,
+            },
+        );
+        self.texels += s.texels;
+        s
+    }
+
+    /// GLSL `textureLod()`: explicit level of detail.
+    #[inline]
+    pub fn sample_level(
+        &mut self,
+        texture: &Texture,
+        sampler: &SamplerDescriptor,
+        uv: Vec2,
+        lod: f32,
+    ) -> Sample {
+        let s = sampler::sample_level(texture, sampler, uv, lod);
+        self.texels += s.texels;
+        s
+    }
+
+    /// Texels fetched by this fragment so far.
+    pub fn texels(&self) -> u32 {
+        self.texels
+    }
+}
+
+/// A shader program: the vertex stage and the fragment stage.
+///
+/// Write your own by implementing this trait, or from two closures with [`FnProgram`].
+pub trait Program: Send + Sync {
+    /// Number of varyings the vertex stage writes (at most [`MAX_VARYINGS`]).
+    fn varying_count(&self) -> usize;
+    /// Vertex stage: writes the varyings, returns the clip-space position.
+    fn vertex(&self, input: &VertexInput<'_>, varyings: &mut [f32]) -> Vec4;
+    /// Fragment stage: returns the linear RGBA colour of the sample.
+    fn fragment(&self, fragment: &mut Fragment<'_>) -> Vec4;
+}
+
+/// A [`Program`] made of two closures.
+///
+/// ```
+/// use glam::Vec4;
+/// use texfilter::pipeline::FnProgram;
+/// let red = FnProgram::new(0, |v, _| v.attribute(0), |_| Vec4::new(1.0, 0.0, 0.0, 1.0));
+/// # let _ = red;
+/// ```
+pub struct FnProgram<V, F> {
+    varyings: usize,
+    vertex: V,
+    fragment: F,
+}
+
+impl<V, F> FnProgram<V, F>
+where
+    V: Fn(&VertexInput<'_>, &mut [f32]) -> Vec4 + Send + Sync,
+    F: Fn(&mut Fragment<'_>) -> Vec4 + Send + Sync,
+{
+    /// A program with `varyings` varyings.
+    pub fn new(varyings: usize, vertex: V, fragment: F) -> Self {
+        FnProgram {
+            varyings,
+            vertex,
+            fragment,
+        }
+    }
+}
+
+impl<V, F> Program for FnProgram<V, F>
+where
+    V: Fn(&VertexInput<'_>, &mut [f32]) -> Vec4 + Send + Sync,
+    F: Fn(&mut Fragment<'_>) -> Vec4 + Send + Sync,
+{
+    fn varying_count(&self) -> usize {
+        self.varyings
+    }
+    fn vertex(&self, input: &VertexInput<'_>, varyings: &mut [f32]) -> Vec4 {
+        (self.vertex)(input, varyings)
+    }
+    fn fragment(&self, fragment: &mut Fragment<'_>) -> Vec4 {
+        (self.fragment)(fragment)
+    }
+}
+
+/// How the fragment stage's derivatives are computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Derivatives {
+    /// Differences within each 2x2 quad (a GPU's fine dFdx/dFdy).
+    #[default]
+    Quad,
+    /// The exact Jacobian of the perspective-correct interpolation at the sample.
+    Analytic,
+}
+
+impl std::str::FromStr for Derivatives {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "quad" => Ok(Derivatives::Quad),
+            "analytic" => Ok(Derivatives::Analytic),
+            other => Err(Error::invalid(format!(
+                "unknown derivatives '{other}' (expected quad or analytic)"
+            ))),
+        }
+    }
+}
+
+/// Depth comparison.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DepthFunc {
+    /// Pass if nearer.
+    #[default]
+    Less,
+    /// Pass if nearer or equal.
+    LessEqual,
+    /// Always pass (depth is still written).
+    Always,
+}
+
+/// Fixed-function state of a draw call.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DrawState {
+    /// Depth testing (and writing); off: later fragments overwrite.
+    pub depth_test: bool,
+    /// The comparison when `depth_test` is on.
+    pub depth_func: DepthFunc,
+    /// Winding-based culling.
+    pub cull: CullMode,
+}
+
+/// Frame-wide settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderSettings {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// Samples per pixel (the fragment stage runs once per sample).
+    pub samples_per_pixel: u32,
+    /// How samples are resolved into pixels.
+    pub pixel_filter: PixelFilter,
+    /// Quad or analytic derivatives.
+    pub derivatives: Derivatives,
+    /// Seed of the sample pattern.
+    pub seed: u64,
+}
+
+impl RenderSettings {
+    /// One sample per pixel at its centre, box filter, quad derivatives.
+    pub fn new(width: u32, height: u32) -> Self {
+        RenderSettings {
+            width,
+            height,
+            samples_per_pixel: 1,
+            pixel_filter: PixelFilter::Box,
+            derivatives: Derivatives::Quad,
+            seed: 0,
+        }
+    }
+}
+
+/// One recorded draw call.
+#[derive(Clone)]
+pub struct DrawCall {
+    /// The geometry.
+    pub mesh: Arc<Mesh>,
+    /// The program, with its uniforms as they were at the call.
+    pub program: Arc<dyn Program>,
+    /// Fixed-function state.
+    pub state: DrawState,
+}
+
+/// A frame: settings, clear colour and the draw calls, rendered by [`Frame::render`].
+///
+/// ```
+/// use glam::Vec4;
+/// use std::sync::Arc;
+/// use texfilter::mesh::Mesh;
+/// use texfilter::pipeline::{DrawState, FnProgram, Frame, RenderSettings};
+/// let mut mesh = Mesh::new();
+/// mesh.set_attribute(0, 2, vec![-1.0, -1.0, 3.0, -1.0, -1.0, 3.0]).unwrap();
+/// mesh.set_indices(vec![[0, 1, 2]]);
+/// let program = FnProgram::new(0, |v, _| v.attribute(0), |_| Vec4::ONE);
+/// let mut frame = Frame::new(RenderSettings::new(8, 8)).unwrap();
+/// frame.draw(Arc::new(mesh), Arc::new(program), DrawState::default()).unwrap();
+/// let image = frame.render();
+/// assert!(image.pixels.iter().all(|&p| p == Vec4::ONE)); // the triangle covers the screen
+/// ```
+#[derive(Clone)]
+pub struct Frame {
+    settings: RenderSettings,
+    clear_color: Vec4,
+    draws: Vec<DrawCall>,
+}
+
+impl Frame {
+    /// An empty frame, cleared to transparent black. Errors on a size of 0 or above the
+    /// limit, or 0 samples per pixel.
+    pub fn new(settings: RenderSettings) -> Result<Self> {
+        check_size(settings.width, settings.height)?;
+        if settings.samples_per_pixel == 0 || settings.samples_per_pixel > 1 << 16 {
+            return Err(Error::invalid(format!(
+                "samples per pixel {} out of range (1 to 65536)",
+                settings.samples_per_pixel
+            )));
+        }
+        Ok(Frame {
+            settings,
+            clear_color: Vec4::ZERO,
+            draws: Vec::new(),
+        })
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &RenderSettings {
+        &self.settings
+    }
+
+    /// Clears colour and depth: earlier draws are discarded.
+    pub fn clear(&mut self, color: Vec4) {
+        self.clear_color = color;
+        self.draws.clear();
+    }
+
+    /// Records a draw call after checking the mesh and the program.
+    pub fn draw(&mut self, mesh: Arc<Mesh>, program: Arc<dyn Program>, state: DrawState) -> Result<()> {
+        mesh.validate()?;
+        if program.varying_count() > MAX_VARYINGS {
+            return Err(Error::invalid(format!(
+                "program has {} varyings, at most {MAX_VARYINGS} are supported",
+                program.varying_count()
+            )));
+        }
+        self.draws.push(DrawCall {
+            mesh,
+            program,
+            state,
+        });
+        Ok(())
+    }
+
+    /// Renders the frame.
+    pub fn render(&self) -> RenderedImage {
+        self.render_with_progress(&|_, _| {})
+    }
+
+    /// Renders, calling `progress(done, total)` as tiles complete (from worker threads).
+    pub fn render_with_progress(&self, progress: &(dyn Fn(u64, u64) + Sync)) -> RenderedImage {
+        let triangles = self.setup_triangles();
+        let (w, h) = (self.settings.width as i32, self.settings.height as i32);
+        let margin = self.settings.pixel_filter.margin();
+        let tiles_x = (w + TILE - 1) / TILE;
+        let tiles_y = (h + TILE - 1) / TILE;
+        let bins = bin_triangles(&triangles, tiles_x, tiles_y, margin);
+        let total = (tiles_x * tiles_y) as u64;
+        let done = AtomicU64::new(0);
+        let tiles: Vec<TileOutput> = (0..tiles_x * tiles_y)
+            .into_par_iter()
+            .map(|t| {
+                let rect = TileRect::new(t % tiles_x, t / tiles_x, w, h, margin);
+                let out = self.render_tile(&rect, &triangles, &bins[t as usize]);
+                progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+                out
+            })
+            .collect();
+        self.assemble(tiles, tiles_x)
+    }
+
+    /// Vertex stage, clipping and setup for every draw, in draw order.
+    fn setup_triangles(&self) -> Vec<SetupTriangle> {
+        let (w, h) = (self.settings.width, self.settings.height);
+        let mut out = Vec::new();
+        for (d, draw) in self.draws.iter().enumerate() {
+            let n = draw.program.varying_count();
+            let vertex_count = draw.mesh.validate().unwrap_or(0);
+            let vertices: Vec<ClipVertex> = (0..vertex_count)
+                .into_par_iter()
+                .map(|i| {
+                    let mut v = [0.0f32; MAX_VARYINGS];
+                    let position = draw.program.vertex(
+                        &VertexInput {
+                            mesh: &draw.mesh,
+                            index: i,
+                        },
+                        &mut v[..n],
+                    );
+                    ClipVertex {
+                        position,
+                        varyings: v,
+                    }
+                })
+                .collect();
+            for tri in draw.mesh.indices() {
+                let cv = tri.map(|i| vertices[i as usize]);
+                let poly = clip_triangle(&cv, n);
+                let pv = poly.vertices();
+                let window: Vec<WindowVertex> = pv
+                    .iter()
+                    .map(|v| to_window(v.position, w, h))
+                    .collect();
+                for k in 1..pv.len().saturating_sub(1) {
+                    let idx = [0, k, k + 1];
+                    if let Some(t) = SetupTriangle::new(
+                        idx.map(|i| window[i]),
+                        idx.map(|i| &pv[i].varyings),
+                        n,
+                        draw.state.cull,
+                        w,
+                        h,
+                        d as u32,
+                    ) {
+                        out.push(t);
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    fn render_tile(&self, rect: &TileRect, triangles: &[SetupTriangle], bin: &[u32]) -> TileOutput {
+        let s = &self.settings;
+        let pattern = SamplePattern::new(s.samples_per_pixel, s.seed);
+        let mut pass = PassBuffer::new(rect, self.clear_color);
+        let mut acc = TileAccumulator::new(rect, s.pixel_filter);
+        for sample in 0..pattern.samples() {
+            pass.reset(self.clear_color);
+            for &ti in bin {
+                let tri = &triangles[ti as usize];
+                let draw = &self.draws[tri.draw as usize];
+                rasterize_into(&mut pass, tri, draw, &pattern, sample, s.derivatives);
+            }
+            acc.gather(&pass, &pattern, sample);
+        }
+        acc.finish(self.clear_color)
+    }
+
+    fn assemble(&self, tiles: Vec<TileOutput>, tiles_x: i32) -> RenderedImage {
+        let (w, h) = (self.settings.width as usize, self.settings.height as usize);
+        let mut img = RenderedImage {
+            width: w as u32,
+            height: h as u32,
+            pixels: vec![Vec4::ZERO; w * h],
+            texels: vec![0; w * h],
+            coverage: vec![0; w * h],
+            samples_per_pixel: self.settings.samples_per_pixel,
+            filter_margin: self.settings.pixel_filter.margin(),
+        };
+        for (t, tile) in tiles.into_iter().enumerate() {
+            let (tx, ty) = (t as i32 % tiles_x, t as i32 / tiles_x);
+            let (x0, y0) = ((tx * TILE) as usize, (ty * TILE) as usize);
+            for row in 0..tile.height {
+                for col in 0..tile.width {
+                    let src = row * tile.width + col;
+                    let dst = (y0 + row) * w + x0 + col;
+                    img.pixels[dst] = tile.pixels[src];
+                    img.texels[dst] = tile.texels[src];
+                    img.coverage[dst] = tile.coverage[src];
+                }
+            }
+        }
+        img
+    }
+}
+
+/// Clip space to window space (y down, depth [-1, 1] to [0, 1]).
+fn to_window(p: Vec4, width: u32, height: u32) -> WindowVertex {
+    let q = 1.0 / p.w;
+    let ndc = p.truncate() * q;
+    WindowVertex {
+        x: (ndc.x + 1.0) * 0.5 * width as f32,
+        y: (1.0 - ndc.y) * 0.5 * height as f32,
+        z: (ndc.z + 1.0) * 0.5,
+        q,
+    }
+}
+
+/// A tile and the region rendered for it (the tile plus the filter margin, aligned to
+/// whole quads and clipped to the framebuffer).
+struct TileRect {
+    x0: i32,
+    y0: i32,
+    x1: i32,
+    y1: i32,
+    rx0: i32,
+    ry0: i32,
+    rx1: i32,
+    ry1: i32,
+}
+
+impl TileRect {
+    fn new(tx: i32, ty: i32, w: i32, h: i32, margin: i32) -> Self {
+        let (x0, y0) = (tx * TILE, ty * TILE);
+        let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
+        TileRect {
+            x0,
+            y0,
+            x1,
+            y1,
+            rx0: ((x0 - margin).max(0)) & !1,
+            ry0: ((y0 - margin).max(0)) & !1,
+            rx1: (x1 + margin).min(w),
+            ry1: (y1 + margin).min(h),
+        }
+    }
+
+    fn region_width(&self) -> usize {
+        (self.rx1 - self.rx0) as usize
+    }
+
+    fn region_len(&self) -> usize {
+        self.region_width() * (self.ry1 - self.ry0) as usize
+    }
+}
+
+fn bin_triangles(triangles: &[SetupTriangle], tiles_x: i32, tiles_y: i32, margin: i32) -> Vec<Vec<u32>> {
+    let mut bins = vec![Vec::new(); (tiles_x * tiles_y) as usize];
+    for (i, t) in triangles.iter().enumerate() {
+        let [x0, y0, x1, y1] = t.bbox;
+        let tx0 = ((x0 - margin).max(0) / TILE).min(tiles_x - 1);
+        let ty0 = ((y0 - margin).max(0) / TILE).min(tiles_y - 1);
+        let tx1 = ((x1 - 1 + margin) / TILE).min(tiles_x - 1);
+        let ty1 = ((y1 - 1 + margin) / TILE).min(tiles_y - 1);
+        for ty in ty0..=ty1 {
+            for tx in tx0..=tx1 {
+                bins[(ty * tiles_x + tx) as usize].push(i as u32);
+            }
+        }
+    }
+    bins
+}
+
+/// One sample pass over a tile's region: a one-sample colour/depth buffer.
+struct PassBuffer {
+    rx0: i32,
+    ry0: i32,
+    rx1: i32,
+    ry1: i32,
+    width: usize,
+    color: Vec<Vec4>,
+    depth: Vec<f32>,
+    hit: Vec<bool>,
+    texels: Vec<u32>,
+}
+
+impl PassBuffer {
+    fn new(r: &TileRect, clear: Vec4) -> Self {
+        let n = r.region_len();
+        PassBuffer {
+            rx0: r.rx0,
+            ry0: r.ry0,
+            rx1: r.rx1,
+            ry1: r.ry1,
+            width: r.region_width(),
+            color: vec![clear; n],
+            depth: vec![1.0; n],
+            hit: vec![false; n],
+            texels: vec![0; n],
+        }
+    }
+
+    fn reset(&mut self, clear: Vec4) {
+        self.color.fill(clear);
+        self.depth.fill(1.0);
+        self.hit.fill(false);
+        self.texels.fill(0);
+    }
+}
+
+/// Rasterizes one triangle into the pass buffer at sample `sample` of each pixel: quads,
+/// coverage, depth test, interpolation and derivatives, then the fragment stage.
+fn rasterize_into(
+    pass: &mut PassBuffer,
+    tri: &SetupTriangle,
+    draw: &DrawCall,
+    pattern: &SamplePattern,
+    sample: u32,
+    derivatives: Derivatives,
+) {
+    let [bx0, by0, bx1, by1] = tri.bbox;
+    let x0 = bx0.max(pass.rx0) & !1;
+    let y0 = by0.max(pass.ry0) & !1;
+    let x1 = bx1.min(pass.rx1);
+    let y1 = by1.min(pass.ry1);
+    let n = tri.varying_count;
+    let mut values = [[0.0f32; MAX_VARYINGS]; 4];
+    let mut ddx = [0.0f32; MAX_VARYINGS];
+    let mut ddy = [0.0f32; MAX_VARYINGS];
+    for qy in (y0..y1).step_by(2) {
+        for qx in (x0..x1).step_by(2) {
+            let (ox, oy) = pattern.offset(qx, qy, sample);
+            let px = qx as i64 * ONE + ox;
+            let py = qy as i64 * ONE + oy;
+            let w00 = tri.edges_at(px, py);
+            let lanes: [[i64; 3]; 4] = [
+                w00,
+                std::array::from_fn(|i| w00[i] + tri.a[i] * ONE),
+                std::array::from_fn(|i| w00[i] + tri.b[i] * ONE),
+                std::array::from_fn(|i| w00[i] + (tri.a[i] + tri.b[i]) * ONE),
+            ];
+            let mut mask = 0u8;
+            for (l, w) in lanes.iter().enumerate() {
+                let (x, y) = (qx + (l as i32 & 1), qy + (l as i32 >> 1));
+                if x < x1 && y < y1 && x >= bx0 && y >= by0 && tri.inside(w) {
+                    mask |= 1 << l;
+                }
+            }
+            if mask == 0 {
+                continue;
+            }
+            let bary = lanes.map(|w| tri.barycentrics(&w));
+            if derivatives == Derivatives::Quad {
+                for (l, b) in bary.iter().enumerate() {
+                    interpolate(tri, b, n, &mut values[l]);
+                }
+            }
+            for l in 0..4 {
+                if mask & (1 << l) == 0 {
+                    continue;
+                }
+                let (x, y) = (qx + (l as i32 & 1), qy + (l as i32 >> 1));
+                let idx = (y - pass.ry0) as usize * pass.width + (x - pass.rx0) as usize;
+                let b = &bary[l];
+                let z = b[0] * tri.z[0] + b[1] * tri.z[1] + b[2] * tri.z[2];
+                if draw.state.depth_test && !depth_passes(draw.state.depth_func, z, pass.depth[idx]) {
+                    continue;
+                }
+                match derivatives {
+                    Derivatives::Quad => {
+                        let (row, col) = (l & 2, l & 1);
+                        for k in 0..n {
+                            ddx[k] = values[row + 1][k] - values[row][k];
+                            ddy[k] = values[col + 2][k] - values[col][k];
+                        }
+                    }
+                    Derivatives::Analytic => {
+                        interpolate_analytic(tri, b, n, &mut values[l], &mut ddx, &mut ddy);
+                    }
+                }
+                let mut frag = Fragment {
+                    position: Vec2::new(
+                        x as f32 + ox as f32 / ONE as f32,
+                        y as f32 + oy as f32 / ONE as f32,
+                    ),
+                    depth: z,
+                    values: &values[l][..n],
+                    ddx: &ddx[..n],
+                    ddy: &ddy[..n],
+                    texels: 0,
+                };
+                let color = draw.program.fragment(&mut frag);
+                pass.color[idx] = color;
+                pass.hit[idx] = true;
+                pass.texels[idx] += frag.texels;
+                if draw.state.depth_test {
+                    pass.depth[idx] = z;
+                }
+            }
+        }
+    }
+}
+
+#[inline(always)]
+fn depth_passes(func: DepthFunc, z: f32, stored: f32) -> bool {
+    match func {
+        DepthFunc::Less => z < stored,
+        DepthFunc::LessEqual => z <= stored,
+        DepthFunc::Always => true,
+    }
+}
+
+/// Perspective-correct interpolation: f = sum(b_i q_i f_i) / sum(b_i q_i).
+#[inline(always)]
+fn interpolate(tri: &SetupTriangle, b: &[f32; 3], n: usize, out: &mut [f32; MAX_VARYINGS]) {
+    let c = b[0] * tri.q[0] + b[1] * tri.q[1] + b[2] * tri.q[2];
+    let inv = 1.0 / c;
+    for k in 0..n {
+        out[k] = (b[0] * tri.qf[0][k] + b[1] * tri.qf[1][k] + b[2] * tri.qf[2][k]) * inv;
+    }
+}
+
+/// Values and their exact screen derivatives: with a = sum(b_i q_i f_i) and c = sum(b_i q_i)
+/// both affine in (x, y), d(a/c)/dx = (da/dx - f dc/dx) / c.
+#[inline(always)]
+fn interpolate_analytic(
+    tri: &SetupTriangle,
+    b: &[f32; 3],
+    n: usize,
+    out: &mut [f32; MAX_VARYINGS],
+    ddx: &mut [f32; MAX_VARYINGS],
+    ddy: &mut [f32; MAX_VARYINGS],
+) {
+    interpolate(tri, b, n, out);
+    let c = b[0] * tri.q[0] + b[1] * tri.q[1] + b[2] * tri.q[2];
+    let inv = 1.0 / c;
+    let dcdx = tri.dbdx[0] * tri.q[0] + tri.dbdx[1] * tri.q[1] + tri.dbdx[2] * tri.q[2];
+    let dcdy = tri.dbdy[0] * tri.q[0] + tri.dbdy[1] * tri.q[1] + tri.dbdy[2] * tri.q[2];
+    for k in 0..n {
+        let dadx = tri.dbdx[0] * tri.qf[0][k] + tri.dbdx[1] * tri.qf[1][k] + tri.dbdx[2] * tri.qf[2][k];
+        let dady = tri.dbdy[0] * tri.qf[0][k] + tri.dbdy[1] * tri.qf[1][k] + tri.dbdy[2] * tri.qf[2][k];
+        ddx[k] = (dadx - out[k] * dcdx) * inv;
+        ddy[k] = (dady - out[k] * dcdy) * inv;
+    }
+}
+
+/// The tile's pixels as they accumulate filtered samples, pass after pass.
+struct TileAccumulator {
+    x0: i32,
+    y0: i32,
+    width: usize,
+    height: usize,
+    margin: i32,
+    filter: PixelFilter,
+    /// Filter weight by signed distance in fixed-point units, offset by `weight_origin`.
+    weights: Vec<f32>,
+    weight_origin: i64,
+    color: Vec<Vec4>,
+    weight_sum: Vec<f32>,
+    texels: Vec<u64>,
+    coverage: Vec<u32>,
+}
+
+impl TileAccumulator {
+    fn new(r: &TileRect, filter: PixelFilter) -> Self {
+        let margin = filter.margin();
+        let origin = (margin as i64 + 1) * ONE;
+        let weights = (0..=2 * origin)
+            .map(|d| filter.weight_1d((d - origin) as f32 / ONE as f32))
+            .collect();
+        let (width, height) = ((r.x1 - r.x0) as usize, (r.y1 - r.y0) as usize);
+        TileAccumulator {
+            x0: r.x0,
+            y0: r.y0,
+            width,
+            height,
+            margin,
+            filter,
+            weights,
+            weight_origin: origin,
+            color: vec![Vec4::ZERO; width * height],
+            weight_sum: vec![0.0; width * height],
+            texels: vec![0; width * height],
+            coverage: vec![0; width * height],
+        }
+    }
+
+    fn gather(&mut self, pass: &PassBuffer, pattern: &SamplePattern, sample: u32) {
+        for ty in 0..self.height {
+            for tx in 0..self.width {
+                let (x, y) = (self.x0 + tx as i32, self.y0 + ty as i32);
+                let i = ty * self.width + tx;
+                let own = (y - pass.ry0) as usize * pass.width + (x - pass.rx0) as usize;
+                self.texels[i] += pass.texels[own] as u64;
+                self.coverage[i] += pass.hit[own] as u32;
+                if self.filter == PixelFilter::Box {
+                    self.color[i] += pass.color[own];
+                    self.weight_sum[i] += 1.0;
+                    continue;
+                }
+                let m = self.margin;
+                let mut c = Vec4::ZERO;
+                let mut wsum = 0.0;
+                for ny in (y - m).max(pass.ry0)..(y + m + 1).min(pass.ry1) {
+                    for nx in (x - m).max(pass.rx0)..(x + m + 1).min(pass.rx1) {
+                        let (ox, oy) = pattern.offset(nx, ny, sample);
+                        // Sample position minus pixel centre, in fixed point.
+                        let dx = (nx - x) as i64 * ONE + ox - ONE / 2;
+                        let dy = (ny - y) as i64 * ONE + oy - ONE / 2;
+                        let w = self.weights[(dx + self.weight_origin) as usize]
+                            * self.weights[(dy + self.weight_origin) as usize];
+                        if w > 0.0 {
+                            let n = (ny - pass.ry0) as usize * pass.width + (nx - pass.rx0) as usize;
+                            c += pass.color[n] * w;
+                            wsum += w;
+                        }
+                    }
+                }
+                self.color[i] += c;
+                self.weight_sum[i] += wsum;
+            }
+        }
+    }
+
+    fn finish(self, clear: Vec4) -> TileOutput {
+        let pixels = self
+            .color
+            .iter()
+            .zip(&self.weight_sum)
+            .map(|(&c, &w)| if w > 0.0 { c / w } else { clear })
+            .collect();
+        TileOutput {
+            width: self.width,
+            height: self.height,
+            pixels,
+            texels: self.texels,
+            coverage: self.coverage,
+        }
+    }
+}
+
+struct TileOutput {
+    width: usize,
+    height: usize,
+    pixels: Vec<Vec4>,
+    texels: Vec<u64>,
+    coverage: Vec<u32>,
+}

@@ -1,0 +1,264 @@
+//! Rasterization: triangle setup in fixed point, edge functions with the top-left fill
+//! rule, 2x2 quads, and the per-quad sample pattern.
+//!
+//! Window coordinates are snapped to 1/256 pixel ([`SUBPIXEL_BITS`] = 8, as GPUs do), and
+//! the edge functions are evaluated exactly in 64-bit integers. Two triangles that share
+//! an edge see the same edge function with opposite sign, and the top-left rule gives
+//! every sample exactly on it to one of them: no gaps, no double coverage.
+
+use crate::pipeline::MAX_VARYINGS;
+
+/// Bits of sub-pixel precision of vertex and sample positions.
+pub const SUBPIXEL_BITS: u32 = 8;
+/// One pixel in fixed-point units.
+pub const ONE: i64 = 1 << SUBPIXEL_BITS;
+
+/// A triangle in window space, ready to rasterize: vertices ordered so its area is
+/// positive, edge function coefficients, and per-vertex attributes for interpolation.
+#[derive(Clone, Debug)]
+pub struct SetupTriangle {
+    /// Edge i (opposite vertex i): w_i(P) = a[i] * P.x + b[i] * P.y + c[i], P in fixed point.
+    pub a: [i64; 3],
+    /// See `a`.
+    pub b: [i64; 3],
+    /// See `a`.
+    pub c: [i64; 3],
+    /// 1 for edges that are not top or left edges (samples exactly on them are outside).
+    pub bias: [i64; 3],
+    /// Twice the area in fixed-point units squared (> 0).
+    pub area: i64,
+    /// Pixel bounding box, clamped to the framebuffer: x0..x1, y0..y1 (exclusive ends).
+    pub bbox: [i32; 4],
+    /// Window depth in [0, 1] per vertex.
+    pub z: [f32; 3],
+    /// 1 / w_clip per vertex.
+    pub q: [f32; 3],
+    /// Varyings divided by w_clip per vertex (perspective-correct interpolation).
+    pub qf: [[f32; MAX_VARYINGS]; 3],
+    /// Number of varyings used.
+    pub varying_count: usize,
+    /// Which draw call it belongs to.
+    pub draw: u32,
+    /// d(barycentric_i)/dx per pixel.
+    pub dbdx: [f32; 3],
+    /// d(barycentric_i)/dy per pixel.
+    pub dbdy: [f32; 3],
+}
+
+/// A vertex in window space (x right, y down, in pixels).
+#[derive(Clone, Copy, Debug)]
+pub struct WindowVertex {
+    /// Window x in pixels.
+    pub x: f32,
+    /// Window y in pixels (0 at the top).
+    pub y: f32,
+    /// Depth in [0, 1].
+    pub z: f32,
+    /// 1 / w_clip.
+    pub q: f32,
+}
+
+/// Which triangles are discarded by their winding.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CullMode {
+    /// Draw both sides.
+    #[default]
+    None,
+    /// Discard triangles that are clockwise in NDC (OpenGL's default front face is CCW).
+    Back,
+    /// Discard counter-clockwise ones.
+    Front,
+}
+
+fn to_fixed(v: f32) -> i64 {
+    (v as f64 * ONE as f64).round() as i64
+}
+
+impl SetupTriangle {
+    /// Sets up a triangle; `None` if it is degenerate (zero area after snapping), culled,
+    /// or outside the `width` x `height` framebuffer.
+    pub fn new(
+        v: [WindowVertex; 3],
+        varyings: [&[f32; MAX_VARYINGS]; 3],
+        varying_count: usize,
+        cull: CullMode,
+        width: u32,
+        height: u32,
+        draw: u32,
+    ) -> Option<Self> {
+        let mut x = v.map(|p| to_fixed(p.x));
+        let mut y = v.map(|p| to_fixed(p.y));
+        let orient = (x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]);
+        if orient == 0 {
+            return None;
+        }
+        // y points down in window space, so a negative orientation is CCW in NDC.
+        let ccw = orient < 0;
+        match cull {
+            CullMode::Back if !ccw => return None,
+            CullMode::Front if ccw => return None,
+            _ => {}
+        }
+        let mut order = [0usize, 1, 2];
+        if orient < 0 {
+            order = [0, 2, 1];
+            x = [x[0], x[2], x[1]];
+            y = [y[0], y[2], y[1]];
+        }
+        let area = orient.abs();
+        let (mut a, mut b, mut c, mut bias) = ([0i64; 3], [0i64; 3], [0i64; 3], [0i64; 3]);
+        for i in 0..3 {
+            let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+            // w_i(P) = orient(v_j, v_k, P)
+            a[i] = -(y[k] - y[j]);
+            b[i] = x[k] - x[j];
+            c[i] = (y[k] - y[j]) * x[j] - (x[k] - x[j]) * y[j];
+            let top = y[j] == y[k] && x[k] > x[j];
+            let left = y[k] < y[j];
+            bias[i] = if top || left { 0 } else { 1 };
+        }
+        let x0 = (*x.iter().min()? >> SUBPIXEL_BITS).max(0);
+        let y0 = (*y.iter().min()? >> SUBPIXEL_BITS).max(0);
+        let x1 = ((*x.iter().max()? >> SUBPIXEL_BITS) + 1).min(width as i64);
+        let y1 = ((*y.iter().max()? >> SUBPIXEL_BITS) + 1).min(height as i64);
+        if x0 >= x1 || y0 >= y1 {
+            return None;
+        }
+        let vo = order.map(|i| v[i]);
+        let mut qf = [[0.0f32; MAX_VARYINGS]; 3];
+        for (slot, &i) in order.iter().enumerate() {
+            for k in 0..varying_count {
+                qf[slot][k] = varyings[i][k] * v[i].q;
+            }
+        }
+        let inv_area = ONE as f64 / area as f64;
+        Some(SetupTriangle {
+            a,
+            b,
+            c,
+            bias,
+            area,
+            bbox: [x0 as i32, y0 as i32, x1 as i32, y1 as i32],
+            z: vo.map(|p| p.z),
+            q: vo.map(|p| p.q),
+            qf,
+            varying_count,
+            draw,
+            dbdx: a.map(|ai| (ai as f64 * inv_area) as f32),
+            dbdy: b.map(|bi| (bi as f64 * inv_area) as f32),
+        })
+    }
+
+    /// Edge function values at fixed-point point (px, py).
+    #[inline(always)]
+    pub fn edges_at(&self, px: i64, py: i64) -> [i64; 3] {
+        std::array::from_fn(|i| self.a[i] * px + self.b[i] * py + self.c[i])
+    }
+
+    /// Whether edge values `w` are inside under the top-left rule.
+    #[inline(always)]
+    pub fn inside(&self, w: &[i64; 3]) -> bool {
+        (w[0] - self.bias[0]) | (w[1] - self.bias[1]) | (w[2] - self.bias[2]) >= 0
+    }
+
+    /// Screen-space barycentrics from edge values.
+    #[inline(always)]
+    pub fn barycentrics(&self, w: &[i64; 3]) -> [f32; 3] {
+        let inv = 1.0 / self.area as f64;
+        w.map(|wi| (wi as f64 * inv) as f32)
+    }
+}
+
+/// The deterministic stratified jittered sample pattern.
+///
+/// Sample s of a pixel lies in stratum (s mod nx, s div nx) of an nx x ny grid
+/// (nx * ny = samples per pixel, nx the largest divisor not above the square root),
+/// jittered within it by a hash of (seed, quad, s). The four pixels of a 2x2 quad share
+/// the offsets, so quad differences step exactly one pixel; the jitter changes from quad
+/// to quad, so the pattern has no period. One sample per pixel sits at the pixel centre.
+#[derive(Clone, Copy, Debug)]
+pub struct SamplePattern {
+    samples: u32,
+    nx: u32,
+    ny: u32,
+    seed: u64,
+}
+
+impl SamplePattern {
+    /// The pattern for `samples` samples per pixel.
+    pub fn new(samples: u32, seed: u64) -> Self {
+        let samples = samples.max(1);
+        let mut nx = (samples as f64).sqrt() as u32;
+        while samples % nx != 0 {
+            nx -= 1;
+        }
+        SamplePattern {
+            samples,
+            nx,
+            ny: samples / nx,
+            seed,
+        }
+    }
+
+    /// Samples per pixel.
+    pub fn samples(&self) -> u32 {
+        self.samples
+    }
+
+    /// Offset of sample `s` inside pixels of the quad containing pixel (x, y), in
+    /// fixed-point units within [0, ONE).
+    #[inline]
+    pub fn offset(&self, x: i32, y: i32, s: u32) -> (i64, i64) {
+        if self.samples == 1 {
+            return (ONE / 2, ONE / 2);
+        }
+        let h = hash4(self.seed, (x >> 1) as u64, (y >> 1) as u64, s as u64);
+        let jx = (h >> 40) as f64 / (1u64 << 24) as f64;
+        let jy = ((h >> 16) & 0xFF_FFFF) as f64 / (1u64 << 24) as f64;
+        let sx = (s % self.nx) as f64;
+        let sy = (s / self.nx) as f64;
+        let ox = ((sx + jx) / self.nx as f64 * ONE as f64) as i64;
+        let oy = ((sy + jy) / self.ny as f64 * ONE as f64) as i64;
+        (ox.min(ONE - 1), oy.min(ONE - 1))
+    }
+}
+
+fn splitmix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+fn hash4(a: u64, b: u64, c: u64, d: u64) -> u64 {
+    splitmix(splitmix(splitmix(splitmix(a) ^ b) ^ c) ^ d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pattern_is_stratified() {
+        let p = SamplePattern::new(16, 7);
+        let mut seen = [false; 16];
+        for s in 0..16 {
+            let (ox, oy) = p.offset(10, 20, s);
+            let cell = (ox * 4 / ONE + 4 * (oy * 4 / ONE)) as usize;
+            assert!(!seen[cell], "two samples in stratum {cell}");
+            seen[cell] = true;
+        }
+        // Same quad, same offsets; next quad, different.
+        assert_eq!(p.offset(10, 20, 3), p.offset(11, 21, 3));
+        assert_ne!(p.offset(10, 20, 3), p.offset(12, 20, 3));
+    }
+
+    #[test]
+    fn strata_for_non_square_counts() {
+        let p = SamplePattern::new(512, 0);
+        assert_eq!((p.nx, p.ny), (16, 32));
+        let p = SamplePattern::new(7, 0);
+        assert_eq!((p.nx, p.ny), (1, 7));
+    }
+}

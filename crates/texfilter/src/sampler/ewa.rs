@@ -1,0 +1,159 @@
+//! Elliptical weighted average (Greene and Heckbert 1986; Heckbert's 1989 thesis), as
+//! pbrt-v4 does it: Gaussian weights over the texture-space ellipse that a round pixel
+//! footprint maps to.
+//!
+//! Steps: order the axes; clamp the eccentricity to `anisotropy_clamp` by enlarging the
+//! minor axis (blur rather than alias, and bounded work); choose the level from the minor
+//! axis; filter two levels and blend. Within a level the ellipse gets +1 texel of
+//! reconstruction filter on both axes, so it never falls between texel centres.
+
+use std::sync::LazyLock;
+
+use glam::{Vec2, Vec4};
+
+use super::{level, FilterMode, Footprint, Sample, SamplerDescriptor};
+use crate::texture::Texture;
+
+/// Entries of the weight table over r^2 in [0, 1).
+const WEIGHT_TABLE_SIZE: usize = 128;
+/// Gaussian falloff exp(-alpha r^2): alpha 2 makes the pixel-space standard deviation 1/2
+/// pixel, the same shape as the `gaussian` pixel filter of the reference.
+const ALPHA: f32 = 2.0;
+
+/// exp(-alpha r^2) - exp(-alpha), sampled over r^2 in [0, 1): zero at the ellipse's edge.
+static WEIGHTS: LazyLock<[f32; WEIGHT_TABLE_SIZE]> = LazyLock::new(|| {
+    std::array::from_fn(|i| {
+        let r2 = i as f32 / (WEIGHT_TABLE_SIZE - 1) as f32;
+        (-ALPHA * r2).exp() - (-ALPHA).exp()
+    })
+});
+
+/// The Gaussian weight at squared ellipse radius `r2` (r2 < 1 inside).
+#[inline(always)]
+pub(super) fn weight(r2: f32) -> f32 {
+    let i = ((r2 * WEIGHT_TABLE_SIZE as f32) as usize).min(WEIGHT_TABLE_SIZE - 1);
+    WEIGHTS[i]
+}
+
+/// EWA lookup; magnification (the major axis within one texel) falls back to the sampler's
+/// magnification filter.
+pub(super) fn sample_ewa(texture: &Texture, sampler: &SamplerDescriptor, fp: &Footprint) -> Sample {
+    let size = Vec2::new(texture.width() as f32, texture.height() as f32);
+    // Compute the ellipse axes in level-0 texels, major first.
+    let (mut major, mut minor) = (fp.duv_dx * size, fp.duv_dy * size);
+    if major.length_squared() < minor.length_squared() {
+        std::mem::swap(&mut major, &mut minor);
+    }
+    let major_len = major.length();
+    let mut minor_len = minor.length();
+    if !(major_len > 1.0) || !major_len.is_finite() {
+        let (color, texels) = level::filter(texture, 0, sampler, sampler.mag_filter, fp.uv);
+        return Sample {
+            color,
+            texels,
+            lod: 0.0,
+        };
+    }
+    // Clamp the eccentricity: enlarge the minor axis (a zero minor axis becomes major/max).
+    let max_aniso = sampler.anisotropy_clamp.max(1) as f32;
+    if minor_len * max_aniso < major_len {
+        let target = major_len / max_aniso;
+        minor = if minor_len > 0.0 {
+            minor * (target / minor_len)
+        } else {
+            major.perp().normalize() * target
+        };
+        minor_len = target;
+    }
+    // Choose the level from the minor axis, then filter two levels and blend.
+    let lod = super::lod::bias_and_clamp(minor_len.log2(), sampler).max(0.0);
+    let last = texture.level_count() - 1;
+    let (hi, lo, delta) = super::lod::linear_levels(lod, last);
+    let (c_hi, n_hi) = ewa_level(texture, hi, sampler, fp.uv, major / size, minor / size);
+    if delta == 0.0 || hi == lo {
+        return Sample {
+            color: c_hi,
+            texels: n_hi,
+            lod: lod.min(last as f32),
+        };
+    }
+    let (c_lo, n_lo) = ewa_level(texture, lo, sampler, fp.uv, major / size, minor / size);
+    Sample {
+        color: c_hi.lerp(c_lo, delta),
+        texels: n_hi + n_lo,
+        lod,
+    }
+}
+
+/// The implicit ellipse A s^2 + B s t + C t^2 < 1 in texel units of one level, for the
+/// axes (given in normalized uv) plus one texel of reconstruction filter.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Ellipse {
+    pub a: f32,
+    pub b: f32,
+    pub c: f32,
+    /// Half extents of the bounding box, in texels.
+    pub half_width: f32,
+    pub half_height: f32,
+}
+
+pub(super) fn ellipse(axis0: Vec2, axis1: Vec2) -> Ellipse {
+    let a = axis0.y * axis0.y + axis1.y * axis1.y + 1.0;
+    let b = -2.0 * (axis0.x * axis0.y + axis1.x * axis1.y);
+    let c = axis0.x * axis0.x + axis1.x * axis1.x + 1.0;
+    let inv_f = 1.0 / (a * c - b * b * 0.25);
+    let (a, b, c) = (a * inv_f, b * inv_f, c * inv_f);
+    // Bounding box of A s^2 + B s t + C t^2 = 1.
+    let det = 4.0 * a * c - b * b;
+    Ellipse {
+        a,
+        b,
+        c,
+        half_width: 2.0 * (c / det).sqrt(),
+        half_height: 2.0 * (a / det).sqrt(),
+    }
+}
+
+/// EWA at one level: every texel centre inside the ellipse, weighted by [`weight`].
+fn ewa_level(
+    texture: &Texture,
+    level: usize,
+    sampler: &SamplerDescriptor,
+    uv: Vec2,
+    major_uv: Vec2,
+    minor_uv: Vec2,
+) -> (Vec4, u32) {
+    let l = texture.level(level);
+    let res = Vec2::new(l.width() as f32, l.height() as f32);
+    // Texel centres at integer coordinates.
+    let st = uv * res - Vec2::splat(0.5);
+    let e = ellipse(major_uv * res, minor_uv * res);
+    let s0 = (st.x - e.half_width).ceil() as i32;
+    let s1 = (st.x + e.half_width).floor() as i32;
+    let t0 = (st.y - e.half_height).ceil() as i32;
+    let t1 = (st.y + e.half_height).floor() as i32;
+    let mut sum = Vec4::ZERO;
+    let mut weight_sum = 0.0;
+    let mut texels = 0;
+    for it in t0..=t1 {
+        let tt = it as f32 - st.y;
+        for is in s0..=s1 {
+            let ss = is as f32 - st.x;
+            let r2 = e.a * ss * ss + e.b * ss * tt + e.c * tt * tt;
+            if r2 < 1.0 {
+                let w = weight(r2);
+                sum += level::fetch(texture, level, sampler, is, it) * w;
+                weight_sum += w;
+                texels += 1;
+            }
+        }
+    }
+    if weight_sum > 0.0 {
+        (sum / weight_sum, texels)
+    } else {
+        // Unreachable for finite input (a radius >= 1 ellipse holds a texel centre); kept
+        // so that non-finite footprints return a value instead of NaN.
+        let (c, n) = level::filter(texture, level, sampler, FilterMode::Linear, uv);
+        (c, texels + n)
+    }
+}

@@ -1,0 +1,316 @@
+//! Sampler state and the texture filters: one lookup takes a texture, the sampler state and
+//! a footprint (uv plus its screen-space derivatives) and returns a colour plus its cost.
+//!
+//! The lookup reads like the math (pbrt-v4's `MIPMap::Filter` is the model):
+//! footprint -> scale factors -> level of detail -> dispatch to the filter. The per-level
+//! helpers (texel with address modes, bilinear, EWA) live in [`level`] and [`ewa`].
+//!
+//! Conventions (DESIGN.md): uv in [0,1] maps to the image, (0,0) at the top-left texel's
+//! corner; the LOD rules follow the Vulkan "Texel Filtering" section; anisotropic filtering
+//! follows EXT_texture_filter_anisotropic; EWA follows Heckbert as pbrt does it.
+
+mod ewa;
+mod filter_name;
+mod level;
+mod lod;
+
+use glam::{Vec2, Vec4};
+
+use crate::texture::Texture;
+
+pub use filter_name::Filter;
+pub use level::{fetch, wrap_coordinate};
+pub use lod::{level_of_detail, scale_factors, LodFormula};
+
+/// How texels are combined within one mip level (wgpu's `FilterMode`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FilterMode {
+    /// The texel containing the sample point.
+    #[default]
+    Nearest,
+    /// Bilinear interpolation of the four nearest texel centres.
+    Linear,
+}
+
+/// How mip levels are used when minifying.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MipmapFilter {
+    /// No mipmapping: minification reads level 0 (GL_NEAREST / GL_LINEAR min filters).
+    #[default]
+    None,
+    /// The level nearest to lambda (the lecture's "rounded level").
+    Nearest,
+    /// Blend of the two levels around lambda (the lecture's "continuous level").
+    Linear,
+}
+
+/// What happens to texture coordinates outside [0,1] (wgpu's `AddressMode`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AddressMode {
+    /// The texture tiles (GL_REPEAT).
+    #[default]
+    Repeat,
+    /// The texture tiles, every other copy mirrored (GL_MIRRORED_REPEAT).
+    MirrorRepeat,
+    /// Coordinates clamp to the edge texels (GL_CLAMP_TO_EDGE).
+    ClampToEdge,
+    /// Texels outside the image read the border colour (GL_CLAMP_TO_BORDER).
+    ClampToBorder,
+}
+
+impl AddressMode {
+    /// Parses kebab-case names (`mirror-repeat`) and glTF/OpenGL codes (10497, 33648, 33071).
+    pub fn parse(s: &str) -> crate::Result<Self> {
+        match s.to_ascii_lowercase().replace('_', "-").as_str() {
+            "repeat" | "10497" => Ok(AddressMode::Repeat),
+            "mirror-repeat" | "mirrored-repeat" | "33648" => Ok(AddressMode::MirrorRepeat),
+            "clamp-to-edge" | "clamp" | "33071" => Ok(AddressMode::ClampToEdge),
+            "clamp-to-border" | "border" | "33069" => Ok(AddressMode::ClampToBorder),
+            other => Err(crate::Error::invalid(format!(
+                "unknown address mode '{other}' (expected repeat, mirror-repeat, clamp-to-edge or clamp-to-border)"
+            ))),
+        }
+    }
+}
+
+/// Everything that decides how a lookup filters, with wgpu's field names.
+///
+/// ```
+/// use texfilter::sampler::{Filter, SamplerDescriptor, MipmapFilter};
+/// let trilinear: SamplerDescriptor = Filter::Trilinear.sampler();
+/// assert_eq!(trilinear.mipmap_filter, MipmapFilter::Linear);
+/// assert_eq!(trilinear.anisotropy_clamp, 1);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct SamplerDescriptor {
+    /// Address mode along u.
+    pub address_mode_u: AddressMode,
+    /// Address mode along v.
+    pub address_mode_v: AddressMode,
+    /// Filter when lambda <= 0.
+    pub mag_filter: FilterMode,
+    /// Filter within a level when lambda > 0.
+    pub min_filter: FilterMode,
+    /// How levels are chosen and blended.
+    pub mipmap_filter: MipmapFilter,
+    /// Lowest level of detail (default 0).
+    pub lod_min_clamp: f32,
+    /// Highest level of detail (default 32).
+    pub lod_max_clamp: f32,
+    /// Added to lambda before clamping (default 0).
+    pub lod_bias: f32,
+    /// Largest anisotropy ratio filtered (1 = isotropic, up to 16).
+    pub anisotropy_clamp: u16,
+    /// Colour of texels outside the image with [`AddressMode::ClampToBorder`] (linear RGBA).
+    pub border_color: [f32; 4],
+    /// Scale-factor formula for lambda.
+    pub lod_formula: LodFormula,
+    /// Elliptical weighted average instead of the GPU-style probes
+    /// (`anisotropy_clamp` then bounds the ellipse's eccentricity).
+    pub ewa: bool,
+}
+
+impl Default for SamplerDescriptor {
+    fn default() -> Self {
+        SamplerDescriptor {
+            address_mode_u: AddressMode::Repeat,
+            address_mode_v: AddressMode::Repeat,
+            mag_filter: FilterMode::Linear,
+            min_filter: FilterMode::Linear,
+            mipmap_filter: MipmapFilter::Linear,
+            lod_min_clamp: 0.0,
+            lod_max_clamp: 32.0,
+            lod_bias: 0.0,
+            anisotropy_clamp: 1,
+            border_color: [0.0, 0.0, 0.0, 0.0],
+            lod_formula: LodFormula::Length,
+            ewa: false,
+        }
+    }
+}
+
+impl SamplerDescriptor {
+    /// Checks the ranges that the filters rely on.
+    pub fn validate(&self) -> crate::Result<()> {
+        if !(1..=16).contains(&self.anisotropy_clamp) {
+            return Err(crate::Error::invalid(format!(
+                "anisotropy_clamp {} out of range 1..=16",
+                self.anisotropy_clamp
+            )));
+        }
+        if !(self.lod_min_clamp <= self.lod_max_clamp) || !self.lod_bias.is_finite() {
+            return Err(crate::Error::invalid(format!(
+                "lod clamps [{}, {}] and bias {} must be ordered and finite",
+                self.lod_min_clamp, self.lod_max_clamp, self.lod_bias
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// A pixel's footprint in texture space: the sample point and its screen derivatives, all
+/// in normalized texture coordinates (1 = the texture's width or height).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Footprint {
+    /// Sample point.
+    pub uv: Vec2,
+    /// d(uv)/dx: change of uv one pixel to the right.
+    pub duv_dx: Vec2,
+    /// d(uv)/dy: change of uv one pixel down.
+    pub duv_dy: Vec2,
+}
+
+/// The result of a lookup.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// Filtered linear RGBA.
+    pub color: Vec4,
+    /// Texels fetched to make it (the cost measure).
+    pub texels: u32,
+    /// The level of detail used (continuous; 0 when magnifying), for the mip-level views.
+    pub lod: f32,
+}
+
+/// Filters `texture` over `footprint` as `sampler` says (GLSL `textureGrad`).
+///
+/// ```
+/// use glam::Vec2;
+/// use texfilter::sampler::{sample, Filter, Footprint};
+/// use texfilter::texture::Texture;
+/// let tex = Texture::checker_default();
+/// // A footprint 8 texels wide: the 8x8 squares average to grey at level 3.
+/// let fp = Footprint { uv: Vec2::splat(0.3), duv_dx: Vec2::new(8.0 / 512.0, 0.0), duv_dy: Vec2::new(0.0, 8.0 / 512.0) };
+/// let s = sample(&tex, &Filter::Trilinear.sampler(), &fp);
+/// assert!((s.lod - 3.0).abs() < 1e-5);
+/// assert_eq!(s.texels, 4); // lambda exactly 3: one bilinear lookup
+/// ```
+pub fn sample(texture: &Texture, sampler: &SamplerDescriptor, footprint: &Footprint) -> Sample {
+    if sampler.ewa {
+        return ewa::sample_ewa(texture, sampler, footprint);
+    }
+    if sampler.anisotropy_clamp > 1 && sampler.mipmap_filter != MipmapFilter::None {
+        return sample_anisotropic(texture, sampler, footprint);
+    }
+    let (rho_x, rho_y) = scale_factors(texture, footprint, sampler.lod_formula);
+    let lambda = level_of_detail(rho_x.max(rho_y), sampler);
+    sample_at_lod(texture, sampler, footprint.uv, lambda)
+}
+
+/// Filters at an explicit level of detail (GLSL `textureLod`): `lod` is lambda before the
+/// sampler's bias and clamps.
+pub fn sample_level(texture: &Texture, sampler: &SamplerDescriptor, uv: Vec2, lod: f32) -> Sample {
+    let lambda = lod::bias_and_clamp(lod, sampler);
+    sample_at_lod(texture, sampler, uv, lambda)
+}
+
+/// Isotropic lookup at a final lambda: the magnification/minification switch, then the
+/// mip mode's level choice.
+fn sample_at_lod(texture: &Texture, sampler: &SamplerDescriptor, uv: Vec2, lambda: f32) -> Sample {
+    if !(lambda > 0.0) {
+        // Magnification (also NaN lambda, e.g. zero derivatives): level 0.
+        let (color, texels) = level::filter(texture, 0, sampler, sampler.mag_filter, uv);
+        return Sample {
+            color,
+            texels,
+            lod: 0.0,
+        };
+    }
+    let last = texture.level_count() - 1;
+    match sampler.mipmap_filter {
+        MipmapFilter::None => {
+            let (color, texels) = level::filter(texture, 0, sampler, sampler.min_filter, uv);
+            Sample {
+                color,
+                texels,
+                lod: 0.0,
+            }
+        }
+        MipmapFilter::Nearest => {
+            let d = lod::nearest_level(lambda, last);
+            let (color, texels) = level::filter(texture, d, sampler, sampler.min_filter, uv);
+            Sample {
+                color,
+                texels,
+                lod: d as f32,
+            }
+        }
+        MipmapFilter::Linear => {
+            let (hi, lo, delta) = lod::linear_levels(lambda, last);
+            let (c_hi, n_hi) = level::filter(texture, hi, sampler, sampler.min_filter, uv);
+            if delta == 0.0 || lo == hi {
+                return Sample {
+                    color: c_hi,
+                    texels: n_hi,
+                    lod: lambda.min(last as f32),
+                };
+            }
+            let (c_lo, n_lo) = level::filter(texture, lo, sampler, sampler.min_filter, uv);
+            Sample {
+                color: c_hi.lerp(c_lo, delta),
+                texels: n_hi + n_lo,
+                lod: lambda.min(last as f32),
+            }
+        }
+    }
+}
+
+/// GPU-style anisotropic filtering (EXT_texture_filter_anisotropic).
+///
+/// The footprint's longer derivative vector is the major axis. N = min(ceil(Pmax/Pmin),
+/// anisotropy_clamp) probes lie on it at uv + major * (i/(N+1) - 1/2), i = 1..N, each an
+/// isotropic lookup at lambda = log2(Pmax/N); they weigh equally. Works for any direction
+/// of anisotropy, because the probes follow the derivative vector itself.
+fn sample_anisotropic(
+    texture: &Texture,
+    sampler: &SamplerDescriptor,
+    footprint: &Footprint,
+) -> Sample {
+    let size = Vec2::new(texture.width() as f32, texture.height() as f32);
+    let (px, py) = ((footprint.duv_dx * size).length(), (footprint.duv_dy * size).length());
+    let (p_max, p_min, major) = if px >= py {
+        (px, py, footprint.duv_dx)
+    } else {
+        (py, px, footprint.duv_dy)
+    };
+    let n = anisotropic_probe_count(p_max, p_min, sampler.anisotropy_clamp);
+    let lambda = level_of_detail(p_max / n as f32, sampler);
+    let mut color = Vec4::ZERO;
+    let mut texels = 0;
+    let mut lod = 0.0;
+    for i in 1..=n {
+        let t = i as f32 / (n + 1) as f32 - 0.5;
+        let s = sample_at_lod(texture, sampler, footprint.uv + major * t, lambda);
+        color += s.color;
+        texels += s.texels;
+        lod = s.lod;
+    }
+    Sample {
+        color: color / n as f32,
+        texels,
+        lod,
+    }
+}
+
+/// N of EXT_texture_filter_anisotropic: min(ceil(Pmax/Pmin), max_anisotropy), at least 1.
+pub fn anisotropic_probe_count(p_max: f32, p_min: f32, max_anisotropy: u16) -> u32 {
+    let max = max_anisotropy.max(1) as u32;
+    if !(p_max > 0.0) || !p_max.is_finite() {
+        return 1;
+    }
+    if !(p_min > 0.0) {
+        return max;
+    }
+    let ratio = (p_max / p_min).ceil();
+    if ratio >= max as f32 {
+        max
+    } else {
+        (ratio as u32).max(1)
+    }
+}
+
+#[cfg(test)]
+mod tests;

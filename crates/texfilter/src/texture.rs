@@ -1,0 +1,475 @@
+//! Textures: linear-light texel storage, the mip pyramid and its construction.
+//!
+//! Storage decision: every level keeps texels as linear `f32` RGBA (16 bytes a texel).
+//! 8-bit sRGB storage would need a decode per fetch (a table lookup per channel) and could
+//! not hold the pyramid's averaged values without re-quantizing them; f32 makes every
+//! fetch one aligned 16-byte load, and the pyramid costs 4/3 of level 0 either way.
+
+use std::path::Path;
+
+use glam::Vec4;
+
+use crate::color::{rgba8_to_linear, ColorSpace};
+use crate::{Error, Result};
+
+/// Largest texture side accepted by default (configurable through [`TextureLimits`]).
+pub const DEFAULT_MAX_TEXTURE_SIDE: u32 = 16384;
+
+/// One level of a mip pyramid: a `width` x `height` grid of linear RGBA texels, row 0 at the
+/// top of the image (texture coordinate v = 0).
+#[derive(Clone, Debug)]
+pub struct Level {
+    width: u32,
+    height: u32,
+    texels: Vec<Vec4>,
+}
+
+impl Level {
+    /// A level from row-major texels. Errors if the sizes disagree or a side is zero.
+    pub fn new(width: u32, height: u32, texels: Vec<Vec4>) -> Result<Self> {
+        if width == 0 || height == 0 {
+            return Err(Error::invalid(format!(
+                "texture size {width}x{height}: both sides must be at least 1"
+            )));
+        }
+        if texels.len() != width as usize * height as usize {
+            return Err(Error::invalid(format!(
+                "texture of {width}x{height} needs {} texels, got {}",
+                width as usize * height as usize,
+                texels.len()
+            )));
+        }
+        Ok(Level {
+            width,
+            height,
+            texels,
+        })
+    }
+
+    /// Width in texels.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Height in texels.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// The texel at (x, y); both must be in range.
+    #[inline(always)]
+    pub fn texel(&self, x: u32, y: u32) -> Vec4 {
+        debug_assert!(x < self.width && y < self.height);
+        // SAFETY-free fast path: the index is in range by the callers' address handling.
+        self.texels[y as usize * self.width as usize + x as usize]
+    }
+
+    /// All texels, row-major.
+    pub fn texels(&self) -> &[Vec4] {
+        &self.texels
+    }
+
+    /// Mean of all texels (in f64 to keep the pyramid's mean checks meaningful).
+    pub fn mean(&self) -> [f64; 4] {
+        let mut s = [0.0f64; 4];
+        for t in &self.texels {
+            for (c, v) in s.iter_mut().zip(t.to_array()) {
+                *c += v as f64;
+            }
+        }
+        let n = self.texels.len() as f64;
+        s.map(|c| c / n)
+    }
+}
+
+/// How each mip level is made from the one above it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DownsampleFilter {
+    /// Area-weighted box: 2x2 averaging, with exact fractional weights for odd sizes.
+    /// Preserves the mean of every level.
+    #[default]
+    Box,
+    /// Lanczos (a = 3) scaled to the reduction: sharper levels, slight ringing, negative
+    /// lobes clamped at zero.
+    Lanczos3,
+}
+
+impl std::str::FromStr for DownsampleFilter {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "box" => Ok(DownsampleFilter::Box),
+            "lanczos" | "lanczos3" => Ok(DownsampleFilter::Lanczos3),
+            other => Err(Error::invalid(format!(
+                "unknown downsample filter '{other}' (expected box or lanczos3)"
+            ))),
+        }
+    }
+}
+
+/// Limits applied when loading textures from files.
+#[derive(Clone, Copy, Debug)]
+pub struct TextureLimits {
+    /// Largest width or height accepted.
+    pub max_side: u32,
+}
+
+impl Default for TextureLimits {
+    fn default() -> Self {
+        TextureLimits {
+            max_side: DEFAULT_MAX_TEXTURE_SIDE,
+        }
+    }
+}
+
+/// A texture with its full mip pyramid, level 0 first, down to 1x1.
+///
+/// ```
+/// use texfilter::texture::Texture;
+/// let checker = Texture::checker_default();
+/// assert_eq!((checker.width(), checker.height()), (512, 512));
+/// assert_eq!(checker.level_count(), 10); // 512, 256, ..., 1
+/// ```
+#[derive(Clone, Debug)]
+pub struct Texture {
+    levels: Vec<Level>,
+    color_space: ColorSpace,
+}
+
+impl Texture {
+    /// Builds the pyramid of `base` with `filter`.
+    pub fn from_level(base: Level, color_space: ColorSpace, filter: DownsampleFilter) -> Self {
+        let mut levels = vec![base];
+        while let Some(next) = next_level(levels.last().expect("non-empty"), filter) {
+            levels.push(next);
+        }
+        Texture {
+            levels,
+            color_space,
+        }
+    }
+
+    /// A texture from 8-bit RGBA data, decoded per `color_space`, box pyramid.
+    pub fn from_rgba8(img: &image::RgbaImage, color_space: ColorSpace) -> Result<Self> {
+        let texels = img
+            .pixels()
+            .map(|p| rgba8_to_linear(p.0, color_space))
+            .collect();
+        let base = Level::new(img.width(), img.height(), texels)?;
+        Ok(Texture::from_level(base, color_space, DownsampleFilter::Box))
+    }
+
+    /// Loads an image file (anything the `image` crate decodes: PNG, JPEG, ...).
+    ///
+    /// Errors name the file: missing, unreadable, corrupt, empty, or above `limits`.
+    pub fn load(
+        path: &Path,
+        color_space: ColorSpace,
+        filter: DownsampleFilter,
+        limits: TextureLimits,
+    ) -> Result<Self> {
+        let reader = image::ImageReader::open(path)
+            .map_err(|e| Error::file(path, format!("cannot open texture: {e}")))?
+            .with_guessed_format()
+            .map_err(|e| Error::file(path, format!("cannot read texture: {e}")))?;
+        let (w, h) = reader
+            .into_dimensions()
+            .map_err(|e| Error::file(path, format!("not a readable image: {e}")))?;
+        check_size(path, w, h, limits)?;
+        let img = image::ImageReader::open(path)
+            .and_then(|r| r.with_guessed_format())
+            .map_err(|e| Error::file(path, format!("cannot read texture: {e}")))?
+            .decode()
+            .map_err(|e| Error::file(path, format!("not a readable image: {e}")))?;
+        let rgba = img.to_rgba8();
+        let texels = rgba
+            .pixels()
+            .map(|p| rgba8_to_linear(p.0, color_space))
+            .collect();
+        let base = Level::new(rgba.width(), rgba.height(), texels)
+            .map_err(|e| Error::file(path, e))?;
+        Ok(Texture::from_level(base, color_space, filter))
+    }
+
+    /// A checkerboard: `size` x `size` texels, squares of `square` texels, texel (0,0) in
+    /// `a`. Colours are 8-bit RGBA in `color_space`.
+    pub fn checker(
+        size: u32,
+        square: u32,
+        a: [u8; 4],
+        b: [u8; 4],
+        color_space: ColorSpace,
+    ) -> Result<Self> {
+        if size == 0 || square == 0 {
+            return Err(Error::invalid("checker size and square size must be at least 1"));
+        }
+        let img = image::RgbaImage::from_fn(size, size, |x, y| {
+            image::Rgba(if ((x / square) + (y / square)) % 2 == 0 {
+                a
+            } else {
+                b
+            })
+        });
+        Texture::from_rgba8(&img, color_space)
+    }
+
+    /// The `checker` texture of DESIGN.md: 512x512, 8x8-texel black and white squares,
+    /// texel (0,0) white, sRGB.
+    pub fn checker_default() -> Self {
+        Self::checker_default_in(ColorSpace::Srgb)
+    }
+
+    /// [`Texture::checker_default`] in the given colour space.
+    pub fn checker_default_in(color_space: ColorSpace) -> Self {
+        Texture::checker(512, 8, [255; 4], [0, 0, 0, 255], color_space)
+            .expect("valid constant parameters")
+    }
+
+    /// Level `i` (0 is the full-resolution image).
+    pub fn level(&self, i: usize) -> &Level {
+        &self.levels[i]
+    }
+
+    /// Number of levels, down to 1x1.
+    pub fn level_count(&self) -> usize {
+        self.levels.len()
+    }
+
+    /// Width of level 0.
+    pub fn width(&self) -> u32 {
+        self.levels[0].width
+    }
+
+    /// Height of level 0.
+    pub fn height(&self) -> u32 {
+        self.levels[0].height
+    }
+
+    /// How the texture's 8-bit source values were decoded.
+    pub fn color_space(&self) -> ColorSpace {
+        self.color_space
+    }
+
+    /// Bytes held by all levels' texels.
+    pub fn bytes(&self) -> usize {
+        self.levels
+            .iter()
+            .map(|l| l.texels.len() * std::mem::size_of::<Vec4>())
+            .sum()
+    }
+}
+
+fn check_size(path: &Path, w: u32, h: u32, limits: TextureLimits) -> Result<()> {
+    if w == 0 || h == 0 {
+        return Err(Error::file(path, format!("empty image ({w}x{h})")));
+    }
+    if w > limits.max_side || h > limits.max_side {
+        return Err(Error::file(
+            path,
+            format!(
+                "texture is {w}x{h}, above the limit of {} per side",
+                limits.max_side
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The next smaller level (sides halved, rounded down, at least 1), or `None` at 1x1.
+fn next_level(level: &Level, filter: DownsampleFilter) -> Option<Level> {
+    if level.width == 1 && level.height == 1 {
+        return None;
+    }
+    let w = (level.width / 2).max(1);
+    let h = (level.height / 2).max(1);
+    // Separable: reduce rows first, then columns.
+    let taps_x = reduction_taps(level.width, w, filter);
+    let taps_y = reduction_taps(level.height, h, filter);
+    let mut horizontal = vec![Vec4::ZERO; w as usize * level.height as usize];
+    for y in 0..level.height as usize {
+        let row = &level.texels[y * level.width as usize..][..level.width as usize];
+        for (x, taps) in taps_x.iter().enumerate() {
+            horizontal[y * w as usize + x] = apply_taps(taps, |i| row[i]);
+        }
+    }
+    let mut texels = vec![Vec4::ZERO; w as usize * h as usize];
+    for (y, taps) in taps_y.iter().enumerate() {
+        for x in 0..w as usize {
+            texels[y * w as usize + x] = apply_taps(taps, |i| horizontal[i * w as usize + x]);
+        }
+    }
+    if filter != DownsampleFilter::Box {
+        for t in &mut texels {
+            *t = t.max(Vec4::ZERO);
+        }
+    }
+    Some(Level {
+        width: w,
+        height: h,
+        texels,
+    })
+}
+
+fn apply_taps(taps: &[(usize, f32)], fetch: impl Fn(usize) -> Vec4) -> Vec4 {
+    taps.iter().fold(Vec4::ZERO, |acc, &(i, w)| acc + fetch(i) * w)
+}
+
+/// For each of `dst` output texels, the input texels and weights that make it.
+///
+/// Box: output texel i covers input interval [i*r, (i+1)*r) with r = src/dst, and each input
+/// texel weighs by its overlap with that interval, divided by r. Every input texel's
+/// weights over all outputs sum to 1/r, so the mean is preserved exactly (up to rounding).
+fn reduction_taps(src: u32, dst: u32, filter: DownsampleFilter) -> Vec<Vec<(usize, f32)>> {
+    let r = src as f64 / dst as f64;
+    (0..dst)
+        .map(|i| match filter {
+            DownsampleFilter::Box => {
+                let (lo, hi) = (i as f64 * r, (i + 1) as f64 * r);
+                let first = lo.floor() as usize;
+                let last = (hi.ceil() as usize).min(src as usize);
+                (first..last)
+                    .filter_map(|j| {
+                        let overlap = (hi.min(j as f64 + 1.0) - lo.max(j as f64)).max(0.0);
+                        (overlap > 0.0).then_some((j, (overlap / r) as f32))
+                    })
+                    .collect()
+            }
+            DownsampleFilter::Lanczos3 => lanczos_taps(src, i, r),
+        })
+        .collect()
+}
+
+fn lanczos_taps(src: u32, i: u32, r: f64) -> Vec<(usize, f32)> {
+    const A: f64 = 3.0;
+    let centre = (i as f64 + 0.5) * r;
+    let support = A * r.max(1.0);
+    let first = (centre - support).floor().max(0.0) as usize;
+    let last = ((centre + support).ceil() as usize).min(src as usize);
+    let sinc = |x: f64| {
+        if x.abs() < 1e-9 {
+            1.0
+        } else {
+            (std::f64::consts::PI * x).sin() / (std::f64::consts::PI * x)
+        }
+    };
+    let mut taps: Vec<(usize, f64)> = (first..last)
+        .filter_map(|j| {
+            let x = (j as f64 + 0.5 - centre) / r.max(1.0);
+            (x.abs() < A).then(|| (j, sinc(x) * sinc(x / A)))
+        })
+        .collect();
+    let sum: f64 = taps.iter().map(|t| t.1).sum();
+    for t in &mut taps {
+        t.1 /= sum;
+    }
+    taps.into_iter().map(|(j, w)| (j, w as f32)).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn level_from_fn(w: u32, h: u32, f: impl Fn(u32, u32) -> Vec4) -> Level {
+        let texels = (0..h)
+            .flat_map(|y| (0..w).map(move |x| (x, y)))
+            .map(|(x, y)| f(x, y))
+            .collect();
+        Level::new(w, h, texels).unwrap()
+    }
+
+    fn pseudo_random(x: u32, y: u32) -> Vec4 {
+        let h = |k: u32| {
+            let v = x
+                .wrapping_mul(73856093)
+                .wrapping_add(y.wrapping_mul(19349663))
+                .wrapping_add(k.wrapping_mul(83492791));
+            (v.wrapping_mul(2654435761) >> 8) as f32 / (1u32 << 24) as f32
+        };
+        Vec4::new(h(1), h(2), h(3), h(4))
+    }
+
+    #[test]
+    fn mean_is_preserved_on_every_level() {
+        for (w, h) in [(8, 8), (5, 3), (1, 7), (640, 480), (7, 1), (33, 17)] {
+            let tex = Texture::from_level(
+                level_from_fn(w, h, pseudo_random),
+                ColorSpace::Linear,
+                DownsampleFilter::Box,
+            );
+            let base = tex.level(0).mean();
+            let last = tex.level(tex.level_count() - 1);
+            assert_eq!((last.width(), last.height()), (1, 1), "{w}x{h} ends at 1x1");
+            for i in 1..tex.level_count() {
+                let m = tex.level(i).mean();
+                for c in 0..4 {
+                    assert!(
+                        (m[c] - base[c]).abs() < 1e-5,
+                        "{w}x{h} level {i} channel {c}: mean {} vs {}",
+                        m[c],
+                        base[c]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn level_sizes_halve_rounding_down() {
+        let tex = Texture::from_level(
+            level_from_fn(5, 3, pseudo_random),
+            ColorSpace::Linear,
+            DownsampleFilter::Box,
+        );
+        let sizes: Vec<_> = (0..tex.level_count())
+            .map(|i| (tex.level(i).width(), tex.level(i).height()))
+            .collect();
+        assert_eq!(sizes, vec![(5, 3), (2, 1), (1, 1)]);
+    }
+
+    #[test]
+    fn power_of_two_level_is_plain_2x2_average() {
+        let l = level_from_fn(2, 2, |x, y| Vec4::splat((x + 2 * y) as f32));
+        let tex = Texture::from_level(l, ColorSpace::Linear, DownsampleFilter::Box);
+        assert_eq!(tex.level(1).texel(0, 0), Vec4::splat(1.5));
+    }
+
+    #[test]
+    fn srgb_checker_averages_to_188_not_128() {
+        // A 1-texel black/white checker: level 1 is the linear mean 0.5, which is sRGB 188.
+        let tex = Texture::checker(4, 1, [255; 4], [0, 0, 0, 255], ColorSpace::Srgb).unwrap();
+        let v = tex.level(1).texel(0, 0);
+        assert_eq!(crate::color::encode_u8(v.x, ColorSpace::Srgb), 188);
+        let lin = Texture::checker(4, 1, [255; 4], [0, 0, 0, 255], ColorSpace::Linear).unwrap();
+        let v = lin.level(1).texel(0, 0);
+        assert_eq!(crate::color::encode_u8(v.x, ColorSpace::Linear), 128);
+    }
+
+    #[test]
+    fn lanczos_keeps_constant_and_stays_close_to_mean() {
+        let l = level_from_fn(37, 20, |_, _| Vec4::splat(0.25));
+        let tex = Texture::from_level(l, ColorSpace::Linear, DownsampleFilter::Lanczos3);
+        for i in 0..tex.level_count() {
+            for t in tex.level(i).texels() {
+                assert!((t.x - 0.25).abs() < 1e-5);
+            }
+        }
+    }
+
+    #[test]
+    fn the_design_checker_is_exact() {
+        let tex = Texture::checker_default_in(ColorSpace::Linear);
+        let l = tex.level(0);
+        assert_eq!(l.texel(0, 0), Vec4::ONE);
+        assert_eq!(l.texel(7, 7), Vec4::ONE);
+        assert_eq!(l.texel(8, 0), Vec4::new(0.0, 0.0, 0.0, 1.0));
+        assert_eq!(l.texel(8, 8), Vec4::ONE);
+        assert_eq!(l.texel(511, 0), Vec4::new(0.0, 0.0, 0.0, 1.0));
+    }
+
+    #[test]
+    fn zero_sized_levels_are_rejected() {
+        assert!(Level::new(0, 4, vec![]).is_err());
+        assert!(Level::new(2, 2, vec![Vec4::ZERO; 3]).is_err());
+    }
+}
