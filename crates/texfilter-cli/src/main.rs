@@ -1,1 +1,42 @@
-fn main(){}
+//! The `texfilter` command line: a thin layer over the library. Raw flags are validated
+//! into the library's typed options in one place ([`args`]); `main` maps errors to exit
+//! codes (2 for bad input, 1 for failures while writing).
+
+mod args;
+mod render;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Texture filtering done right: render textured triangles with any filter, compare the
+/// filters against a supersampled reference, measure their cost.
+#[derive(Parser)]
+#[command(name = "texfilter", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene with one filter (or a visualization of it) to a PNG.
+    Render(render::RenderArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Render(a) => render::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("texfilter: error: {e:#}");
+            match e.downcast_ref::<texfilter::Error>() {
+                Some(texfilter::Error::Io { .. }) => ExitCode::from(1),
+                _ => ExitCode::from(2),
+            }
+        }
+    }
+}

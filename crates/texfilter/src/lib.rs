@@ -21,6 +21,8 @@ pub mod mesh;
 pub mod pipeline;
 pub mod raster;
 pub mod sampler;
+pub mod scene;
 pub mod texture;
+pub mod viz;
 
 pub use error::{Error, Result};
