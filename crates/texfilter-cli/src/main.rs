@@ -3,6 +3,9 @@
 //! codes (2 for bad input, 1 for failures while writing).
 
 mod args;
+mod bench;
+mod compare;
+mod demo;
 mod render;
 
 use std::process::ExitCode;
@@ -22,12 +25,21 @@ struct Cli {
 enum Command {
     /// Render a scene with one filter (or a visualization of it) to a PNG.
     Render(render::RenderArgs),
+    /// Render every filter and the supersampled reference of a scene; write the report.
+    Compare(compare::CompareArgs),
+    /// The lecture's figure set on the grazing plane, with metrics: the main job.
+    Demo(demo::DemoArgs),
+    /// Time whole frames per filter (median of repeated frames).
+    Bench(bench::BenchArgs),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(a) => render::run(a),
+        Command::Compare(a) => compare::run(a),
+        Command::Demo(a) => demo::run(a),
+        Command::Bench(a) => bench::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
