@@ -1,11 +1,196 @@
-//! `texfilter bench` (stub: to be written).
+//! `texfilter bench`: time whole frames per filter, the way a GL benchmark times a driver.
+//!
+//! A frame is clear + rasterize + shade + resolve: the scene is loaded, its texture decoded
+//! and its mip pyramid built once, before timing (as a GL driver's texture upload), then
+//! `frame.render()` runs `warmup` times untimed and `frames` times timed. The median is
+//! reported because a shared machine's outliers (another process, a page fault storm) only
+//! ever make frames slower; the median ignores them where the mean would not.
+//!
+//! Threads come from a pool built for this run (`--threads`), never the global one, so the
+//! count is exactly what was asked for and one process could bench several counts.
 
-use anyhow::Result;
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result};
 use clap::Args;
+use texfilter::sampler::Filter;
+use texfilter::scene::{RenderOptions, Scene};
+
+use crate::args::SceneArgs;
 
 #[derive(Args, Debug)]
-pub struct BenchArgs {}
+pub struct BenchArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Comma-separated filters to time [default: every filter].
+    #[arg(long)]
+    pub filters: Option<String>,
+    /// Worker threads [default: all cores].
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Timed frames per filter (the median of these is reported).
+    #[arg(long, default_value_t = 10)]
+    pub frames: u32,
+    /// Untimed frames per filter before timing (caches, page faults, CPU clocks).
+    #[arg(long, default_value_t = 2)]
+    pub warmup: u32,
+    /// Print one JSON array instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
 
-pub fn run(_a: BenchArgs) -> Result<()> {
-    anyhow::bail!("texfilter bench is not written yet")
+/// One filter's measurement; the first six fields are the documented JSON keys.
+#[derive(Debug, serde::Serialize)]
+pub struct BenchResult {
+    pub filter: String,
+    pub median_ms: f64,
+    pub mpix_per_s: f64,
+    /// Texels fetched per pixel, averaged over the whole image (sky pixels fetch none).
+    pub texels_per_pixel: f64,
+    pub threads: usize,
+    pub frames: u32,
+    pub min_ms: f64,
+    pub max_ms: f64,
+    pub warmup: u32,
+    pub width: u32,
+    pub height: u32,
+    pub scene: String,
+    pub color: String,
+}
+
+pub fn run(a: BenchArgs) -> Result<()> {
+    let filters = match &a.filters {
+        Some(list) => Filter::parse_list(list)?,
+        None => Filter::ALL.to_vec(),
+    };
+    if filters.is_empty() {
+        anyhow::bail!(texfilter::Error::invalid("--filters names no filter"));
+    }
+    if a.frames == 0 {
+        anyhow::bail!(texfilter::Error::invalid("--frames must be at least 1"));
+    }
+    let threads = match a.threads {
+        Some(0) => anyhow::bail!(texfilter::Error::invalid("--threads must be at least 1")),
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let (scene, (w, h)) = a.scene.load()?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .context("cannot start the worker threads")?;
+    let mut results = Vec::with_capacity(filters.len());
+    for &filter in &filters {
+        results.push(pool.install(|| bench_filter(&scene, filter, (w, h), &a, threads))?);
+    }
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&results)?);
+    } else {
+        print!("{}", table(&results));
+    }
+    Ok(())
+}
+
+/// Builds the frame once, then renders it `warmup + frames` times, timing the last
+/// `frames`. Runs on the current rayon pool (the caller installs it); `threads` is that
+/// pool's size, for the record.
+fn bench_filter(
+    scene: &Scene,
+    filter: Filter,
+    (w, h): (u32, u32),
+    a: &BenchArgs,
+    threads: usize,
+) -> Result<BenchResult> {
+    let opts = RenderOptions::new(w, h, filter.sampler());
+    let frame = scene.frame(&opts)?;
+    for _ in 0..a.warmup {
+        std::hint::black_box(frame.render());
+    }
+    let mut times = Vec::with_capacity(a.frames as usize);
+    let mut last = None;
+    for _ in 0..a.frames {
+        let start = Instant::now();
+        let image = frame.render();
+        times.push(start.elapsed());
+        // Freeing the image is outside the timed span: a GL framebuffer is reused, not freed.
+        last = Some(std::hint::black_box(image));
+    }
+    let image = last.expect("frames >= 1");
+    let median_ms = ms(median(&mut times));
+    Ok(BenchResult {
+        filter: filter.to_string(),
+        median_ms,
+        mpix_per_s: (w as f64 * h as f64) / (median_ms * 1e3),
+        texels_per_pixel: image.mean_texels(None),
+        threads,
+        frames: a.frames,
+        min_ms: ms(*times.iter().min().expect("frames >= 1")),
+        max_ms: ms(*times.iter().max().expect("frames >= 1")),
+        warmup: a.warmup,
+        width: w,
+        height: h,
+        scene: scene.name.clone(),
+        color: a.scene.color.to_ascii_lowercase(),
+    })
+}
+
+/// The median (mean of the middle two for an even count). `times` must not be empty.
+fn median(times: &mut [Duration]) -> Duration {
+    times.sort();
+    let n = times.len();
+    if n % 2 == 1 {
+        times[n / 2]
+    } else {
+        (times[n / 2 - 1] + times[n / 2]) / 2
+    }
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1e3
+}
+
+/// The human-readable table: one row per filter, columns aligned.
+fn table(results: &[BenchResult]) -> String {
+    let Some(first) = results.first() else {
+        return String::new();
+    };
+    let mut out = format!(
+        "{} {}x{}, {} colour, {} threads, median of {} frames after {} warm-up\n",
+        first.scene,
+        first.width,
+        first.height,
+        first.color,
+        first.threads,
+        first.frames,
+        first.warmup
+    );
+    let name_w = results
+        .iter()
+        .map(|r| r.filter.len())
+        .max()
+        .unwrap_or(6)
+        .max(6);
+    out += &format!(
+        "{:<name_w$}  {:>10}  {:>10}  {:>10}  {:>10}\n",
+        "filter", "median ms", "min ms", "Mpix/s", "texels/px"
+    );
+    for r in results {
+        out += &format!(
+            "{:<name_w$}  {:>10.2}  {:>10.2}  {:>10.1}  {:>10.2}\n",
+            r.filter, r.median_ms, r.min_ms, r.mpix_per_s, r.texels_per_pixel
+        );
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn median_of_odd_and_even_counts() {
+        let d = Duration::from_millis;
+        assert_eq!(median(&mut [d(5), d(1), d(3)]), d(3));
+        assert_eq!(median(&mut [d(4), d(1), d(2), d(100)]), d(3));
+    }
 }
