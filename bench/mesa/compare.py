@@ -1,0 +1,201 @@
+#!/usr/bin/env python3
+"""texfilter against Mesa (llvmpipe and softpipe) on the grazing plane, in one run.
+
+For every GL filter mode, and interleaved so that a change of machine load hits both
+sides alike: `texfilter bench --json --color linear` for the matching filter, then
+`glbench` (our OpenGL program) under GALLIUM_DRIVER=llvmpipe and =softpipe. Then
+`texfilter render --color linear` of each filter, and `imgdiff` of each texfilter image
+against Mesa's. Prints one Markdown table (texfilter and Mesa side by side per mode, the
+ratios, the image differences) and the issue-5 targets with their ratios; writes the same
+to OUT/table.md and every number to OUT/results.json, the images to OUT/*.png.
+
+Ratios are texfilter's median frame time over Mesa's: below 1 means texfilter is faster.
+Colour is linear on both sides (GL's RGBA8 texture is plain numbers; its mipmaps are box
+averages of the stored values, as texfilter's are in linear mode).
+
+Run through run.sh, which installs Mesa, builds glbench/imgdiff and texfilter first.
+Standard library only.
+"""
+
+import argparse
+import datetime
+import json
+import os
+import platform
+import subprocess
+import sys
+
+# (GL mode for glbench, texfilter filter, label). EWA has no GL mode: it is set against
+# GL's best, 16x anisotropic.
+MODES = [
+    ("nearest", "nearest", "GL_NEAREST"),
+    ("linear", "bilinear", "GL_LINEAR"),
+    ("linear_mipmap_nearest", "bilinear-mip-nearest", "GL_LINEAR_MIPMAP_NEAREST"),
+    ("linear_mipmap_linear", "trilinear", "GL_LINEAR_MIPMAP_LINEAR"),
+    ("aniso16", "aniso16", "GL_LINEAR_MIPMAP_LINEAR + MAX_ANISOTROPY 16"),
+    ("aniso16", "ewa", "(EWA vs GL's 16x anisotropic)"),
+]
+DRIVERS = ["llvmpipe", "softpipe"]
+
+
+def fail(msg):
+    print(f"compare.py: {msg}", file=sys.stderr)
+    sys.exit(2)
+
+
+def run_json(cmd, env=None):
+    """Runs `cmd`, returns its stdout parsed as JSON; exits with the command's stderr on failure."""
+    p = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    if p.returncode != 0:
+        fail(f"{' '.join(cmd)} failed ({p.returncode}):\n{p.stderr}")
+    try:
+        return json.loads(p.stdout)
+    except json.JSONDecodeError:
+        fail(f"{' '.join(cmd)} printed no JSON:\n{p.stdout}")
+
+
+def texfilter_bench(a, filt):
+    cmd = [a.texfilter, "bench", "--scene", "grazing-plane", "--size", a.size, "--color", "linear",
+           "--filters", filt, "--frames", str(a.frames), "--warmup", str(a.warmup), "--json"]
+    if a.threads:
+        cmd += ["--threads", str(a.threads)]
+    return run_json(cmd)[0]
+
+
+def mesa_bench(a, mode, driver, out_png):
+    env = dict(os.environ, GALLIUM_DRIVER=driver)
+    if a.threads:
+        env["LP_NUM_THREADS"] = str(a.threads)
+    frames, warmup = (a.frames, a.warmup) if driver == "llvmpipe" else (a.softpipe_frames, 1)
+    r = run_json([a.glbench, "--mode", mode, "--size", a.size, "--frames", str(frames),
+                  "--warmup", str(warmup), "--out", out_png], env)
+    if driver not in r["renderer"]:
+        fail(f"asked Mesa for {driver} but GL_RENDERER is '{r['renderer']}'")
+    return r
+
+
+def texfilter_render(a, filt, out_png):
+    p = subprocess.run([a.texfilter, "render", "--scene", "grazing-plane", "--size", a.size,
+                        "--color", "linear", "--filter", filt, "-o", out_png],
+                       capture_output=True, text=True)
+    if p.returncode != 0:
+        fail(f"texfilter render --filter {filt} failed:\n{p.stderr}")
+
+
+def machine():
+    model = "unknown CPU"
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    model = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return f"{os.cpu_count()} cores ({model}), {platform.system()} {platform.release()}"
+
+
+def write_atomic(path, text):
+    """Writes through a temporary file and a rename: no half-written file on failure."""
+    tmp = f"{path}.{os.getpid()}.tmp"
+    with open(tmp, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
+def git_commit():
+    root = os.path.dirname(os.path.abspath(__file__))
+    p = subprocess.run(["git", "-C", root, "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
+    return p.stdout.strip() or "unknown"
+
+
+def measure(a):
+    os.makedirs(a.out, exist_ok=True)
+    rows, mesa_cache = [], {}
+    for mode, filt, label in MODES:
+        print(f"  {label}: texfilter {filt} ...", file=sys.stderr)
+        tf = texfilter_bench(a, filt)
+        mesa = {}
+        for driver in DRIVERS:
+            key = (mode, driver)
+            if key not in mesa_cache:  # EWA reuses the aniso16 runs measured just before it
+                print(f"  {label}: Mesa {driver} ...", file=sys.stderr)
+                png = os.path.join(a.out, f"mesa-{driver}-{mode}.png")
+                mesa_cache[key] = dict(mesa_bench(a, mode, driver, png), png=png)
+            mesa[driver] = mesa_cache[key]
+        rows.append({"mode": mode, "label": label, "filter": filt, "texfilter": tf, "mesa": mesa})
+    for row in rows:
+        png = os.path.join(a.out, f"texfilter-{row['filter']}.png")
+        texfilter_render(a, row["filter"], png)
+        row["texfilter"]["png"] = png
+        row["diff"] = {d: run_json([a.imgdiff, png, row["mesa"][d]["png"]]) for d in DRIVERS}
+    return rows
+
+
+def table(rows):
+    head = ["mode (GL)", "texfilter", "texfilter ms", "llvmpipe ms", "tf/llvmpipe", "softpipe ms",
+            "tf/softpipe", "diff vs llvmpipe max/mean", "diff vs softpipe max/mean"]
+    body = []
+    for r in rows:
+        t = r["texfilter"]["median_ms"]
+        lp, sp = r["mesa"]["llvmpipe"]["median_ms"], r["mesa"]["softpipe"]["median_ms"]
+        dl, ds = r["diff"]["llvmpipe"], r["diff"]["softpipe"]
+        body.append([r["label"], r["filter"], f"{t:.2f}", f"{lp:.2f}", f"{t / lp:.2f}", f"{sp:.1f}",
+                     f"{t / sp:.3f}", f"{dl['max_abs']} / {dl['mean_abs']:.2f}",
+                     f"{ds['max_abs']} / {ds['mean_abs']:.2f}"])
+    widths = [max(len(x) for x in col) for col in zip(head, *body)]
+    line = lambda cells: "| " + " | ".join(c.ljust(w) for c, w in zip(cells, widths)) + " |"
+    sep = "|" + "|".join("-" * (w + 2) for w in widths) + "|"
+    return "\n".join([line(head), sep] + [line(b) for b in body])
+
+
+def targets(rows):
+    by = {r["filter"]: r for r in rows}
+    t = lambda f: by[f]["texfilter"]["median_ms"]
+    m = lambda f, d: by[f]["mesa"][d]["median_ms"]
+    checks = [
+        ("trilinear: texfilter / llvmpipe trilinear", t("trilinear") / m("trilinear", "llvmpipe"), "<=", 1.0),
+        ("aniso16: texfilter / llvmpipe aniso16", t("aniso16") / m("aniso16", "llvmpipe"), "<=", 0.5),
+        ("ewa: texfilter / llvmpipe aniso16", t("ewa") / m("ewa", "llvmpipe"), "<=", 1.0),
+        ("ewa: softpipe aniso16 / texfilter ewa (speed-up)", m("ewa", "softpipe") / t("ewa"), ">=", 10.0),
+    ]
+    out = []
+    for name, value, op, goal in checks:
+        ok = value <= goal if op == "<=" else value >= goal
+        out.append(f"- {name} = {value:.2f} (target {op} {goal:g}): {'met' if ok else 'NOT met'}")
+    return "\n".join(out)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--texfilter", required=True, help="the texfilter binary")
+    p.add_argument("--glbench", required=True, help="the glbench binary")
+    p.add_argument("--imgdiff", required=True, help="the imgdiff binary")
+    p.add_argument("--size", default="1024x1024", help="image size WxH (default 1024x1024)")
+    p.add_argument("--frames", type=int, default=15, help="timed frames, texfilter and llvmpipe")
+    p.add_argument("--warmup", type=int, default=3, help="untimed frames first")
+    p.add_argument("--softpipe-frames", type=int, default=3, help="timed frames on softpipe (slow)")
+    p.add_argument("--threads", type=int, default=0, help="threads for both (default: all cores)")
+    p.add_argument("--out", default="out", help="directory for images, table.md and results.json")
+    a = p.parse_args()
+    if a.frames < 1 or a.softpipe_frames < 1 or a.warmup < 0 or a.threads < 0:
+        fail("--frames and --softpipe-frames must be >= 1, --warmup and --threads >= 0")
+
+    started = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    rows = measure(a)
+    lp = rows[0]["mesa"]["llvmpipe"]
+    header = (f"grazing-plane {a.size}, --color linear, median of {a.frames} frames after {a.warmup} "
+              f"warm-up (softpipe: {a.softpipe_frames} after 1); threads: "
+              f"{a.threads or 'all cores'}\n"
+              f"date: {started}; machine: {machine()}\n"
+              f"Mesa: {lp['version']}, {lp['renderer']} / softpipe; texfilter commit {git_commit()}\n"
+              f"diff: absolute 8-bit difference over R, G, B of the whole image (max / mean)")
+    text = f"{header}\n\n{table(rows)}\n\nTargets (issue 5):\n{targets(rows)}\n"
+    print(text)
+    write_atomic(os.path.join(a.out, "table.md"), text)
+    results = {"date": started, "machine": machine(), "size": a.size, "rows": rows}
+    write_atomic(os.path.join(a.out, "results.json"), json.dumps(results, indent=1))
+
+
+if __name__ == "__main__":
+    main()
