@@ -1,0 +1,122 @@
+//! `texfilter bench` through the binary: the JSON contract (keys, one entry per filter, in
+//! order) and exit code 2 on bad input. No timing is asserted: only that times are sane
+//! numbers.
+
+use std::process::{Command, Output};
+
+fn texfilter(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_texfilter"))
+        .args(args)
+        .output()
+        .expect("the texfilter binary runs")
+}
+
+const KEYS: [&str; 6] = [
+    "filter",
+    "median_ms",
+    "mpix_per_s",
+    "texels_per_pixel",
+    "threads",
+    "frames",
+];
+
+#[test]
+fn json_has_one_entry_per_filter_with_every_key() {
+    let out = texfilter(&[
+        "bench",
+        "--size",
+        "32x24",
+        "--frames",
+        "2",
+        "--warmup",
+        "0",
+        "--threads",
+        "1",
+        "--json",
+        "--filters",
+        "nearest,GL_LINEAR_MIPMAP_LINEAR,aniso4,ewa",
+    ]);
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
+    let entries = v.as_array().expect("a JSON array");
+    let names: Vec<&str> = entries
+        .iter()
+        .map(|e| e["filter"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["nearest", "trilinear", "aniso4", "ewa"]);
+    for e in entries {
+        for k in KEYS {
+            assert!(e.get(k).is_some(), "entry {e} lacks key {k}");
+        }
+        assert_eq!(e["threads"], 1);
+        assert_eq!(e["frames"], 2);
+        let median = e["median_ms"].as_f64().unwrap();
+        assert!(median > 0.0 && median.is_finite(), "{e}");
+        // Mpixels/s is the pixel count over the median time, computed independently here.
+        let mpix = 32.0 * 24.0 / (median * 1e3);
+        assert!(
+            (e["mpix_per_s"].as_f64().unwrap() - mpix).abs() <= 1e-6 * mpix,
+            "{e}"
+        );
+    }
+    // Nearest fetches one texel per covered pixel and the sky fetches none: (0, 1].
+    let nearest = entries[0]["texels_per_pixel"].as_f64().unwrap();
+    assert!(
+        nearest > 0.0 && nearest <= 1.0,
+        "nearest texels per pixel {nearest}"
+    );
+    // Trilinear fetches at most 8 per pixel; aniso4 at most 4 trilinear probes.
+    let tri = entries[1]["texels_per_pixel"].as_f64().unwrap();
+    let aniso = entries[2]["texels_per_pixel"].as_f64().unwrap();
+    assert!(tri > nearest && tri <= 8.0, "trilinear {tri}");
+    assert!(aniso >= tri && aniso <= 32.0, "aniso4 {aniso}");
+}
+
+#[test]
+fn table_names_every_filter() {
+    let out = texfilter(&[
+        "bench",
+        "--size",
+        "16x16",
+        "--frames",
+        "1",
+        "--filters",
+        "bilinear,aniso2",
+    ]);
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let rows: Vec<&str> = text
+        .lines()
+        .filter(|l| l.starts_with("bilinear") || l.starts_with("aniso2"))
+        .collect();
+    assert_eq!(rows.len(), 2, "table:\n{text}");
+}
+
+#[test]
+fn bad_input_exits_2() {
+    for args in [
+        &["bench", "--size", "16x16", "--filters", "bicubic"][..],
+        &["bench", "--size", "16x16", "--frames", "0"],
+        &["bench", "--size", "16x16", "--threads", "0"],
+        &["bench", "--size", "0x16"],
+        &["bench", "--size", "16x16", "--color", "cmyk"],
+    ] {
+        let out = texfilter(args);
+        assert_eq!(
+            out.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(out.stdout.is_empty(), "{args:?} printed results");
+        assert!(!out.stderr.is_empty(), "{args:?} gave no message");
+    }
+}
