@@ -16,7 +16,7 @@ use clap::Args;
 use texfilter::sampler::Filter;
 use texfilter::scene::{RenderOptions, Scene};
 
-use crate::args::SceneArgs;
+use crate::args::{parse_pixel_filter, SceneArgs};
 
 #[derive(Args, Debug)]
 pub struct BenchArgs {
@@ -34,6 +34,13 @@ pub struct BenchArgs {
     /// Untimed frames per filter before timing (caches, page faults, CPU clocks).
     #[arg(long, default_value_t = 2)]
     pub warmup: u32,
+    /// Samples per pixel (512 with --filters bilinear and --pixel-filter gaussian times the
+    /// supersampled reference of DESIGN.md).
+    #[arg(long, default_value_t = 1)]
+    pub spp: u32,
+    /// Pixel filter for the resolve: box, tent or gaussian.
+    #[arg(long, default_value = "box")]
+    pub pixel_filter: String,
     /// Print one JSON array instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -52,6 +59,7 @@ pub struct BenchResult {
     pub min_ms: f64,
     pub max_ms: f64,
     pub warmup: u32,
+    pub spp: u32,
     pub width: u32,
     pub height: u32,
     pub scene: String,
@@ -74,6 +82,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
+    parse_pixel_filter(&a.pixel_filter)?;
     let (scene, (w, h)) = a.scene.load()?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -101,7 +110,11 @@ fn bench_filter(
     a: &BenchArgs,
     threads: usize,
 ) -> Result<BenchResult> {
-    let opts = RenderOptions::new(w, h, filter.sampler());
+    let opts = RenderOptions {
+        samples_per_pixel: a.spp,
+        pixel_filter: parse_pixel_filter(&a.pixel_filter)?,
+        ..RenderOptions::new(w, h, filter.sampler())
+    };
     let frame = scene.frame(&opts)?;
     for _ in 0..a.warmup {
         std::hint::black_box(frame.render());
@@ -127,6 +140,7 @@ fn bench_filter(
         min_ms: ms(*times.iter().min().expect("frames >= 1")),
         max_ms: ms(*times.iter().max().expect("frames >= 1")),
         warmup: a.warmup,
+        spp: a.spp,
         width: w,
         height: h,
         scene: scene.name.clone(),
@@ -155,11 +169,12 @@ fn table(results: &[BenchResult]) -> String {
         return String::new();
     };
     let mut out = format!(
-        "{} {}x{}, {} colour, {} threads, median of {} frames after {} warm-up\n",
+        "{} {}x{}, {} colour, {} spp, {} threads, median of {} frames after {} warm-up\n",
         first.scene,
         first.width,
         first.height,
         first.color,
+        first.spp,
         first.threads,
         first.frames,
         first.warmup

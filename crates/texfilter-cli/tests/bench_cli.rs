@@ -108,6 +108,8 @@ fn bad_input_exits_2() {
         &["bench", "--size", "16x16", "--threads", "0"],
         &["bench", "--size", "0x16"],
         &["bench", "--size", "16x16", "--color", "cmyk"],
+        &["bench", "--size", "16x16", "--spp", "0"],
+        &["bench", "--size", "16x16", "--pixel-filter", "lanczos"],
     ] {
         let out = texfilter(args);
         assert_eq!(
@@ -119,4 +121,37 @@ fn bad_input_exits_2() {
         assert!(out.stdout.is_empty(), "{args:?} printed results");
         assert!(!out.stderr.is_empty(), "{args:?} gave no message");
     }
+}
+
+#[test]
+fn supersampled_frames_fetch_per_sample() {
+    // Bilinear fetches 4 texels per covered sample: with 4 samples per pixel a covered
+    // pixel costs 16, so the whole-image mean lies in (4, 16] when geometry covers a
+    // good part of the image (the plane covers about half of it).
+    let out = texfilter(&[
+        "bench",
+        "--size",
+        "16x16",
+        "--frames",
+        "1",
+        "--filters",
+        "bilinear",
+        "--spp",
+        "4",
+        "--pixel-filter",
+        "gaussian",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let t = v[0]["texels_per_pixel"].as_f64().unwrap();
+    assert!(
+        t > 4.0 && t <= 16.0,
+        "bilinear at 4 spp: {t} texels per pixel"
+    );
+    assert_eq!(v[0]["spp"], 4);
 }
