@@ -22,6 +22,7 @@ import os
 import struct
 import subprocess
 import sys
+import tempfile
 import zlib
 
 COLORS = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf"]
@@ -130,11 +131,12 @@ def main():
     for s in sizes(a.image_sizes):
         print(f"image {s}x{s} ...", file=sys.stderr)
         results["image"][s] = bench(a, s)
-    for t in sizes(a.texture_sizes):
-        print(f"texture {t}x{t} ...", file=sys.stderr)
-        png = os.path.join(a.out, f"checker{t}.png")
-        write_atomic(png, checker_png(t))
-        results["texture"][t] = bench(a, a.texture_image_size, png)
+    with tempfile.TemporaryDirectory() as tmp:
+        for t in sizes(a.texture_sizes):
+            print(f"texture {t}x{t} ...", file=sys.stderr)
+            png = os.path.join(tmp, f"checker{t}.png")
+            write_atomic(png, checker_png(t))
+            results["texture"][t] = bench(a, a.texture_image_size, png)
     write_atomic(os.path.join(a.out, "sizes.json"), json.dumps(results, indent=1).encode())
     for kind, xlabel, title in [
         ("image", "image side (pixels), default 512x512 checker",

@@ -149,7 +149,18 @@ def table(rows):
     return "\n".join([line(head), sep] + [line(b) for b in body])
 
 
-def targets(rows):
+def reference_bench(a):
+    """The supersampled reference of DESIGN.md at 256x256, 512 samples per pixel (bilinear at
+    level 0, Gaussian pixel filter): the issue's target is one frame under 1.5 s."""
+    cmd = [a.texfilter, "bench", "--scene", "grazing-plane", "--size", "256x256", "--filters", "bilinear",
+           "--spp", "512", "--pixel-filter", "gaussian", "--frames", str(a.reference_frames), "--warmup", "0",
+           "--json"]
+    if a.threads:
+        cmd += ["--threads", str(a.threads)]
+    return run_json(cmd)[0]
+
+
+def targets(rows, reference):
     by = {r["filter"]: r for r in rows}
     t = lambda f: by[f]["texfilter"]["median_ms"]
     m = lambda f, d: by[f]["mesa"][d]["median_ms"]
@@ -159,6 +170,8 @@ def targets(rows):
         ("ewa: texfilter / llvmpipe aniso16", t("ewa") / m("ewa", "llvmpipe"), "<=", 1.0),
         ("ewa: softpipe aniso16 / texfilter ewa (speed-up)", m("ewa", "softpipe") / t("ewa"), ">=", 10.0),
     ]
+    if reference:
+        checks.append(("reference 256x256, 512 spp: seconds per frame", reference["median_ms"] / 1e3, "<=", 1.5))
     out = []
     for name, value, op, goal in checks:
         ok = value <= goal if op == "<=" else value >= goal
@@ -175,14 +188,20 @@ def main():
     p.add_argument("--frames", type=int, default=15, help="timed frames, texfilter and llvmpipe")
     p.add_argument("--warmup", type=int, default=3, help="untimed frames first")
     p.add_argument("--softpipe-frames", type=int, default=3, help="timed frames on softpipe (slow)")
+    p.add_argument("--reference-frames", type=int, default=1,
+                   help="timed frames of the 256x256 512-spp reference (0: skip it)")
     p.add_argument("--threads", type=int, default=0, help="threads for both (default: all cores)")
     p.add_argument("--out", default="out", help="directory for images, table.md and results.json")
     a = p.parse_args()
-    if a.frames < 1 or a.softpipe_frames < 1 or a.warmup < 0 or a.threads < 0:
-        fail("--frames and --softpipe-frames must be >= 1, --warmup and --threads >= 0")
+    if a.frames < 1 or a.softpipe_frames < 1 or a.warmup < 0 or a.threads < 0 or a.reference_frames < 0:
+        fail("--frames and --softpipe-frames must be >= 1; --warmup, --threads, --reference-frames >= 0")
 
     started = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     rows = measure(a)
+    reference = None
+    if a.reference_frames:
+        print("  reference 256x256 at 512 spp ...", file=sys.stderr)
+        reference = reference_bench(a)
     lp = rows[0]["mesa"]["llvmpipe"]
     header = (f"grazing-plane {a.size}, --color linear, median of {a.frames} frames after {a.warmup} "
               f"warm-up (softpipe: {a.softpipe_frames} after 1); threads: "
@@ -190,10 +209,10 @@ def main():
               f"date: {started}; machine: {machine()}\n"
               f"Mesa: {lp['version']}, {lp['renderer']} / softpipe; texfilter commit {git_commit()}\n"
               f"diff: absolute 8-bit difference over R, G, B of the whole image (max / mean)")
-    text = f"{header}\n\n{table(rows)}\n\nTargets (issue 5):\n{targets(rows)}\n"
+    text = f"{header}\n\n{table(rows)}\n\nTargets (issue 5):\n{targets(rows, reference)}\n"
     print(text)
     write_atomic(os.path.join(a.out, "table.md"), text)
-    results = {"date": started, "machine": machine(), "size": a.size, "rows": rows}
+    results = {"date": started, "machine": machine(), "size": a.size, "rows": rows, "reference": reference}
     write_atomic(os.path.join(a.out, "results.json"), json.dumps(results, indent=1))
 
 
