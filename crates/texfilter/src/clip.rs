@@ -3,14 +3,15 @@
 //! Triangles crossing the near plane (or w <= 0) are clipped, never dropped or drawn
 //! inverted. The far plane is clipped too. Instead of clipping to the side planes, a guard
 //! band of +-[`GUARD_BAND`] in NDC keeps window coordinates small enough for the
-//! rasterizer's fixed-point arithmetic; everything inside it is rasterized and scissored.
+//! rasterizer's fixed-point arithmetic (at most 4.5 x 16384 pixels x 2^12 sub-pixel units
+//! = 2^28.2, so edge functions stay below 2^60 in i64); everything inside it is rasterized and scissored.
 
 use glam::Vec4;
 
 use crate::pipeline::MAX_VARYINGS;
 
 /// Half-width of the guard band in NDC units.
-pub const GUARD_BAND: f32 = 64.0;
+pub const GUARD_BAND: f32 = 8.0;
 
 /// Smallest w kept: points closer to the eye plane than this are clipped away.
 const W_EPSILON: f32 = 1e-6;

@@ -1,7 +1,8 @@
 //! Rasterization: triangle setup in fixed point, edge functions with the top-left fill
 //! rule, 2x2 quads, and the per-quad sample pattern.
 //!
-//! Window coordinates are snapped to 1/256 pixel ([`SUBPIXEL_BITS`] = 8, as GPUs do), and
+//! Window coordinates are snapped to 1/4096 pixel ([`SUBPIXEL_BITS`] = 12; GPUs use 8 or
+//! more: 12 keeps the snap error of interpolated attributes below 1e-4 of a texel), and
 //! the edge functions are evaluated exactly in 64-bit integers. Two triangles that share
 //! an edge see the same edge function with opposite sign, and the top-left rule gives
 //! every sample exactly on it to one of them: no gaps, no double coverage.
@@ -9,7 +10,7 @@
 use crate::pipeline::MAX_VARYINGS;
 
 /// Bits of sub-pixel precision of vertex and sample positions.
-pub const SUBPIXEL_BITS: u32 = 8;
+pub const SUBPIXEL_BITS: u32 = 12;
 /// One pixel in fixed-point units.
 pub const ONE: i64 = 1 << SUBPIXEL_BITS;
 

@@ -114,7 +114,7 @@ pub(super) fn ellipse(axis0: Vec2, axis1: Vec2) -> Ellipse {
     }
 }
 
-/// EWA at one level: every texel centre inside the ellipse, weighted by [`weight`].
+/// EWA at one level: the normalized weighted average and the texels fetched.
 fn ewa_level(
     texture: &Texture,
     level: usize,
@@ -123,11 +123,49 @@ fn ewa_level(
     major_uv: Vec2,
     minor_uv: Vec2,
 ) -> (Vec4, u32) {
+    let sums = ewa_sums(texture, level, sampler, uv, major_uv, minor_uv);
+    if sums.weight_sum > 0.0 {
+        (sums.weighted / sums.weight_sum, sums.texels)
+    } else {
+        // Unreachable for finite input (a radius >= 1 ellipse holds a texel centre); kept
+        // so that non-finite footprints return a value instead of NaN.
+        let (c, n) = level::filter(texture, level, sampler, FilterMode::Linear, uv);
+        (c, sums.texels + n)
+    }
+}
+
+/// Unnormalized sums of one level's EWA loop.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct EwaSums {
+    pub weighted: Vec4,
+    pub weight_sum: f32,
+    pub texels: u32,
+}
+
+/// Every texel centre inside the ellipse, weighted by [`weight`].
+pub(super) fn ewa_sums(
+    texture: &Texture,
+    level: usize,
+    sampler: &SamplerDescriptor,
+    uv: Vec2,
+    major_uv: Vec2,
+    minor_uv: Vec2,
+) -> EwaSums {
     let l = texture.level(level);
     let res = Vec2::new(l.width() as f32, l.height() as f32);
     // Texel centres at integer coordinates.
     let st = uv * res - Vec2::splat(0.5);
-    let e = ellipse(major_uv * res, minor_uv * res);
+    let (mut axis0, mut axis1) = (major_uv * res, minor_uv * res);
+    // Bound the work where the level was clamped (the top of the pyramid, lod_max_clamp):
+    // after the eccentricity clamp the major axis spans at most 2 * anisotropy_clamp
+    // texels at the level chosen from the minor axis; cap the axes just above that.
+    let cap = 2.0 * sampler.anisotropy_clamp.max(1) as f32 + 1.0;
+    let longest = axis0.length().max(axis1.length());
+    if longest > cap {
+        axis0 *= cap / longest;
+        axis1 *= cap / longest;
+    }
+    let e = ellipse(axis0, axis1);
     let s0 = (st.x - e.half_width).ceil() as i32;
     let s1 = (st.x + e.half_width).floor() as i32;
     let t0 = (st.y - e.half_height).ceil() as i32;
@@ -148,12 +186,9 @@ fn ewa_level(
             }
         }
     }
-    if weight_sum > 0.0 {
-        (sum / weight_sum, texels)
-    } else {
-        // Unreachable for finite input (a radius >= 1 ellipse holds a texel centre); kept
-        // so that non-finite footprints return a value instead of NaN.
-        let (c, n) = level::filter(texture, level, sampler, FilterMode::Linear, uv);
-        (c, texels + n)
+    EwaSums {
+        weighted: sum,
+        weight_sum,
+        texels,
     }
 }

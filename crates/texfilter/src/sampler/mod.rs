@@ -258,17 +258,55 @@ fn sample_at_lod(texture: &Texture, sampler: &SamplerDescriptor, uv: Vec2, lambd
     }
 }
 
-/// GPU-style anisotropic filtering (EXT_texture_filter_anisotropic).
-///
-/// The footprint's longer derivative vector is the major axis. N = min(ceil(Pmax/Pmin),
-/// anisotropy_clamp) probes lie on it at uv + major * (i/(N+1) - 1/2), i = 1..N, each an
-/// isotropic lookup at lambda = log2(Pmax/N); they weigh equally. Works for any direction
-/// of anisotropy, because the probes follow the derivative vector itself.
+/// GPU-style anisotropic filtering (EXT_texture_filter_anisotropic): equally weighted
+/// isotropic lookups at the probes of [`anisotropic_probes`].
 fn sample_anisotropic(
     texture: &Texture,
     sampler: &SamplerDescriptor,
     footprint: &Footprint,
 ) -> Sample {
+    let probes = anisotropic_probes(texture, sampler, footprint);
+    let mut color = Vec4::ZERO;
+    let mut texels = 0;
+    let mut lod = 0.0;
+    for &uv in probes.positions() {
+        let s = sample_at_lod(texture, sampler, uv, probes.lambda);
+        color += s.color;
+        texels += s.texels;
+        lod = s.lod;
+    }
+    Sample {
+        color: color / probes.count as f32,
+        texels,
+        lod,
+    }
+}
+
+/// Where the anisotropic filter looks, and at which level of detail.
+#[derive(Clone, Copy, Debug)]
+pub struct AnisotropicProbes {
+    uv: [Vec2; 16],
+    count: usize,
+    /// lambda = log2(Pmax / N), biased and clamped.
+    pub lambda: f32,
+}
+
+impl AnisotropicProbes {
+    /// The probe positions in uv.
+    pub fn positions(&self) -> &[Vec2] {
+        &self.uv[..self.count]
+    }
+}
+
+/// The probes of EXT_texture_filter_anisotropic. The longer derivative vector is the
+/// major axis; N = min(ceil(Pmax/Pmin), anisotropy_clamp) probes lie on it at
+/// uv + major * (i/(N+1) - 1/2), i = 1..N. They follow the derivative vector itself, so any
+/// direction of anisotropy is handled, not only x or y.
+pub fn anisotropic_probes(
+    texture: &Texture,
+    sampler: &SamplerDescriptor,
+    footprint: &Footprint,
+) -> AnisotropicProbes {
     let size = Vec2::new(texture.width() as f32, texture.height() as f32);
     let (px, py) = ((footprint.duv_dx * size).length(), (footprint.duv_dy * size).length());
     let (p_max, p_min, major) = if px >= py {
@@ -276,22 +314,16 @@ fn sample_anisotropic(
     } else {
         (py, px, footprint.duv_dy)
     };
-    let n = anisotropic_probe_count(p_max, p_min, sampler.anisotropy_clamp);
-    let lambda = level_of_detail(p_max / n as f32, sampler);
-    let mut color = Vec4::ZERO;
-    let mut texels = 0;
-    let mut lod = 0.0;
-    for i in 1..=n {
-        let t = i as f32 / (n + 1) as f32 - 0.5;
-        let s = sample_at_lod(texture, sampler, footprint.uv + major * t, lambda);
-        color += s.color;
-        texels += s.texels;
-        lod = s.lod;
+    let n = anisotropic_probe_count(p_max, p_min, sampler.anisotropy_clamp.min(16)) as usize;
+    let mut uv = [footprint.uv; 16];
+    for (i, p) in uv.iter_mut().enumerate().take(n) {
+        let t = (i + 1) as f32 / (n + 1) as f32 - 0.5;
+        *p = footprint.uv + major * t;
     }
-    Sample {
-        color: color / n as f32,
-        texels,
-        lod,
+    AnisotropicProbes {
+        uv,
+        count: n,
+        lambda: level_of_detail(p_max / n as f32, sampler),
     }
 }
 
