@@ -2,6 +2,10 @@
 //! built-in scenes of DESIGN.md; and rendering a scene with a chosen filter and view.
 
 mod builtin;
+mod file;
+mod gltf_file;
+mod mesh_file;
+mod obj;
 
 use std::sync::Arc;
 
@@ -17,9 +21,18 @@ use crate::texture::Texture;
 use crate::{Error, Result};
 
 pub use builtin::{builtin, BUILTIN_SCENES};
+pub use file::load_scene_file;
+pub use gltf_file::{load_gltf, GltfScene};
+pub use mesh_file::framing_camera;
+pub use obj::load_obj;
 
 /// The scene `spec` names: a built-in scene, or a scene (.toml) or mesh (.obj, .gltf,
-/// .glb) file. Textures are decoded in `color_space`.
+/// .glb) file. Textures are decoded in `color_space` (a scene file's own `color_space`
+/// wins). Mesh files get a camera that frames their bounds ([`framing_camera`]).
+///
+/// A glTF file without a base colour texture is an error here even when the caller means
+/// to replace the texture afterwards (as `--texture` does): give such a mesh its texture
+/// in a scene file instead (`docs/scene-files.md`).
 pub fn open(spec: &str, color_space: ColorSpace) -> Result<Scene> {
     if BUILTIN_SCENES.contains(&spec) {
         return builtin(spec, color_space);
@@ -29,10 +42,9 @@ pub fn open(spec: &str, color_space: ColorSpace) -> Result<Scene> {
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase());
     match ext.as_deref() {
-        Some("toml" | "obj" | "gltf" | "glb") => Err(Error::file(
-            path,
-            "scene and mesh files are not supported yet",
-        )),
+        Some("toml") => load_scene_file(path, color_space),
+        Some("obj") => load_obj(path, color_space),
+        Some("gltf" | "glb") => load_gltf(path, color_space).map(|g| g.scene),
         _ => builtin(spec, color_space),
     }
 }
