@@ -105,7 +105,7 @@ def write_atomic(path, text):
 
 def git_commit():
     root = os.path.dirname(os.path.abspath(__file__))
-    p = subprocess.run(["git", "-C", root, "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
+    p = subprocess.run(["git", "-C", root, "describe", "--always", "--dirty"], capture_output=True, text=True)
     return p.stdout.strip() or "unknown"
 
 
