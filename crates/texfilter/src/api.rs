@@ -236,7 +236,8 @@ pub fn fs_texture_mip_level(continuous: bool) -> FragmentShader {
             if continuous {
                 viz::level_color_continuous(lod)
             } else {
-                viz::level_color(lod.round() as usize)
+                // The level a nearest-mip filter would use (halves round down).
+                viz::level_color(crate::sampler::nearest_level(lod, usize::MAX))
             }
         }
         None => Vec4::new(1.0, 0.0, 1.0, 1.0),

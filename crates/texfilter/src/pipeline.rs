@@ -470,13 +470,13 @@ impl Frame {
         let mut pass = PassBuffer::new(rect, self.clear_color);
         let mut acc = TileAccumulator::new(rect, s.pixel_filter);
         for sample in 0..pattern.samples() {
-            pass.reset(self.clear_color);
+            pass.reset(self.clear_color, &pattern, sample);
             for &ti in bin {
                 let tri = &triangles[ti as usize];
                 let draw = &self.draws[tri.draw as usize];
-                rasterize_into(&mut pass, tri, draw, &pattern, sample, s.derivatives);
+                rasterize_into(&mut pass, tri, draw, s.derivatives);
             }
-            acc.gather(&pass, &pattern, sample);
+            acc.gather(&pass);
         }
         acc.finish(self.clear_color)
     }
@@ -587,6 +587,10 @@ struct PassBuffer {
     depth: Vec<f32>,
     hit: Vec<bool>,
     texels: Vec<u32>,
+    /// This pass's sample offset of every quad of the region (hashing once per quad, not
+    /// once per use).
+    offsets: Vec<(i64, i64)>,
+    quads_x: usize,
 }
 
 impl PassBuffer {
@@ -602,14 +606,34 @@ impl PassBuffer {
             depth: vec![1.0; n],
             hit: vec![false; n],
             texels: vec![0; n],
+            offsets: Vec::new(),
+            quads_x: 0,
         }
     }
 
-    fn reset(&mut self, clear: Vec4) {
+    /// Clears the buffers and computes the sample offsets of pass `sample`.
+    fn reset(&mut self, clear: Vec4, pattern: &SamplePattern, sample: u32) {
         self.color.fill(clear);
         self.depth.fill(1.0);
         self.hit.fill(false);
         self.texels.fill(0);
+        self.quads_x = self.width.div_ceil(2);
+        let quads_y = ((self.ry1 - self.ry0) as usize).div_ceil(2);
+        self.offsets.clear();
+        for qy in 0..quads_y {
+            for qx in 0..self.quads_x {
+                let (x, y) = (self.rx0 + 2 * qx as i32, self.ry0 + 2 * qy as i32);
+                self.offsets.push(pattern.offset(x, y, sample));
+            }
+        }
+    }
+
+    /// The sample offset of the quad holding pixel (x, y) (inside the region).
+    #[inline(always)]
+    fn offset(&self, x: i32, y: i32) -> (i64, i64) {
+        let qx = ((x - self.rx0) >> 1) as usize;
+        let qy = ((y - self.ry0) >> 1) as usize;
+        self.offsets[qy * self.quads_x + qx]
     }
 }
 
@@ -619,8 +643,6 @@ fn rasterize_into(
     pass: &mut PassBuffer,
     tri: &SetupTriangle,
     draw: &DrawCall,
-    pattern: &SamplePattern,
-    sample: u32,
     derivatives: Derivatives,
 ) {
     let [bx0, by0, bx1, by1] = tri.bbox;
@@ -634,7 +656,7 @@ fn rasterize_into(
     let mut ddy = [0.0f32; MAX_VARYINGS];
     for qy in (y0..y1).step_by(2) {
         for qx in (x0..x1).step_by(2) {
-            let (ox, oy) = pattern.offset(qx, qy, sample);
+            let (ox, oy) = pass.offset(qx, qy);
             let px = qx as i64 * ONE + ox;
             let py = qy as i64 * ONE + oy;
             let w00 = tri.edges_at(px, py);
@@ -790,7 +812,7 @@ impl TileAccumulator {
         }
     }
 
-    fn gather(&mut self, pass: &PassBuffer, pattern: &SamplePattern, sample: u32) {
+    fn gather(&mut self, pass: &PassBuffer) {
         for ty in 0..self.height {
             for tx in 0..self.width {
                 let (x, y) = (self.x0 + tx as i32, self.y0 + ty as i32);
@@ -808,7 +830,7 @@ impl TileAccumulator {
                 let mut wsum = 0.0;
                 for ny in (y - m).max(pass.ry0)..(y + m + 1).min(pass.ry1) {
                     for nx in (x - m).max(pass.rx0)..(x + m + 1).min(pass.rx1) {
-                        let (ox, oy) = pattern.offset(nx, ny, sample);
+                        let (ox, oy) = pass.offset(nx, ny);
                         // Sample position minus pixel centre, in fixed point.
                         let dx = (nx - x) as i64 * ONE + ox - ONE / 2;
                         let dy = (ny - y) as i64 * ONE + oy - ONE / 2;

@@ -20,7 +20,7 @@ use crate::texture::Texture;
 
 pub use filter_name::Filter;
 pub use level::{fetch, wrap_coordinate};
-pub use lod::{level_of_detail, scale_factors, LodFormula};
+pub use lod::{level_of_detail, nearest_level, scale_factors, LodFormula};
 
 /// How texels are combined within one mip level (wgpu's `FilterMode`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -191,6 +191,15 @@ pub struct Sample {
 pub fn sample(texture: &Texture, sampler: &SamplerDescriptor, footprint: &Footprint) -> Sample {
     if sampler.ewa {
         return ewa::sample_ewa(texture, sampler, footprint);
+    }
+    if sampler.mipmap_filter == MipmapFilter::None && sampler.mag_filter == sampler.min_filter {
+        // No level choice to make: skip the level of detail (the reference's hot path).
+        let (color, texels) = level::filter(texture, 0, sampler, sampler.mag_filter, footprint.uv);
+        return Sample {
+            color,
+            texels,
+            lod: 0.0,
+        };
     }
     if sampler.anisotropy_clamp > 1 && sampler.mipmap_filter != MipmapFilter::None {
         return sample_anisotropic(texture, sampler, footprint);

@@ -11,11 +11,12 @@ use std::sync::Arc;
 
 use glam::{Mat4, Quat, Vec3, Vec4};
 
-use crate::api::{fs_texture, fs_texture_mip_level, vs_texture_transform, ShaderProgram};
 use crate::color::{rgba8_to_linear, ColorSpace};
 use crate::framebuffer::{PixelFilter, RenderedImage};
 use crate::mesh::Mesh;
-use crate::pipeline::{Derivatives, DrawState, Frame, RenderSettings};
+use crate::pipeline::{Derivatives, DrawState, Fragment, Frame, Program, RenderSettings, VertexInput};
+use crate::sampler::nearest_level;
+use crate::viz::{level_color, level_color_continuous};
 use crate::sampler::{AddressMode, SamplerDescriptor};
 use crate::texture::Texture;
 use crate::{Error, Result};
@@ -194,6 +195,38 @@ impl std::str::FromStr for View {
     }
 }
 
+/// The scenes' program: `vs_texture_transform` and `fs_texture` (or a mip-level view) of
+/// the starter API, with the uniforms resolved once instead of looked up by name per
+/// fragment.
+struct TexturedProgram {
+    transform: Mat4,
+    texture: Arc<Texture>,
+    sampler: SamplerDescriptor,
+    view: View,
+}
+
+impl Program for TexturedProgram {
+    fn varying_count(&self) -> usize {
+        2
+    }
+
+    fn vertex(&self, input: &VertexInput<'_>, varyings: &mut [f32]) -> Vec4 {
+        let uv = input.attribute(1);
+        varyings[0] = uv.x;
+        varyings[1] = uv.y;
+        self.transform * input.attribute(0)
+    }
+
+    fn fragment(&self, fragment: &mut Fragment<'_>) -> Vec4 {
+        let s = fragment.sample(&self.texture, &self.sampler, fragment.grad2(0));
+        match self.view {
+            View::Color | View::Cost => s.color,
+            View::MipLevel => level_color(nearest_level(s.lod, usize::MAX)),
+            View::MipLevelContinuous => level_color_continuous(s.lod),
+        }
+    }
+}
+
 /// How to render a scene.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderOptions {
@@ -244,12 +277,6 @@ impl Scene {
             seed: opts.seed,
         };
         let mut frame = Frame::new(settings)?;
-        let fragment = match opts.view {
-            View::Color | View::Cost => fs_texture(),
-            View::MipLevel => fs_texture_mip_level(false),
-            View::MipLevelContinuous => fs_texture_mip_level(true),
-        };
-        let mut program = ShaderProgram::new(vs_texture_transform(), fragment);
         let transform = match self.projection {
             Projection::Camera(c) => {
                 c.validate()?;
@@ -257,13 +284,16 @@ impl Scene {
             }
             Projection::Clip => Mat4::IDENTITY,
         };
-        program.set_uniform("transform", transform);
-        let sampler = SamplerDescriptor {
-            address_mode_u: self.address_modes.0,
-            address_mode_v: self.address_modes.1,
-            ..opts.sampler
+        let program = TexturedProgram {
+            transform,
+            texture: self.texture.clone(),
+            sampler: SamplerDescriptor {
+                address_mode_u: self.address_modes.0,
+                address_mode_v: self.address_modes.1,
+                ..opts.sampler
+            },
+            view: opts.view,
         };
-        program.set_uniform("tex", (self.texture.clone(), sampler));
         frame.clear(self.clear_color_linear());
         let state = DrawState {
             depth_test: true,
