@@ -1,11 +1,131 @@
-//! `texfilter compare` (stub: to be written).
+//! `texfilter compare`: every filter and the supersampled reference of a scene, measured
+//! and written as a report directory (pictures, metrics.json/csv, plot, index.html).
+//!
+//! Every flag, the scene and the output path are checked before anything is rendered or
+//! the directory is created, so bad input writes nothing.
+
+use std::path::{Path, PathBuf};
 
 use anyhow::Result;
 use clap::Args;
+use texfilter::report::{self, CompareOptions, Comparison};
+use texfilter::sampler::Filter;
+use texfilter::scene::Scene;
+
+use crate::args::{parse_pixel_filter, progress_bar, SamplingArgs, SceneArgs};
 
 #[derive(Args, Debug)]
-pub struct CompareArgs {}
+pub struct CompareArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    #[command(flatten)]
+    pub sampling: SamplingArgs,
+    /// Comma-separated filters [default: all: nearest, bilinear, nearest-mip-nearest,
+    /// bilinear-mip-nearest, nearest-mip-linear, trilinear, aniso2/4/8/16, ewa].
+    #[arg(long)]
+    pub filters: Option<String>,
+    /// Samples per pixel of the reference.
+    #[arg(long, default_value_t = texfilter::reference::DEFAULT_SPP)]
+    pub spp: u32,
+    /// Pixel filter of the reference: box, tent or gaussian.
+    #[arg(long, default_value = "gaussian")]
+    pub pixel_filter: String,
+    /// Output directory (created; files of the same names are replaced).
+    #[arg(long)]
+    pub out: PathBuf,
+}
 
-pub fn run(_a: CompareArgs) -> Result<()> {
-    anyhow::bail!("texfilter compare is not written yet")
+/// A validated `compare` invocation.
+pub struct Plan {
+    pub scene: Scene,
+    pub options: CompareOptions,
+    pub out: PathBuf,
+}
+
+/// Checks every input; renders nothing, writes nothing.
+pub fn plan(a: &CompareArgs) -> Result<Plan> {
+    let filters = match &a.filters {
+        Some(list) => Filter::parse_list(list)?,
+        None => Filter::ALL.to_vec(),
+    };
+    let pixel_filter = parse_pixel_filter(&a.pixel_filter)?;
+    let sampling = a.sampling.parse()?;
+    let (scene, (w, h)) = a.scene.load()?;
+    let mut options = CompareOptions::new(w, h);
+    options.filters = filters;
+    options.reference.samples_per_pixel = a.spp;
+    options.reference.pixel_filter = pixel_filter;
+    options.reference.seed = sampling.seed;
+    options.derivatives = sampling.derivatives;
+    options.lod_formula = sampling.lod_formula;
+    options.lod_bias = sampling.lod_bias;
+    options.validate()?;
+    check_out_dir(&a.out)?;
+    Ok(Plan {
+        scene,
+        options,
+        out: a.out.clone(),
+    })
+}
+
+/// The output must be a directory or not exist yet (its parent is created as needed).
+pub fn check_out_dir(out: &Path) -> Result<()> {
+    if out.exists() && !out.is_dir() {
+        anyhow::bail!(texfilter::Error::file(
+            out,
+            "exists and is not a directory (--out takes a directory)"
+        ));
+    }
+    if out.as_os_str().is_empty() {
+        anyhow::bail!(texfilter::Error::invalid("--out is empty"));
+    }
+    Ok(())
+}
+
+/// Runs [`report::compare`] with a progress bar per stage on stderr.
+pub fn compare_with_progress(scene: &Scene, options: &CompareOptions) -> Result<Comparison> {
+    let bar = progress_bar(&scene.name, 0);
+    let result = report::compare(scene, options, &|stage, done, total| {
+        if bar.message() != stage {
+            bar.set_message(stage.to_string());
+            bar.set_style(stage_style(if stage == "filters" {
+                "filters"
+            } else {
+                "tiles"
+            }));
+            bar.reset();
+        }
+        bar.set_length(total);
+        bar.set_position(done);
+    });
+    bar.finish_and_clear();
+    Ok(result?)
+}
+
+/// The bar's look, counting `unit`.
+fn stage_style(unit: &str) -> indicatif::ProgressStyle {
+    indicatif::ProgressStyle::with_template(&format!(
+        "{{msg:>24}} [{{bar:40}}] {{pos}}/{{len}} {unit}, {{elapsed}}"
+    ))
+    .expect("valid template")
+    .progress_chars("=> ")
+}
+
+/// Writes the report and prints the table and where it went.
+pub fn write_and_print(out: &Path, c: &Comparison) -> Result<()> {
+    let written = report::write_report(out, c)?;
+    print!("{}", report::format_table(c));
+    eprintln!(
+        "wrote {} files to {} (open {})",
+        written.len(),
+        out.display(),
+        out.join(report::PAGE_FILE).display()
+    );
+    Ok(())
+}
+
+pub fn run(a: CompareArgs) -> Result<()> {
+    let plan = plan(&a)?;
+    let comparison = compare_with_progress(&plan.scene, &plan.options)?;
+    write_and_print(&plan.out, &comparison)
 }

@@ -1,11 +1,199 @@
-//! `texfilter demo` (stub: to be written).
+//! `texfilter demo`: the lecture's figure set on the grazing plane, written as a
+//! `compare` report with the lecture's extra figures (the high-resolution view, the box
+//! reference) and a first section that shows them in the lecture's order.
+
+use std::path::PathBuf;
+use std::time::Instant;
 
 use anyhow::Result;
 use clap::Args;
+use texfilter::color::ColorSpace;
+use texfilter::framebuffer::PixelFilter;
+use texfilter::metrics;
+use texfilter::reference;
+use texfilter::report::{
+    render_file, CompareOptions, Comparison, ExtraFigure, FigureRef, MIP_LEVEL_CONTINUOUS_FILE,
+    MIP_LEVEL_FILE, REFERENCE_FILE,
+};
+use texfilter::sampler::Filter;
+use texfilter::scene::{self, RenderOptions, Scene};
+
+use crate::args::{parse_size, progress_bar};
+use crate::compare::{check_out_dir, compare_with_progress, write_and_print};
 
 #[derive(Args, Debug)]
-pub struct DemoArgs {}
+pub struct DemoArgs {
+    /// Output directory (created; files of the same names are replaced).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Samples per pixel of the references.
+    #[arg(long, default_value_t = texfilter::reference::DEFAULT_SPP)]
+    pub spp: u32,
+    /// Image size WxH of the filters and references (the high-resolution view is 5 times
+    /// larger on each side).
+    #[arg(long, default_value = "256x256")]
+    pub size: String,
+}
 
-pub fn run(_a: DemoArgs) -> Result<()> {
-    anyhow::bail!("texfilter demo is not written yet")
+/// The high-resolution view is this many times the size of the others on each side.
+const HIGH_RES_SCALE: u32 = 5;
+const HIGH_RES_FILE: &str = "high-resolution.png";
+const BOX_REFERENCE_FILE: &str = "reference-box.png";
+
+pub fn run(a: DemoArgs) -> Result<()> {
+    let start = Instant::now();
+    let (w, h) = parse_size(&a.size)?;
+    let high = (w * HIGH_RES_SCALE, h * HIGH_RES_SCALE);
+    texfilter::framebuffer::check_size(high.0, high.1)?;
+    let scene = scene::builtin("grazing-plane", ColorSpace::Srgb)?;
+    let mut options = CompareOptions::new(w, h);
+    options.reference.samples_per_pixel = a.spp;
+    options.validate()?;
+    check_out_dir(&a.out)?;
+
+    let mut c = compare_with_progress(&scene, &options)?;
+    let box_opts = reference::ReferenceOptions {
+        pixel_filter: PixelFilter::Box,
+        ..options.reference
+    };
+    let bar = progress_bar("box reference", 0);
+    let box_ref = reference::render(&scene, &box_opts, &|done, total| {
+        bar.set_length(total);
+        bar.set_position(done);
+    })?;
+    bar.finish_and_clear();
+    let high_res = scene.render(&RenderOptions::new(
+        high.0,
+        high.1,
+        Filter::Nearest.sampler(),
+    ))?;
+    let cs = scene.color_space();
+    c.extras = vec![
+        ExtraFigure {
+            file: HIGH_RES_FILE.into(),
+            label: "high resolution, point sampled".into(),
+            caption: format!("{}x{}, nearest (click for full size)", high.0, high.1),
+            image: high_res.to_rgba8(cs),
+        },
+        ExtraFigure {
+            file: BOX_REFERENCE_FILE.into(),
+            label: "reference, box".into(),
+            caption: format!("{} spp, box pixel filter: the lecture's", a.spp),
+            image: box_ref.to_rgba8(cs),
+        },
+    ];
+    c.title = "texfilter demo: the lecture's texture filtering figures".into();
+    c.lecture = lecture_figures(&c, high, a.spp);
+    c.notes = notes(&scene, &c, &box_ref)?;
+    write_and_print(&a.out, &c)?;
+    eprintln!("demo finished in {:.1} s", start.elapsed().as_secs_f64());
+    Ok(())
+}
+
+/// The lecture's figures in its order.
+fn lecture_figures(c: &Comparison, high: (u32, u32), spp: u32) -> Vec<FigureRef> {
+    let (w, h) = (c.reference.width, c.reference.height);
+    let fig = |file: &str, label: &str, caption: String| FigureRef {
+        file: file.into(),
+        label: label.into(),
+        caption,
+    };
+    let filter_fig = |f: Filter, label: &str| fig(&render_file(f), label, psnr_caption(c, f));
+    vec![
+        fig(
+            HIGH_RES_FILE,
+            "high resolution",
+            format!("{}x{}, point sampled", high.0, high.1),
+        ),
+        filter_fig(Filter::Nearest, "point sampling"),
+        fig(
+            BOX_REFERENCE_FILE,
+            "supersampled, box",
+            format!("{w}x{h}, {spp} spp, box pixel filter (the lecture's)"),
+        ),
+        fig(
+            REFERENCE_FILE,
+            "supersampled, gaussian",
+            format!("{w}x{h}, {spp} spp, gaussian pixel filter: the reference of the metrics"),
+        ),
+        fig(
+            MIP_LEVEL_FILE,
+            "mip level, rounded",
+            "one colour per level".into(),
+        ),
+        fig(
+            MIP_LEVEL_CONTINUOUS_FILE,
+            "mip level, continuous",
+            "colours blended between levels".into(),
+        ),
+        filter_fig(Filter::BilinearMipNearest, "nearest-level mipmapping"),
+        filter_fig(Filter::Trilinear, "trilinear"),
+        filter_fig(Filter::Anisotropic(16), "anisotropic 16x"),
+        filter_fig(Filter::Ewa(16), "EWA"),
+    ]
+}
+
+fn psnr_caption(c: &Comparison, f: Filter) -> String {
+    match c.filters.iter().find(|m| m.filter == f) {
+        Some(m) => format!(
+            "{f}: PSNR {:.2} dB, {:.1} texels/px",
+            m.errors.psnr_covered, m.texels_per_pixel
+        ),
+        None => f.to_string(),
+    }
+}
+
+/// PSNR (fully covered pixels) of filter `f`'s render against `reference`.
+fn psnr_against(
+    scene: &Scene,
+    c: &Comparison,
+    f: Filter,
+    reference: &texfilter::framebuffer::RenderedImage,
+) -> Result<f64> {
+    let cs = scene.color_space();
+    let m = c
+        .filters
+        .iter()
+        .find(|m| m.filter == f)
+        .ok_or_else(|| anyhow::anyhow!("filter {f} was not measured"))?;
+    let mask = reference.fully_covered();
+    Ok(metrics::psnr(
+        &reference.to_rgba8(cs),
+        &m.image.to_rgba8(cs),
+        Some(&mask),
+    )?)
+}
+
+/// The page's explanation, with the measured numbers that back it.
+fn notes(
+    scene: &Scene,
+    c: &Comparison,
+    box_ref: &texfilter::framebuffer::RenderedImage,
+) -> Result<Vec<String>> {
+    let tri = Filter::Trilinear;
+    let aniso = Filter::Anisotropic(16);
+    let box_tri = psnr_against(scene, c, tri, box_ref)?;
+    let box_aniso = psnr_against(scene, c, aniso, box_ref)?;
+    let gauss_tri = psnr_against(scene, c, tri, &c.reference)?;
+    let gauss_aniso = psnr_against(scene, c, aniso, &c.reference)?;
+    Ok(vec![
+        "The grazing plane of DESIGN.md: a 512x512 checkerboard repeated every 2 units on a \
+         plane seen at a grazing angle, so the texture is minified more and more, and more \
+         along the view direction than across it, towards the horizon. Point sampling \
+         aliases into moire; mipmapping removes it by reading prefiltered levels but blurs \
+         along the horizon, since one isotropic level must cover an elongated footprint; \
+         anisotropic filtering and EWA follow the footprint's shape."
+            .into(),
+        format!(
+            "Why the box reference still shows moire: it is signal, not noise. The arcs stay \
+             the same at 512, 2048 and 8192 samples, because a box pixel filter passes much of \
+             the checkerboard's detail above the pixel rate, and the pixel grid turns that \
+             detail into moire however many samples average it. A reference with moire \
+             rewards the filters that keep that detail: against the box reference trilinear \
+             scores {box_tri:.2} dB and anisotropic 16x {box_aniso:.2} dB (PSNR, fully covered \
+             pixels); against the gaussian one (standard deviation 0.5 pixel), which removes \
+             most detail above the pixel rate, {gauss_tri:.2} and {gauss_aniso:.2} dB. Every \
+             metric below is against the gaussian reference."
+        ),
+    ])
 }
