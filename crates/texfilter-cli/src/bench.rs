@@ -7,7 +7,8 @@
 //! ever make frames slower; the median ignores them where the mean would not.
 //!
 //! Threads come from a pool built for this run (`--threads`), never the global one, so the
-//! count is exactly what was asked for and one process could bench several counts.
+//! count is exactly what was asked for, and `--threads 1,2,4` benches several counts in one
+//! process.
 
 use std::time::{Duration, Instant};
 
@@ -25,9 +26,10 @@ pub struct BenchArgs {
     /// Comma-separated filters to time [default: every filter].
     #[arg(long)]
     pub filters: Option<String>,
-    /// Worker threads [default: all cores].
+    /// Worker threads, or a comma-separated list of counts to bench one after the other
+    /// (e.g. 1,2,4) [default: all cores].
     #[arg(long)]
-    pub threads: Option<usize>,
+    pub threads: Option<String>,
     /// Timed frames per filter (the median of these is reported).
     #[arg(long, default_value_t = 10)]
     pub frames: u32,
@@ -77,20 +79,22 @@ pub fn run(a: BenchArgs) -> Result<()> {
     if a.frames == 0 {
         anyhow::bail!(texfilter::Error::invalid("--frames must be at least 1"));
     }
-    let threads = match a.threads {
-        Some(0) => anyhow::bail!(texfilter::Error::invalid("--threads must be at least 1")),
-        Some(n) => n,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    let thread_counts = match &a.threads {
+        Some(list) => parse_thread_counts(list)?,
+        None => vec![std::thread::available_parallelism().map_or(1, |n| n.get())],
     };
     parse_pixel_filter(&a.pixel_filter)?;
     let (scene, (w, h)) = a.scene.load()?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .context("cannot start the worker threads")?;
-    let mut results = Vec::with_capacity(filters.len());
-    for &filter in &filters {
-        results.push(pool.install(|| bench_filter(&scene, filter, (w, h), &a, threads))?);
+    let mut results = Vec::with_capacity(filters.len() * thread_counts.len());
+    for &threads in &thread_counts {
+        // A pool per count: the global pool's size is fixed once set, a local one is exact.
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .context("cannot start the worker threads")?;
+        for &filter in &filters {
+            results.push(pool.install(|| bench_filter(&scene, filter, (w, h), &a, threads))?);
+        }
     }
     if a.json {
         println!("{}", serde_json::to_string_pretty(&results)?);
@@ -148,6 +152,20 @@ fn bench_filter(
     })
 }
 
+/// Parses "N" or "N,M,...": thread counts, each at least 1.
+fn parse_thread_counts(list: &str) -> Result<Vec<usize>> {
+    let bad =
+        || texfilter::Error::invalid(format!("--threads '{list}' is not a list of counts >= 1"));
+    let counts: Vec<usize> = list
+        .split(',')
+        .map(|t| t.trim().parse::<usize>().map_err(|_| bad()))
+        .collect::<Result<_, _>>()?;
+    if counts.contains(&0) {
+        return Err(bad().into());
+    }
+    Ok(counts)
+}
+
 /// The median (mean of the middle two for an even count). `times` must not be empty.
 fn median(times: &mut [Duration]) -> Duration {
     times.sort();
@@ -163,21 +181,14 @@ fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
 }
 
-/// The human-readable table: one row per filter, columns aligned.
+/// The human-readable table: one row per filter and thread count, columns aligned.
 fn table(results: &[BenchResult]) -> String {
     let Some(first) = results.first() else {
         return String::new();
     };
     let mut out = format!(
-        "{} {}x{}, {} colour, {} spp, {} threads, median of {} frames after {} warm-up\n",
-        first.scene,
-        first.width,
-        first.height,
-        first.color,
-        first.spp,
-        first.threads,
-        first.frames,
-        first.warmup
+        "{} {}x{}, {} colour, {} spp, median of {} frames after {} warm-up\n",
+        first.scene, first.width, first.height, first.color, first.spp, first.frames, first.warmup
     );
     let name_w = results
         .iter()
@@ -186,13 +197,13 @@ fn table(results: &[BenchResult]) -> String {
         .unwrap_or(6)
         .max(6);
     out += &format!(
-        "{:<name_w$}  {:>10}  {:>10}  {:>10}  {:>10}\n",
-        "filter", "median ms", "min ms", "Mpix/s", "texels/px"
+        "{:<name_w$}  {:>7}  {:>10}  {:>10}  {:>10}  {:>10}\n",
+        "filter", "threads", "median ms", "min ms", "Mpix/s", "texels/px"
     );
     for r in results {
         out += &format!(
-            "{:<name_w$}  {:>10.2}  {:>10.2}  {:>10.1}  {:>10.2}\n",
-            r.filter, r.median_ms, r.min_ms, r.mpix_per_s, r.texels_per_pixel
+            "{:<name_w$}  {:>7}  {:>10.2}  {:>10.2}  {:>10.1}  {:>10.2}\n",
+            r.filter, r.threads, r.median_ms, r.min_ms, r.mpix_per_s, r.texels_per_pixel
         );
     }
     out
@@ -201,6 +212,15 @@ fn table(results: &[BenchResult]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn thread_counts_parse_and_reject_zero() {
+        assert_eq!(parse_thread_counts("3").unwrap(), [3]);
+        assert_eq!(parse_thread_counts("1, 2,4").unwrap(), [1, 2, 4]);
+        for bad in ["0", "1,0", "", "two", "1,,2", "-1"] {
+            assert!(parse_thread_counts(bad).is_err(), "{bad:?} accepted");
+        }
+    }
 
     #[test]
     fn median_of_odd_and_even_counts() {

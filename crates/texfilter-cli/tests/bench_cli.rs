@@ -106,6 +106,7 @@ fn bad_input_exits_2() {
         &["bench", "--size", "16x16", "--filters", "bicubic"][..],
         &["bench", "--size", "16x16", "--frames", "0"],
         &["bench", "--size", "16x16", "--threads", "0"],
+        &["bench", "--size", "16x16", "--threads", "2,0"],
         &["bench", "--size", "0x16"],
         &["bench", "--size", "16x16", "--color", "cmyk"],
         &["bench", "--size", "16x16", "--spp", "0"],
@@ -154,4 +155,48 @@ fn supersampled_frames_fetch_per_sample() {
         "bilinear at 4 spp: {t} texels per pixel"
     );
     assert_eq!(v[0]["spp"], 4);
+}
+
+#[test]
+fn thread_list_gives_one_entry_per_count_and_filter() {
+    let out = texfilter(&[
+        "bench",
+        "--size",
+        "16x16",
+        "--frames",
+        "1",
+        "--warmup",
+        "0",
+        "--filters",
+        "nearest,trilinear",
+        "--threads",
+        "1,2",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let got: Vec<(String, u64)> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| {
+            (
+                e["filter"].as_str().unwrap().to_string(),
+                e["threads"].as_u64().unwrap(),
+            )
+        })
+        .collect();
+    let want = [
+        ("nearest", 1),
+        ("trilinear", 1),
+        ("nearest", 2),
+        ("trilinear", 2),
+    ];
+    assert_eq!(got, want.map(|(f, t)| (f.to_string(), t)));
+    // The frames are the same whatever the thread count: so is their cost.
+    assert_eq!(v[0]["texels_per_pixel"], v[2]["texels_per_pixel"]);
 }
