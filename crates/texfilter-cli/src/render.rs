@@ -25,7 +25,8 @@ pub struct RenderArgs {
     /// Pixel filter for the resolve: box, tent or gaussian.
     #[arg(long, default_value = "box")]
     pub pixel_filter: String,
-    /// What to write: color, mip-level, mip-level-continuous or cost.
+    /// What to write: color, mip-level, mip-level-continuous, cost, or flat (one constant
+    /// colour, as the homework asks).
     #[arg(long, default_value = "color")]
     pub view: String,
     /// Output PNG.

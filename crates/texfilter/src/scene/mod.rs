@@ -178,6 +178,8 @@ pub enum View {
     MipLevelContinuous,
     /// Texels fetched per pixel (the colour render; the caller maps its cost).
     Cost,
+    /// The geometry in one constant colour (the homework's `fs_constant`); no texturing.
+    Flat,
 }
 
 impl std::str::FromStr for View {
@@ -188,12 +190,16 @@ impl std::str::FromStr for View {
             "mip-level" => Ok(View::MipLevel),
             "mip-level-continuous" => Ok(View::MipLevelContinuous),
             "cost" => Ok(View::Cost),
+            "flat" => Ok(View::Flat),
             other => Err(Error::invalid(format!(
-                "unknown view '{other}' (expected color, mip-level, mip-level-continuous or cost)"
+                "unknown view '{other}' (expected color, mip-level, mip-level-continuous, cost or flat)"
             ))),
         }
     }
 }
+
+/// The colour of [`View::Flat`] (linear RGBA).
+const FLAT_COLOR: Vec4 = Vec4::new(0.0, 0.3, 1.0, 1.0);
 
 /// The scenes' program: `vs_texture_transform` and `fs_texture` (or a mip-level view) of
 /// the starter API, with the uniforms resolved once instead of looked up by name per
@@ -218,11 +224,15 @@ impl Program for TexturedProgram {
     }
 
     fn fragment(&self, fragment: &mut Fragment<'_>) -> Vec4 {
+        if self.view == View::Flat {
+            return FLAT_COLOR;
+        }
         let s = fragment.sample(&self.texture, &self.sampler, fragment.grad2(0));
         match self.view {
             View::Color | View::Cost => s.color,
             View::MipLevel => level_color(nearest_level(s.lod, usize::MAX)),
             View::MipLevelContinuous => level_color_continuous(s.lod),
+            View::Flat => FLAT_COLOR,
         }
     }
 }
