@@ -624,6 +624,7 @@ fn bad_scene_files_are_errors_naming_the_file_and_field() {
 
     let cases = [
         ("syntax.toml", "mesh = \"quad.obj\nsize = [1, 2]\n", "line 1"),
+        ("array.toml", "mesh = [\n", "line 2: invalid array; expected `]`"),
         ("unknown.toml", "mesh = \"quad.obj\"\ncolour = [1, 2, 3]\n", "unknown field `colour`"),
         ("unknown_cam.toml", "mesh = \"quad.obj\"\n[camera]\nposition = [1, 2, 3]\n", "unknown field `position`"),
         ("no_mesh.toml", "size = [8, 8]\n", "missing field `mesh`"),

@@ -109,7 +109,13 @@ fn stem(path: &Path) -> String {
 /// "FILE: line N: message" from a TOML error (one line; toml's own display spans
 /// several).
 fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> Error {
-    let message = e.message().trim_end();
+    let message = e
+        .message()
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join("; ");
     match e.span() {
         Some(span) => {
             let line = text[..span.start.min(text.len())].matches('\n').count() + 1;
