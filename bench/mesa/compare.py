@@ -24,6 +24,7 @@ import os
 import platform
 import subprocess
 import sys
+import tempfile
 
 # (GL mode for glbench, texfilter filter, label). EWA has no GL mode: it is set against
 # GL's best, 16x anisotropic.
@@ -160,7 +161,21 @@ def reference_bench(a):
     return run_json(cmd)[0]
 
 
-def targets(rows, reference):
+def memory_bench(a):
+    """Bytes of the mip pyramid of an 8192x8192 checker over its level 0 as RGBA8 (the
+    issue's target: <= 1.4). The PNG is written to a temporary directory."""
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+    from plot import checker_png  # bench/plot.py: the same checker at any size
+
+    with tempfile.TemporaryDirectory() as tmp:
+        png = os.path.join(tmp, "checker8192.png")
+        with open(png, "wb") as f:
+            f.write(checker_png(8192))
+        return run_json([a.texfilter, "bench", "--scene", "grazing-plane", "--texture", png, "--size", "16x16",
+                         "--filters", "nearest", "--frames", "1", "--warmup", "0", "--json"])[0]
+
+
+def targets(rows, reference, memory):
     by = {r["filter"]: r for r in rows}
     t = lambda f: by[f]["texfilter"]["median_ms"]
     m = lambda f, d: by[f]["mesa"][d]["median_ms"]
@@ -172,6 +187,9 @@ def targets(rows, reference):
     ]
     if reference:
         checks.append(("reference 256x256, 512 spp: seconds per frame", reference["median_ms"] / 1e3, "<=", 1.5))
+    if memory:
+        checks.append(("memory: 8192x8192 pyramid bytes / level-0 RGBA8 bytes", memory["pyramid_over_rgba8"],
+                       "<=", 1.4))
     out = []
     for name, value, op, goal in checks:
         ok = value <= goal if op == "<=" else value >= goal
@@ -190,6 +208,7 @@ def main():
     p.add_argument("--softpipe-frames", type=int, default=3, help="timed frames on softpipe (slow)")
     p.add_argument("--reference-frames", type=int, default=1,
                    help="timed frames of the 256x256 512-spp reference (0: skip it)")
+    p.add_argument("--no-memory", action="store_true", help="skip the 8192x8192 pyramid memory check")
     p.add_argument("--threads", type=int, default=0, help="threads for both (default: all cores)")
     p.add_argument("--out", default="out", help="directory for images, table.md and results.json")
     a = p.parse_args()
@@ -202,6 +221,10 @@ def main():
     if a.reference_frames:
         print("  reference 256x256 at 512 spp ...", file=sys.stderr)
         reference = reference_bench(a)
+    memory = None
+    if not a.no_memory:
+        print("  memory of an 8192x8192 pyramid ...", file=sys.stderr)
+        memory = memory_bench(a)
     lp = rows[0]["mesa"]["llvmpipe"]
     header = (f"grazing-plane {a.size}, --color linear, median of {a.frames} frames after {a.warmup} "
               f"warm-up (softpipe: {a.softpipe_frames} after 1); threads: "
@@ -209,10 +232,11 @@ def main():
               f"date: {started}; machine: {machine()}\n"
               f"Mesa: {lp['version']}, {lp['renderer']} / softpipe; texfilter commit {git_commit()}\n"
               f"diff: absolute 8-bit difference over R, G, B of the whole image (max / mean)")
-    text = f"{header}\n\n{table(rows)}\n\nTargets (issue 5):\n{targets(rows, reference)}\n"
+    text = f"{header}\n\n{table(rows)}\n\nTargets (issue 5):\n{targets(rows, reference, memory)}\n"
     print(text)
     write_atomic(os.path.join(a.out, "table.md"), text)
-    results = {"date": started, "machine": machine(), "size": a.size, "rows": rows, "reference": reference}
+    results = {"date": started, "machine": machine(), "size": a.size, "rows": rows, "reference": reference,
+               "memory": memory}
     write_atomic(os.path.join(a.out, "results.json"), json.dumps(results, indent=1))
 
 

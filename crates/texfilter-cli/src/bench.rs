@@ -66,6 +66,14 @@ pub struct BenchResult {
     pub height: u32,
     pub scene: String,
     pub color: String,
+    /// Size of the scene's texture, level 0.
+    pub texture_width: u32,
+    pub texture_height: u32,
+    /// Bytes the whole mip pyramid holds, as stored for sampling.
+    pub pyramid_bytes: usize,
+    /// `pyramid_bytes` over the bytes of level 0 as RGBA8 (4 per texel): the memory cost
+    /// of the texel format and the pyramid together (a bare RGBA8 pyramid is 4/3).
+    pub pyramid_over_rgba8: f64,
 }
 
 pub fn run(a: BenchArgs) -> Result<()> {
@@ -133,6 +141,7 @@ fn bench_filter(
         last = Some(std::hint::black_box(image));
     }
     let image = last.expect("frames >= 1");
+    let tex = &scene.texture;
     let median_ms = ms(median(&mut times));
     Ok(BenchResult {
         filter: filter.to_string(),
@@ -149,6 +158,10 @@ fn bench_filter(
         height: h,
         scene: scene.name.clone(),
         color: a.scene.color.to_ascii_lowercase(),
+        texture_width: tex.width(),
+        texture_height: tex.height(),
+        pyramid_bytes: tex.bytes(),
+        pyramid_over_rgba8: tex.bytes() as f64 / (4.0 * tex.width() as f64 * tex.height() as f64),
     })
 }
 

@@ -63,6 +63,23 @@ fn json_has_one_entry_per_filter_with_every_key() {
             "{e}"
         );
     }
+    // The default checker is 512x512 (DESIGN.md); a full pyramid stored losslessly holds at
+    // least level 0 in RGBA8 plus a third of it for the smaller levels.
+    let e = &entries[0];
+    assert_eq!(
+        (e["texture_width"].as_u64(), e["texture_height"].as_u64()),
+        (Some(512), Some(512))
+    );
+    let bytes = e["pyramid_bytes"].as_f64().unwrap();
+    assert!(
+        bytes >= 512.0 * 512.0 * 4.0 * 4.0 / 3.0,
+        "pyramid of {bytes} bytes"
+    );
+    let ratio = e["pyramid_over_rgba8"].as_f64().unwrap();
+    assert!(
+        (ratio - bytes / (512.0 * 512.0 * 4.0)).abs() < 1e-9,
+        "{ratio}"
+    );
     // Nearest fetches one texel per covered pixel and the sky fetches none: (0, 1].
     let nearest = entries[0]["texels_per_pixel"].as_f64().unwrap();
     assert!(
