@@ -218,7 +218,7 @@ fn section_crops(h: &mut String, c: &Comparison) {
     let (x, y, w, hh) = c.crop;
     let _ = write!(
         h,
-        "<h2>Near the horizon, enlarged</h2>\n<p class=\"note\">Pixels ({x}, {y}) to ({}, {}), \
+        "<h2>Where the filters differ most, enlarged</h2>\n<p class=\"note\">Pixels ({x}, {y}) to ({}, {}), \
          where the filters disagree most, each pixel drawn as a block (images of a higher \
          resolution show the same region at their own resolution).</p>\n<div class=\"grid\">\n",
         x + w - 1,

@@ -10,6 +10,8 @@ use crate::{Error, Result};
 const WIDTH: u32 = 1000;
 const HEIGHT: u32 = 420;
 const FONT: &str = "sans-serif";
+/// Label font size as plotters takes it (its SVG writes about 0.8 of this).
+const LABEL_FONT: u32 = 15;
 
 /// A point: cost, value, label.
 type Point = (f64, f64, String);
@@ -86,7 +88,7 @@ fn panel<DB: DrawingBackend>(
     let (x0, x1) = cost_range(points);
     let (y0, y1) = value_range(points, line);
     let mut chart = ChartBuilder::on(area)
-        .caption(title, (FONT, 17))
+        .caption(title, (FONT, 20))
         .margin(14)
         .x_label_area_size(44)
         .y_label_area_size(56)
@@ -96,7 +98,7 @@ fn panel<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc("texels fetched per pixel (log scale)")
         .y_desc(y_desc)
-        .label_style((FONT, 13))
+        .label_style((FONT, 15))
         .light_line_style(RGBColor(246, 246, 246))
         .draw()
         .map_err(plot_error)?;
@@ -128,30 +130,52 @@ fn panel<DB: DrawingBackend>(
     let offsets = place_labels(points, &pixels, (xr.start, yr.start, xr.end, yr.end));
     chart
         .draw_series(points.iter().zip(offsets).map(|((x, y, label), offset)| {
+            let leader = vec![(0, 0), leader_end(label, offset)];
             EmptyElement::at((*x, *y))
+                + PathElement::new(leader, RGBColor(160, 160, 160).stroke_width(1))
                 + Circle::new((0, 0), 4, colour.filled())
-                + Text::new(label.clone(), offset, (FONT, 12))
+                + Text::new(label.clone(), offset, (FONT, LABEL_FONT))
         }))
         .map_err(plot_error)?;
     Ok(())
 }
 
-/// Estimated size in pixels of a 12-pixel sans-serif label.
-fn label_size(label: &str) -> (i32, i32) {
-    ((label.chars().count() as f64 * 6.7).ceil() as i32, 13)
+/// The point of the label at `offset` nearest to its data point (the leader line's end;
+/// the point itself when the label is right beside it).
+fn leader_end(label: &str, (dx, dy): (i32, i32)) -> (i32, i32) {
+    let (w, h) = label_size(label);
+    let end = (0.clamp(dx, dx + w), 0.clamp(dy, dy + h));
+    if end.0.abs() + end.1.abs() <= 10 {
+        (0, 0)
+    } else {
+        end
+    }
 }
 
-/// Label offsets (from each point, to the label's top-left corner) chosen greedily so
-/// labels overlap neither each other nor the points: the first of right-above,
-/// right-below, left-above, left-below, right, left, further above or below that is free
-/// and inside `bounds` (the plotting area, x0, y0, x1, y1), else right-above.
+/// Estimated size in pixels of a label (average sans-serif glyph: 0.55 em).
+fn label_size(label: &str) -> (i32, i32) {
+    let em = LABEL_FONT as f64 * 0.8;
+    (
+        (label.chars().count() as f64 * em * 0.56).ceil() as i32,
+        em.ceil() as i32 + 2,
+    )
+}
+
+/// Label offsets (from each point, to the label's top-left corner) chosen greedily:
+/// of right-above, right-below, left-above, left-below, right, left and further above or
+/// below, the first that stays inside `bounds` (the plotting area: x0, y0, x1, y1) and
+/// overlaps no point or earlier label; failing that, the one with the least overlap.
 fn place_labels(
     points: &[Point],
     pixels: &[(i32, i32)],
     bounds: (i32, i32, i32, i32),
 ) -> Vec<(i32, i32)> {
     type Rect = (i32, i32, i32, i32);
-    let overlaps = |a: Rect, b: Rect| a.0 < b.2 && b.0 < a.2 && a.1 < b.3 && b.1 < a.3;
+    let overlap = |a: Rect, b: Rect| {
+        let w = (a.2.min(b.2) - a.0.max(b.0)).max(0);
+        let h = (a.3.min(b.3) - a.1.max(b.1)).max(0);
+        (w * h) as i64
+    };
     let mut taken: Vec<Rect> = pixels
         .iter()
         .map(|&(x, y)| (x - 5, y - 5, x + 5, y + 5))
@@ -164,20 +188,31 @@ fn place_labels(
             (7, 4),
             (-7 - w, -16),
             (-7 - w, 4),
-            (8, -6),
-            (-8 - w, -6),
+            (8, -7),
+            (-8 - w, -7),
             (-w / 2, -30),
             (-w / 2, 18),
-            (-w / 2, -44),
-            (-w / 2, 32),
+            (7, -32),
+            (7, 20),
+            (-w / 2, -46),
+            (-w / 2, 34),
         ];
         let rect = |(dx, dy): (i32, i32)| (px + dx, py + dy, px + dx + w, py + dy + h);
-        let inside =
-            |r: Rect| r.0 >= bounds.0 && r.2 <= bounds.2 && r.1 >= bounds.1 && r.3 <= bounds.3;
+        let outside = |r: Rect| {
+            let inside = (r.0.max(bounds.0) - r.0) + (r.2 - r.2.min(bounds.2));
+            let above = (r.1.max(bounds.1) - r.1) + (r.3 - r.3.min(bounds.3));
+            (inside + above) as i64 * 1000
+        };
+        let cost = |c: (i32, i32)| {
+            let r = rect(c);
+            outside(r) + taken.iter().map(|&t| overlap(r, t)).sum::<i64>()
+        };
         let chosen = candidates
             .iter()
             .copied()
-            .find(|&c| inside(rect(c)) && !taken.iter().any(|&t| overlaps(rect(c), t)))
+            .enumerate()
+            .min_by_key(|&(i, c)| (cost(c), i))
+            .map(|(_, c)| c)
             .unwrap_or(candidates[0]);
         taken.push(rect(chosen));
         out.push(chosen);
