@@ -62,9 +62,9 @@ impl SceneArgs {
             scene = scene.with_texture(Texture::from_level(base, color, kernel));
         }
         if self.eye.is_some() || self.target.is_some() || self.fov.is_some() {
-            let mut cam = scene.camera().with_context(|| {
-                format!("scene '{}' has no camera to override", self.scene)
-            })?;
+            let mut cam = scene
+                .camera()
+                .with_context(|| format!("scene '{}' has no camera to override", self.scene))?;
             if let Some(e) = &self.eye {
                 cam.eye = parse_vec3(e).context("--eye")?;
             }
@@ -165,7 +165,9 @@ pub fn parse_vec3(s: &str) -> Result<Vec3> {
         .map_err(|_| texfilter::Error::invalid(format!("'{s}' is not three numbers x,y,z")))?;
     match parts.as_slice() {
         &[x, y, z] if x.is_finite() && y.is_finite() && z.is_finite() => Ok(Vec3::new(x, y, z)),
-        _ => Err(texfilter::Error::invalid(format!("'{s}' is not three finite numbers x,y,z")).into()),
+        _ => Err(
+            texfilter::Error::invalid(format!("'{s}' is not three finite numbers x,y,z")).into(),
+        ),
     }
 }
 
@@ -179,9 +181,11 @@ pub fn parse_pixel_filter(s: &str) -> Result<PixelFilter> {
 pub fn progress_bar(message: &str, total: u64) -> indicatif::ProgressBar {
     let bar = indicatif::ProgressBar::new(total);
     bar.set_style(
-        indicatif::ProgressStyle::with_template("{msg:>24} [{bar:40}] {pos}/{len} tiles, {elapsed}")
-            .expect("valid template")
-            .progress_chars("=> "),
+        indicatif::ProgressStyle::with_template(
+            "{msg:>24} [{bar:40}] {pos}/{len} tiles, {elapsed}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
     );
     bar.set_message(message.to_string());
     bar

@@ -39,7 +39,9 @@ use glam::{Mat4, Vec2, Vec3, Vec4};
 use crate::color::ColorSpace;
 use crate::framebuffer::RenderedImage;
 use crate::mesh::Mesh;
-use crate::pipeline::{DepthFunc, DrawState, Fragment, Frame, Program, RenderSettings, VertexInput};
+use crate::pipeline::{
+    DepthFunc, DrawState, Fragment, Frame, Program, RenderSettings, VertexInput,
+};
 use crate::raster::CullMode;
 use crate::sampler::SamplerDescriptor;
 use crate::texture::Texture;
@@ -361,10 +363,16 @@ impl Rasterizer {
     }
 
     /// Sets vertex attribute `index` of `object` (floats, vec2, vec3 or vec4 per vertex).
-    pub fn set_vertex_attribs<T: AttributeData>(&mut self, object: Object, index: usize, data: &[T]) -> Result<()> {
+    pub fn set_vertex_attribs<T: AttributeData>(
+        &mut self,
+        object: Object,
+        index: usize,
+        data: &[T],
+    ) -> Result<()> {
         let mut flat = Vec::with_capacity(data.len() * T::COMPONENTS);
         data.iter().for_each(|d| d.push_to(&mut flat));
-        self.object_mut(object)?.set_attribute(index, T::COMPONENTS, flat)
+        self.object_mut(object)?
+            .set_attribute(index, T::COMPONENTS, flat)
     }
 
     /// Sets the triangles of `object` (checked when drawn).
@@ -380,7 +388,11 @@ impl Rasterizer {
     }
 
     /// Creates a program from a vertex and a fragment shader.
-    pub fn create_shader_program(&mut self, vertex: VertexShader, fragment: FragmentShader) -> ProgramId {
+    pub fn create_shader_program(
+        &mut self,
+        vertex: VertexShader,
+        fragment: FragmentShader,
+    ) -> ProgramId {
         self.programs.push(ShaderProgram::new(vertex, fragment));
         ProgramId(self.programs.len() - 1)
     }
@@ -393,7 +405,12 @@ impl Rasterizer {
     }
 
     /// Sets uniform `name` of `program` (float, vec2/3/4, mat4, or texture with sampler).
-    pub fn set_uniform(&mut self, program: ProgramId, name: &str, value: impl Into<Uniform>) -> Result<()> {
+    pub fn set_uniform(
+        &mut self,
+        program: ProgramId,
+        name: &str,
+        value: impl Into<Uniform>,
+    ) -> Result<()> {
         self.program_mut(program)?.set_uniform(name, value);
         Ok(())
     }
@@ -445,7 +462,8 @@ impl Rasterizer {
             .ok_or_else(|| Error::invalid(format!("no object {}", object.0)))?
             .clone();
         let program = self.programs[program.0].clone();
-        self.frame.draw(Arc::new(mesh), Arc::new(program), self.state)
+        self.frame
+            .draw(Arc::new(mesh), Arc::new(program), self.state)
     }
 
     /// Renders what was drawn since the last clear.

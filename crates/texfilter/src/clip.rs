@@ -131,13 +131,21 @@ mod tests {
 
     #[test]
     fn inside_triangle_is_unchanged() {
-        let t = [cv(0.0, 0.0, 0.0, 1.0), cv(1.0, 0.0, 0.0, 1.0), cv(0.0, 1.0, 0.0, 1.0)];
+        let t = [
+            cv(0.0, 0.0, 0.0, 1.0),
+            cv(1.0, 0.0, 0.0, 1.0),
+            cv(0.0, 1.0, 0.0, 1.0),
+        ];
         assert_eq!(clip_triangle(&t, 0).vertices().len(), 3);
     }
 
     #[test]
     fn one_vertex_behind_the_eye_gives_a_quad_in_front() {
-        let t = [cv(0.0, 0.0, 0.5, 1.0), cv(1.0, 0.0, 0.5, 1.0), cv(0.0, 0.0, -3.0, -1.0)];
+        let t = [
+            cv(0.0, 0.0, 0.5, 1.0),
+            cv(1.0, 0.0, 0.5, 1.0),
+            cv(0.0, 0.0, -3.0, -1.0),
+        ];
         let p = clip_triangle(&t, 0);
         assert_eq!(p.vertices().len(), 4);
         for v in p.vertices() {
@@ -147,7 +155,11 @@ mod tests {
 
     #[test]
     fn nan_positions_are_dropped() {
-        let t = [cv(f32::NAN, 0.0, 0.0, 1.0), cv(1.0, 0.0, 0.0, 1.0), cv(0.0, 1.0, 0.0, 1.0)];
+        let t = [
+            cv(f32::NAN, 0.0, 0.0, 1.0),
+            cv(1.0, 0.0, 0.0, 1.0),
+            cv(0.0, 1.0, 0.0, 1.0),
+        ];
         assert!(clip_triangle(&t, 0).vertices().is_empty());
     }
 }

@@ -104,8 +104,14 @@ mod tests {
     #[test]
     fn srgb_round_trips_every_byte() {
         for v in 0..=255u8 {
-            assert_eq!(encode_u8(decode_u8(v, ColorSpace::Srgb), ColorSpace::Srgb), v);
-            assert_eq!(encode_u8(decode_u8(v, ColorSpace::Linear), ColorSpace::Linear), v);
+            assert_eq!(
+                encode_u8(decode_u8(v, ColorSpace::Srgb), ColorSpace::Srgb),
+                v
+            );
+            assert_eq!(
+                encode_u8(decode_u8(v, ColorSpace::Linear), ColorSpace::Linear),
+                v
+            );
         }
     }
 

@@ -175,8 +175,11 @@ impl RenderedImage {
 /// when complete, so a failed run leaves no half-written file.
 pub fn save_png(img: &image::RgbaImage, path: &Path) -> Result<()> {
     let mut bytes = Vec::new();
-    img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)
-        .map_err(|e| Error::file(path, format!("cannot encode PNG: {e}")))?;
+    img.write_to(
+        &mut std::io::Cursor::new(&mut bytes),
+        image::ImageFormat::Png,
+    )
+    .map_err(|e| Error::file(path, format!("cannot encode PNG: {e}")))?;
     write_atomic(path, &bytes)
 }
 

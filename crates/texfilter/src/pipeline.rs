@@ -31,6 +31,9 @@ pub const MAX_VARYINGS: usize = 16;
 /// Side of a screen tile in pixels.
 const TILE: i32 = 32;
 
+/// Largest pixel-filter margin (pixels on each side whose samples reach a pixel).
+const MAX_MARGIN: usize = 2;
+
 /// The inputs of one vertex: its attributes.
 pub struct VertexInput<'a> {
     mesh: &'a Mesh,
@@ -137,15 +140,7 @@ impl Fragment<'_> {
         duv_dx: Vec2,
         duv_dy: Vec2,
     ) -> Sample {
-        let s = sampler::sample(
-            texture,
-            sampler,
-            &Footprint {
-                uv,
-                duv_dx,
-                duv_dy,
-            },
-        );
+        let s = sampler::sample(texture, sampler, &Footprint { uv, duv_dx, duv_dy });
         self.texels += s.texels;
         s
     }
@@ -370,7 +365,12 @@ impl Frame {
     }
 
     /// Records a draw call after checking the mesh and the program.
-    pub fn draw(&mut self, mesh: Arc<Mesh>, program: Arc<dyn Program>, state: DrawState) -> Result<()> {
+    pub fn draw(
+        &mut self,
+        mesh: Arc<Mesh>,
+        program: Arc<dyn Program>,
+        state: DrawState,
+    ) -> Result<()> {
         mesh.validate()?;
         if program.varying_count() > MAX_VARYINGS {
             return Err(Error::invalid(format!(
@@ -401,11 +401,12 @@ impl Frame {
         let bins = bin_triangles(&triangles, tiles_x, tiles_y, margin);
         let total = (tiles_x * tiles_y) as u64;
         let done = AtomicU64::new(0);
+        let weights = FilterTable::new(self.settings.pixel_filter);
         let tiles: Vec<TileOutput> = (0..tiles_x * tiles_y)
             .into_par_iter()
             .map(|t| {
                 let rect = TileRect::new(t % tiles_x, t / tiles_x, w, h, margin);
-                let out = self.render_tile(&rect, &triangles, &bins[t as usize]);
+                let out = self.render_tile(&rect, &triangles, &bins[t as usize], &weights);
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
                 out
             })
@@ -441,10 +442,8 @@ impl Frame {
                 let cv = tri.map(|i| vertices[i as usize]);
                 let poly = clip_triangle(&cv, n);
                 let pv = poly.vertices();
-                let window: Vec<WindowVertex> = pv
-                    .iter()
-                    .map(|v| to_window(v.position, w, h))
-                    .collect();
+                let window: Vec<WindowVertex> =
+                    pv.iter().map(|v| to_window(v.position, w, h)).collect();
                 for k in 1..pv.len().saturating_sub(1) {
                     let idx = [0, k, k + 1];
                     if let Some(t) = SetupTriangle::new(
@@ -464,11 +463,17 @@ impl Frame {
         out
     }
 
-    fn render_tile(&self, rect: &TileRect, triangles: &[SetupTriangle], bin: &[u32]) -> TileOutput {
+    fn render_tile(
+        &self,
+        rect: &TileRect,
+        triangles: &[SetupTriangle],
+        bin: &[u32],
+        weights: &FilterTable,
+    ) -> TileOutput {
         let s = &self.settings;
         let pattern = SamplePattern::new(s.samples_per_pixel, s.seed);
         let mut pass = PassBuffer::new(rect, self.clear_color);
-        let mut acc = TileAccumulator::new(rect, s.pixel_filter);
+        let mut acc = TileAccumulator::new(rect, s.pixel_filter, weights);
         for sample in 0..pattern.samples() {
             pass.reset(self.clear_color, &pattern, sample);
             for &ti in bin {
@@ -492,19 +497,28 @@ impl Frame {
             samples_per_pixel: self.settings.samples_per_pixel,
             filter_margin: self.settings.pixel_filter.margin(),
         };
-        for (t, tile) in tiles.into_iter().enumerate() {
-            let (tx, ty) = (t as i32 % tiles_x, t as i32 / tiles_x);
-            let (x0, y0) = ((tx * TILE) as usize, (ty * TILE) as usize);
-            for row in 0..tile.height {
-                for col in 0..tile.width {
-                    let src = row * tile.width + col;
-                    let dst = (y0 + row) * w + x0 + col;
-                    img.pixels[dst] = tile.pixels[src];
-                    img.texels[dst] = tile.texels[src];
-                    img.coverage[dst] = tile.coverage[src];
-                }
+        // Row by row, in parallel: each image row copies one segment from each tile of its
+        // tile row.
+        let tile_row =
+            |y: usize| &tiles[(y / TILE as usize) * tiles_x as usize..][..tiles_x as usize];
+        let rows = img
+            .pixels
+            .par_chunks_mut(w)
+            .zip(img.texels.par_chunks_mut(w))
+            .zip(img.coverage.par_chunks_mut(w))
+            .enumerate();
+        rows.for_each(|(y, ((pixels, texels), coverage))| {
+            let row = y % TILE as usize;
+            let mut x0 = 0;
+            for tile in tile_row(y) {
+                let src = row * tile.width..(row + 1) * tile.width;
+                let dst = x0..x0 + tile.width;
+                pixels[dst.clone()].copy_from_slice(&tile.pixels[src.clone()]);
+                texels[dst.clone()].copy_from_slice(&tile.texels[src.clone()]);
+                coverage[dst].copy_from_slice(&tile.coverage[src]);
+                x0 += tile.width;
             }
-        }
+        });
         img
     }
 }
@@ -559,7 +573,12 @@ impl TileRect {
     }
 }
 
-fn bin_triangles(triangles: &[SetupTriangle], tiles_x: i32, tiles_y: i32, margin: i32) -> Vec<Vec<u32>> {
+fn bin_triangles(
+    triangles: &[SetupTriangle],
+    tiles_x: i32,
+    tiles_y: i32,
+    margin: i32,
+) -> Vec<Vec<u32>> {
     let mut bins = vec![Vec::new(); (tiles_x * tiles_y) as usize];
     for (i, t) in triangles.iter().enumerate() {
         let [x0, y0, x1, y1] = t.bbox;
@@ -690,7 +709,8 @@ fn rasterize_into(
                 let idx = (y - pass.ry0) as usize * pass.width + (x - pass.rx0) as usize;
                 let b = &bary[l];
                 let z = b[0] * tri.z[0] + b[1] * tri.z[1] + b[2] * tri.z[2];
-                if draw.state.depth_test && !depth_passes(draw.state.depth_func, z, pass.depth[idx]) {
+                if draw.state.depth_test && !depth_passes(draw.state.depth_func, z, pass.depth[idx])
+                {
                     continue;
                 }
                 match derivatives {
@@ -764,37 +784,62 @@ fn interpolate_analytic(
     let dcdx = tri.dbdx[0] * tri.q[0] + tri.dbdx[1] * tri.q[1] + tri.dbdx[2] * tri.q[2];
     let dcdy = tri.dbdy[0] * tri.q[0] + tri.dbdy[1] * tri.q[1] + tri.dbdy[2] * tri.q[2];
     for k in 0..n {
-        let dadx = tri.dbdx[0] * tri.qf[0][k] + tri.dbdx[1] * tri.qf[1][k] + tri.dbdx[2] * tri.qf[2][k];
-        let dady = tri.dbdy[0] * tri.qf[0][k] + tri.dbdy[1] * tri.qf[1][k] + tri.dbdy[2] * tri.qf[2][k];
+        let dadx =
+            tri.dbdx[0] * tri.qf[0][k] + tri.dbdx[1] * tri.qf[1][k] + tri.dbdx[2] * tri.qf[2][k];
+        let dady =
+            tri.dbdy[0] * tri.qf[0][k] + tri.dbdy[1] * tri.qf[1][k] + tri.dbdy[2] * tri.qf[2][k];
         ddx[k] = (dadx - out[k] * dcdx) * inv;
         ddy[k] = (dady - out[k] * dcdy) * inv;
     }
 }
 
+/// The pixel filter's 1D weight tabulated by signed distance in fixed-point units, made once
+/// per frame (positions are integers in those units, so the table is exact).
+struct FilterTable {
+    weights: Vec<f32>,
+    origin: i64,
+}
+
+impl FilterTable {
+    fn new(filter: PixelFilter) -> Self {
+        if filter == PixelFilter::Box {
+            // The box path never reads the table.
+            return FilterTable {
+                weights: Vec::new(),
+                origin: 0,
+            };
+        }
+        let origin = (filter.margin() as i64 + 1) * ONE;
+        let weights = (0..=2 * origin)
+            .map(|d| filter.weight_1d((d - origin) as f32 / ONE as f32))
+            .collect();
+        FilterTable { weights, origin }
+    }
+
+    #[inline(always)]
+    fn weight(&self, d: i64) -> f32 {
+        self.weights[(d + self.origin) as usize]
+    }
+}
+
 /// The tile's pixels as they accumulate filtered samples, pass after pass.
-struct TileAccumulator {
+struct TileAccumulator<'a> {
     x0: i32,
     y0: i32,
     width: usize,
     height: usize,
     margin: i32,
     filter: PixelFilter,
-    /// Filter weight by signed distance in fixed-point units, offset by `weight_origin`.
-    weights: Vec<f32>,
-    weight_origin: i64,
+    weights: &'a FilterTable,
     color: Vec<Vec4>,
     weight_sum: Vec<f32>,
     texels: Vec<u64>,
     coverage: Vec<u32>,
 }
 
-impl TileAccumulator {
-    fn new(r: &TileRect, filter: PixelFilter) -> Self {
+impl<'a> TileAccumulator<'a> {
+    fn new(r: &TileRect, filter: PixelFilter, weights: &'a FilterTable) -> Self {
         let margin = filter.margin();
-        let origin = (margin as i64 + 1) * ONE;
-        let weights = (0..=2 * origin)
-            .map(|d| filter.weight_1d((d - origin) as f32 / ONE as f32))
-            .collect();
         let (width, height) = ((r.x1 - r.x0) as usize, (r.y1 - r.y0) as usize);
         TileAccumulator {
             x0: r.x0,
@@ -804,7 +849,6 @@ impl TileAccumulator {
             margin,
             filter,
             weights,
-            weight_origin: origin,
             color: vec![Vec4::ZERO; width * height],
             weight_sum: vec![0.0; width * height],
             texels: vec![0; width * height],
@@ -813,38 +857,64 @@ impl TileAccumulator {
     }
 
     fn gather(&mut self, pass: &PassBuffer) {
+        // The pixel's own samples: cost, coverage, and the whole box filter.
         for ty in 0..self.height {
+            let y = self.y0 + ty as i32;
+            let own_row = (y - pass.ry0) as usize * pass.width + (self.x0 - pass.rx0) as usize;
             for tx in 0..self.width {
-                let (x, y) = (self.x0 + tx as i32, self.y0 + ty as i32);
-                let i = ty * self.width + tx;
-                let own = (y - pass.ry0) as usize * pass.width + (x - pass.rx0) as usize;
+                let (i, own) = (ty * self.width + tx, own_row + tx);
                 self.texels[i] += pass.texels[own] as u64;
                 self.coverage[i] += pass.hit[own] as u32;
                 if self.filter == PixelFilter::Box {
                     self.color[i] += pass.color[own];
                     self.weight_sum[i] += 1.0;
-                    continue;
                 }
-                let m = self.margin;
-                let mut c = Vec4::ZERO;
-                let mut wsum = 0.0;
-                for ny in (y - m).max(pass.ry0)..(y + m + 1).min(pass.ry1) {
-                    for nx in (x - m).max(pass.rx0)..(x + m + 1).min(pass.rx1) {
-                        let (ox, oy) = pass.offset(nx, ny);
-                        // Sample position minus pixel centre, in fixed point.
-                        let dx = (nx - x) as i64 * ONE + ox - ONE / 2;
-                        let dy = (ny - y) as i64 * ONE + oy - ONE / 2;
-                        let w = self.weights[(dx + self.weight_origin) as usize]
-                            * self.weights[(dy + self.weight_origin) as usize];
-                        if w > 0.0 {
-                            let n = (ny - pass.ry0) as usize * pass.width + (nx - pass.rx0) as usize;
-                            c += pass.color[n] * w;
-                            wsum += w;
+            }
+        }
+        if self.filter != PixelFilter::Box {
+            self.splat(pass);
+        }
+    }
+
+    /// Wider filters: every sample of the tile and its margin is splatted onto the pixels
+    /// within the margin, with the separable weight w(dx) w(dy). Each pixel receives its
+    /// contributions in region order, pass after pass: the same order on any thread.
+    fn splat(&mut self, pass: &PassBuffer) {
+        let m = self.margin;
+        let (x1, y1) = (self.x0 + self.width as i32, self.y0 + self.height as i32);
+        let ny0 = (self.y0 - m).max(pass.ry0);
+        let ny1 = (y1 + m).min(pass.ry1);
+        let nx0 = (self.x0 - m).max(pass.rx0);
+        let nx1 = (x1 + m).min(pass.rx1);
+        let mut wx = [0.0f32; 2 * MAX_MARGIN + 1];
+        let mut wy = [0.0f32; 2 * MAX_MARGIN + 1];
+        for ny in ny0..ny1 {
+            let row = (ny - pass.ry0) as usize * pass.width;
+            for nx in nx0..nx1 {
+                let (ox, oy) = pass.offset(nx, ny);
+                // Target (nx + k, ny + j): sample minus target centre is -k + offset - 1/2.
+                for k in -m..=m {
+                    wx[(k + m) as usize] = self.weights.weight(-(k as i64) * ONE + ox - ONE / 2);
+                    wy[(k + m) as usize] = self.weights.weight(-(k as i64) * ONE + oy - ONE / 2);
+                }
+                let c = pass.color[row + (nx - pass.rx0) as usize];
+                for j in -m..=m {
+                    let ty = ny + j;
+                    if ty < self.y0 || ty >= y1 {
+                        continue;
+                    }
+                    let trow = (ty - self.y0) as usize * self.width;
+                    for k in -m..=m {
+                        let tx = nx + k;
+                        if tx < self.x0 || tx >= x1 {
+                            continue;
                         }
+                        let w = wx[(k + m) as usize] * wy[(j + m) as usize];
+                        let t = trow + (tx - self.x0) as usize;
+                        self.color[t] += c * w;
+                        self.weight_sum[t] += w;
                     }
                 }
-                self.color[i] += c;
-                self.weight_sum[i] += wsum;
             }
         }
     }
@@ -858,7 +928,6 @@ impl TileAccumulator {
             .collect();
         TileOutput {
             width: self.width,
-            height: self.height,
             pixels,
             texels: self.texels,
             coverage: self.coverage,
@@ -868,7 +937,6 @@ impl TileAccumulator {
 
 struct TileOutput {
     width: usize,
-    height: usize,
     pixels: Vec<Vec4>,
     texels: Vec<u64>,
     coverage: Vec<u32>,

@@ -44,6 +44,8 @@ pub struct SetupTriangle {
     pub dbdx: [f32; 3],
     /// d(barycentric_i)/dy per pixel.
     pub dbdy: [f32; 3],
+    /// 1 / area.
+    pub inv_area: f32,
 }
 
 /// A vertex in window space (x right, y down, in pixels).
@@ -148,6 +150,7 @@ impl SetupTriangle {
             draw,
             dbdx: a.map(|ai| (ai as f64 * inv_area) as f32),
             dbdy: b.map(|bi| (bi as f64 * inv_area) as f32),
+            inv_area: (1.0 / area as f64) as f32,
         })
     }
 
@@ -166,8 +169,7 @@ impl SetupTriangle {
     /// Screen-space barycentrics from edge values.
     #[inline(always)]
     pub fn barycentrics(&self, w: &[i64; 3]) -> [f32; 3] {
-        let inv = 1.0 / self.area as f64;
-        w.map(|wi| (wi as f64 * inv) as f32)
+        w.map(|wi| wi as f32 * self.inv_area)
     }
 }
 

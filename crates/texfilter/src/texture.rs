@@ -157,7 +157,11 @@ impl Texture {
             .map(|p| rgba8_to_linear(p.0, color_space))
             .collect();
         let base = Level::new(img.width(), img.height(), texels)?;
-        Ok(Texture::from_level(base, color_space, DownsampleFilter::Box))
+        Ok(Texture::from_level(
+            base,
+            color_space,
+            DownsampleFilter::Box,
+        ))
     }
 
     /// Loads an image file (anything the `image` crate decodes: PNG, JPEG, ...).
@@ -187,8 +191,8 @@ impl Texture {
             .pixels()
             .map(|p| rgba8_to_linear(p.0, color_space))
             .collect();
-        let base = Level::new(rgba.width(), rgba.height(), texels)
-            .map_err(|e| Error::file(path, e))?;
+        let base =
+            Level::new(rgba.width(), rgba.height(), texels).map_err(|e| Error::file(path, e))?;
         Ok(Texture::from_level(base, color_space, filter))
     }
 
@@ -202,7 +206,9 @@ impl Texture {
         color_space: ColorSpace,
     ) -> Result<Self> {
         if size == 0 || square == 0 {
-            return Err(Error::invalid("checker size and square size must be at least 1"));
+            return Err(Error::invalid(
+                "checker size and square size must be at least 1",
+            ));
         }
         let img = image::RgbaImage::from_fn(size, size, |x, y| {
             image::Rgba(if ((x / square) + (y / square)) % 2 == 0 {
@@ -312,7 +318,8 @@ fn next_level(level: &Level, filter: DownsampleFilter) -> Option<Level> {
 }
 
 fn apply_taps(taps: &[(usize, f32)], fetch: impl Fn(usize) -> Vec4) -> Vec4 {
-    taps.iter().fold(Vec4::ZERO, |acc, &(i, w)| acc + fetch(i) * w)
+    taps.iter()
+        .fold(Vec4::ZERO, |acc, &(i, w)| acc + fetch(i) * w)
 }
 
 /// For each of `dst` output texels, the input texels and weights that make it.

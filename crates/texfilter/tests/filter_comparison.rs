@@ -46,15 +46,28 @@ fn filters_order_as_the_lecture_says_on_the_grazing_plane() {
             })
             .unwrap()
     };
-    let (gaussian, boxed) = (reference(PixelFilter::Gaussian), reference(PixelFilter::Box));
+    let (gaussian, boxed) = (
+        reference(PixelFilter::Gaussian),
+        reference(PixelFilter::Box),
+    );
     let mask = gaussian.fully_covered();
     let covered = mask.iter().filter(|&&m| m).count();
-    assert!(covered > 256 * 100, "the plane covers about half the image: {covered}");
-    let filters = [Filter::Nearest, Filter::Trilinear, Filter::Anisotropic(16), Filter::Ewa(16)];
+    assert!(
+        covered > 256 * 100,
+        "the plane covers about half the image: {covered}"
+    );
+    let filters = [
+        Filter::Nearest,
+        Filter::Trilinear,
+        Filter::Anisotropic(16),
+        Filter::Ewa(16),
+    ];
     let mut g = Vec::new();
     let mut b = Vec::new();
     for f in filters {
-        let img = scene.render(&RenderOptions::new(256, 256, f.sampler())).unwrap();
+        let img = scene
+            .render(&RenderOptions::new(256, 256, f.sampler()))
+            .unwrap();
         g.push(psnr(&img, &gaussian, &mask));
         b.push(psnr(&img, &boxed, &mask));
         println!(
@@ -67,14 +80,26 @@ fn filters_order_as_the_lecture_says_on_the_grazing_plane() {
     let [nearest, trilinear, aniso, ewa] = [0, 1, 2, 3];
     for (name, s) in [("gaussian", &g), ("box", &b)] {
         for other in [trilinear, aniso, ewa] {
-            assert!(s[nearest] + 10.0 < s[other], "vs {name}: nearest must be worst by far: {s:?}");
+            assert!(
+                s[nearest] + 10.0 < s[other],
+                "vs {name}: nearest must be worst by far: {s:?}"
+            );
         }
     }
     // Mipmapping fixes point sampling's aliasing; EWA, which filters with the Gaussian
     // reference's own kernel, is closest to it, at least as good as anisotropic 16x.
-    assert!(g[trilinear] > g[nearest] && g[ewa] > g[trilinear], "vs gaussian: {g:?}");
-    assert!(g[ewa] >= g[aniso], "vs gaussian: EWA at least as good as aniso16: {g:?}");
+    assert!(
+        g[trilinear] > g[nearest] && g[ewa] > g[trilinear],
+        "vs gaussian: {g:?}"
+    );
+    assert!(
+        g[ewa] >= g[aniso],
+        "vs gaussian: EWA at least as good as aniso16: {g:?}"
+    );
     // Anisotropic 16x keeps the detail that trilinear blurs away at grazing angles: it is
     // closer than trilinear to the lecture's box-filtered supersampling.
-    assert!(b[aniso] > b[trilinear] + 1.0, "vs box: aniso16 must beat trilinear: {b:?}");
+    assert!(
+        b[aniso] > b[trilinear] + 1.0,
+        "vs box: aniso16 must beat trilinear: {b:?}"
+    );
 }

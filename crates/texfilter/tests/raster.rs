@@ -23,7 +23,9 @@ impl Recorder {
         Arc::new(Recorder {
             width,
             count: (0..n).map(|_| AtomicU32::new(0)).collect(),
-            values: (0..n).map(|_| std::array::from_fn(|_| AtomicU32::new(0))).collect(),
+            values: (0..n)
+                .map(|_| std::array::from_fn(|_| AtomicU32::new(0)))
+                .collect(),
         })
     }
 
@@ -50,7 +52,13 @@ impl Recorder {
 
 /// A program passing attribute 1 (2 floats) through as varyings, recording per pixel the
 /// fragment count, the varyings and their x/y derivatives.
-fn recording_program(rec: Arc<Recorder>, transform: Mat4) -> FnProgram<impl Fn(&texfilter::pipeline::VertexInput<'_>, &mut [f32]) -> Vec4 + Send + Sync, impl Fn(&mut Fragment<'_>) -> Vec4 + Send + Sync> {
+fn recording_program(
+    rec: Arc<Recorder>,
+    transform: Mat4,
+) -> FnProgram<
+    impl Fn(&texfilter::pipeline::VertexInput<'_>, &mut [f32]) -> Vec4 + Send + Sync,
+    impl Fn(&mut Fragment<'_>) -> Vec4 + Send + Sync,
+> {
     FnProgram::new(
         2,
         move |v, out| {
@@ -60,15 +68,31 @@ fn recording_program(rec: Arc<Recorder>, transform: Mat4) -> FnProgram<impl Fn(&
             transform * v.attribute(0)
         },
         move |f| {
-            rec.record(f, [f.varying(0), f.varying(1), f.ddx(0), f.ddx(1), f.ddy(0), f.ddy(1)]);
+            rec.record(
+                f,
+                [
+                    f.varying(0),
+                    f.varying(1),
+                    f.ddx(0),
+                    f.ddx(1),
+                    f.ddy(0),
+                    f.ddy(1),
+                ],
+            );
             Vec4::ONE
         },
     )
 }
 
-fn render(mesh: Mesh, program: impl texfilter::pipeline::Program + 'static, settings: RenderSettings) -> texfilter::framebuffer::RenderedImage {
+fn render(
+    mesh: Mesh,
+    program: impl texfilter::pipeline::Program + 'static,
+    settings: RenderSettings,
+) -> texfilter::framebuffer::RenderedImage {
     let mut frame = Frame::new(settings).unwrap();
-    frame.draw(Arc::new(mesh), Arc::new(program), DrawState::default()).unwrap();
+    frame
+        .draw(Arc::new(mesh), Arc::new(program), DrawState::default())
+        .unwrap();
     frame.render()
 }
 
@@ -76,15 +100,20 @@ fn render(mesh: Mesh, program: impl texfilter::pipeline::Program + 'static, sett
 struct Lcg(u64);
 impl Lcg {
     fn next(&mut self) -> f32 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (self.0 >> 40) as f32 / (1u64 << 24) as f32
     }
 }
 
 fn mesh_2d(positions: &[Vec2], indices: Vec<[u32; 3]>) -> Mesh {
     let mut m = Mesh::new();
-    m.set_attribute(0, 2, positions.iter().flat_map(|p| p.to_array()).collect()).unwrap();
-    m.set_attribute(1, 2, vec![0.0; positions.len() * 2]).unwrap();
+    m.set_attribute(0, 2, positions.iter().flat_map(|p| p.to_array()).collect())
+        .unwrap();
+    m.set_attribute(1, 2, vec![0.0; positions.len() * 2])
+        .unwrap();
     m.set_indices(indices);
     m
 }
@@ -112,9 +141,21 @@ fn a_random_grid_mesh_covers_every_interior_pixel_exactly_once() {
             let v = |a: u32, b: u32| (b * (n + 1) + a) as u32;
             let (a, b, c, d) = (v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1));
             // Random diagonal and random winding: both orientations must work.
-            let (t1, t2) = if rng.next() < 0.5 { ([a, b, c], [a, c, d]) } else { ([a, b, d], [b, c, d]) };
-            tris.push(if rng.next() < 0.5 { t1 } else { [t1[0], t1[2], t1[1]] });
-            tris.push(if rng.next() < 0.5 { t2 } else { [t2[0], t2[2], t2[1]] });
+            let (t1, t2) = if rng.next() < 0.5 {
+                ([a, b, c], [a, c, d])
+            } else {
+                ([a, b, d], [b, c, d])
+            };
+            tris.push(if rng.next() < 0.5 {
+                t1
+            } else {
+                [t1[0], t1[2], t1[1]]
+            });
+            tris.push(if rng.next() < 0.5 {
+                t2
+            } else {
+                [t2[0], t2[2], t2[1]]
+            });
         }
     }
     // Plus a fan of 9 triangles around a shared vertex, off to the side of the grid.
@@ -140,12 +181,19 @@ fn a_random_grid_mesh_covers_every_interior_pixel_exactly_once() {
     for y in 0..h {
         for x in 0..w {
             let c = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
-            let inside = c.x > lo.x + 0.01 && c.x < hi.x - 0.01 && c.y > lo.y + 0.01 && c.y < hi.y - 0.01;
-            let outside = c.x < lo.x - 0.01 || c.x > hi.x + 0.01 || c.y < lo.y - 0.01 || c.y > hi.y + 0.01;
+            let inside =
+                c.x > lo.x + 0.01 && c.x < hi.x - 0.01 && c.y > lo.y + 0.01 && c.y < hi.y - 0.01;
+            let outside =
+                c.x < lo.x - 0.01 || c.x > hi.x + 0.01 || c.y < lo.y - 0.01 || c.y > hi.y + 0.01;
             let fan_centre = to_win(Vec2::new(0.9, 0.9));
             let near_fan = (c - fan_centre).length() < 0.08 * 0.5 * w.max(h) as f32;
             if inside {
-                assert_eq!(rec.count(x, y), 1, "pixel ({x}, {y}) covered {} times", rec.count(x, y));
+                assert_eq!(
+                    rec.count(x, y),
+                    1,
+                    "pixel ({x}, {y}) covered {} times",
+                    rec.count(x, y)
+                );
                 covered += 1;
             } else if outside && !near_fan {
                 assert_eq!(rec.count(x, y), 0, "pixel ({x}, {y}) outside but covered");
@@ -187,22 +235,47 @@ fn camera(eye: Vec3, target: Vec3, fov: f32, w: u32, h: u32) -> TestCamera {
         let ndc = Vec2::new(p.x / w as f32 * 2.0 - 1.0, 1.0 - p.y / h as f32 * 2.0);
         (f + r * ndc.x * t * aspect + u * ndc.y * t).normalize()
     });
-    TestCamera { eye, transform, ray }
+    TestCamera {
+        eye,
+        transform,
+        ray,
+    }
 }
 
 #[test]
 fn interpolation_is_perspective_correct() {
     let (w, h) = (160u32, 120u32);
     // A plane y = 0 from z = -1 to z = -8 carrying (u, v) = (x, z) / 4 + offset.
-    let corners = [Vec3::new(-3.0, 0.0, -1.0), Vec3::new(3.0, 0.0, -1.0), Vec3::new(3.0, 0.0, -8.0), Vec3::new(-3.0, 0.0, -8.0)];
+    let corners = [
+        Vec3::new(-3.0, 0.0, -1.0),
+        Vec3::new(3.0, 0.0, -1.0),
+        Vec3::new(3.0, 0.0, -8.0),
+        Vec3::new(-3.0, 0.0, -8.0),
+    ];
     let uv_of = |p: Vec3| Vec2::new(p.x / 4.0 + 0.5, p.z / 4.0 + 2.0);
     let mut mesh = Mesh::new();
-    mesh.set_attribute(0, 3, corners.iter().flat_map(|p| p.to_array()).collect()).unwrap();
-    mesh.set_attribute(1, 2, corners.iter().flat_map(|&p| uv_of(p).to_array()).collect()).unwrap();
+    mesh.set_attribute(0, 3, corners.iter().flat_map(|p| p.to_array()).collect())
+        .unwrap();
+    mesh.set_attribute(
+        1,
+        2,
+        corners.iter().flat_map(|&p| uv_of(p).to_array()).collect(),
+    )
+    .unwrap();
     mesh.set_indices(vec![[0, 1, 2], [0, 2, 3]]);
-    let cam = camera(Vec3::new(0.0, 1.5, 0.5), Vec3::new(0.0, 0.0, -4.0), 60.0, w, h);
+    let cam = camera(
+        Vec3::new(0.0, 1.5, 0.5),
+        Vec3::new(0.0, 0.0, -4.0),
+        60.0,
+        w,
+        h,
+    );
     let rec = Recorder::new(w, h);
-    render(mesh, recording_program(rec.clone(), cam.transform), RenderSettings::new(w, h));
+    render(
+        mesh,
+        recording_program(rec.clone(), cam.transform),
+        RenderSettings::new(w, h),
+    );
     let mut checked = 0;
     for y in 0..h {
         for x in 0..w {
@@ -214,7 +287,10 @@ fn interpolation_is_perspective_correct() {
             let hit = cam.eye + dir * t;
             let expect = uv_of(hit);
             let got = Vec2::new(rec.value(x, y, 0), rec.value(x, y, 1));
-            assert!((got - expect).abs().max_element() < 1e-4, "pixel ({x}, {y}): {got} vs {expect}");
+            assert!(
+                (got - expect).abs().max_element() < 1e-4,
+                "pixel ({x}, {y}): {got} vs {expect}"
+            );
             checked += 1;
         }
     }
@@ -243,11 +319,16 @@ fn clipping_case(tri: [Vec3; 3]) {
     let target = Vec3::new(0.0, 0.0, -1.0);
     let cam = camera(eye, target, 70.0, w, h);
     let mut mesh = Mesh::new();
-    mesh.set_attribute(0, 3, tri.iter().flat_map(|p| p.to_array()).collect()).unwrap();
+    mesh.set_attribute(0, 3, tri.iter().flat_map(|p| p.to_array()).collect())
+        .unwrap();
     mesh.set_attribute(1, 2, vec![0.0; 6]).unwrap();
     mesh.set_indices(vec![[0, 1, 2]]);
     let rec = Recorder::new(w, h);
-    render(mesh, recording_program(rec.clone(), cam.transform), RenderSettings::new(w, h));
+    render(
+        mesh,
+        recording_program(rec.clone(), cam.transform),
+        RenderSettings::new(w, h),
+    );
     let forward = (target - eye).normalize();
     let mut drawn = 0;
     let mut edge_pixels = 0;
@@ -261,10 +342,17 @@ fn clipping_case(tri: [Vec3; 3]) {
             if got != expect {
                 // Allowed only on an edge: a nearby point (within the fixed-point snap) agrees.
                 let d = 1.0 / 64.0;
-                let near_edge = [(-d, 0.0), (d, 0.0), (0.0, -d), (0.0, d)]
-                    .iter()
-                    .any(|&(dx, dy)| ray_hits(eye, (cam.ray)(c + Vec2::new(dx, dy)), tri, forward, 0.1) == got);
-                assert!(near_edge, "pixel ({x}, {y}): drawn {got}, ray cast {expect}");
+                let near_edge =
+                    [(-d, 0.0), (d, 0.0), (0.0, -d), (0.0, d)]
+                        .iter()
+                        .any(|&(dx, dy)| {
+                            ray_hits(eye, (cam.ray)(c + Vec2::new(dx, dy)), tri, forward, 0.1)
+                                == got
+                        });
+                assert!(
+                    near_edge,
+                    "pixel ({x}, {y}): drawn {got}, ray cast {expect}"
+                );
                 edge_pixels += 1;
             }
         }
@@ -275,19 +363,32 @@ fn clipping_case(tri: [Vec3; 3]) {
 
 #[test]
 fn a_triangle_with_one_vertex_behind_the_camera_is_clipped_not_dropped() {
-    clipping_case([Vec3::new(-2.0, -1.0, -3.0), Vec3::new(2.0, -1.0, -3.0), Vec3::new(0.0, -0.5, 4.0)]);
+    clipping_case([
+        Vec3::new(-2.0, -1.0, -3.0),
+        Vec3::new(2.0, -1.0, -3.0),
+        Vec3::new(0.0, -0.5, 4.0),
+    ]);
 }
 
 #[test]
 fn a_triangle_with_two_vertices_behind_the_camera_is_clipped_not_inverted() {
-    clipping_case([Vec3::new(-0.5, -0.8, -4.0), Vec3::new(3.0, -1.0, 2.0), Vec3::new(-3.0, 1.0, 5.0)]);
+    clipping_case([
+        Vec3::new(-0.5, -0.8, -4.0),
+        Vec3::new(3.0, -1.0, 2.0),
+        Vec3::new(-3.0, 1.0, 5.0),
+    ]);
 }
 
 #[test]
 fn the_homework_shape_is_drawn_exactly() {
     use texfilter::api::{fs_constant, vs_identity, Rasterizer};
     let (w, h) = (640u32, 480u32);
-    let v = [Vec4::new(-0.8, 0.0, 0.0, 1.0), Vec4::new(-0.4, -0.8, 0.0, 1.0), Vec4::new(0.8, 0.8, 0.0, 1.0), Vec4::new(-0.4, -0.4, 0.0, 1.0)];
+    let v = [
+        Vec4::new(-0.8, 0.0, 0.0, 1.0),
+        Vec4::new(-0.4, -0.8, 0.0, 1.0),
+        Vec4::new(0.8, 0.8, 0.0, 1.0),
+        Vec4::new(-0.4, -0.4, 0.0, 1.0),
+    ];
     let tris = [[0u32, 1, 3], [1, 2, 3]];
     let mut r = Rasterizer::new(w, h, 1).unwrap();
     let p = r.create_shader_program(vs_identity(), fs_constant());
@@ -316,7 +417,10 @@ fn the_homework_shape_is_drawn_exactly() {
     for y in 0..h {
         for x in 0..w {
             let c = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
-            let m = tris.iter().map(|&t| margin(c, t)).fold(f32::NEG_INFINITY, f32::max);
+            let m = tris
+                .iter()
+                .map(|&t| margin(c, t))
+                .fold(f32::NEG_INFINITY, f32::max);
             let px = img.pixel(x, y);
             if m > 1e-3 {
                 assert_eq!(px, color, "({x}, {y}) inside but not coloured");
@@ -344,10 +448,24 @@ fn orthographic(s: f32, near: f32, far: f32) -> Mat4 {
 }
 
 fn plane_derivatives(derivatives: Derivatives, transform: Mat4, w: u32, h: u32) -> Arc<Recorder> {
-    let corners = [Vec3::new(-1.0, 0.0, -1.0), Vec3::new(1.0, 0.0, -1.0), Vec3::new(1.0, 0.0, -3.0), Vec3::new(-1.0, 0.0, -3.0)];
+    let corners = [
+        Vec3::new(-1.0, 0.0, -1.0),
+        Vec3::new(1.0, 0.0, -1.0),
+        Vec3::new(1.0, 0.0, -3.0),
+        Vec3::new(-1.0, 0.0, -3.0),
+    ];
     let mut mesh = Mesh::new();
-    mesh.set_attribute(0, 3, corners.iter().flat_map(|p| p.to_array()).collect()).unwrap();
-    mesh.set_attribute(1, 2, corners.iter().flat_map(|p| [p.x * 0.5 + 0.5, -p.z]).collect()).unwrap();
+    mesh.set_attribute(0, 3, corners.iter().flat_map(|p| p.to_array()).collect())
+        .unwrap();
+    mesh.set_attribute(
+        1,
+        2,
+        corners
+            .iter()
+            .flat_map(|p| [p.x * 0.5 + 0.5, -p.z])
+            .collect(),
+    )
+    .unwrap();
     mesh.set_indices(vec![[0, 1, 2], [0, 2, 3]]);
     let rec = Recorder::new(w, h);
     let mut settings = RenderSettings::new(w, h);
@@ -360,7 +478,12 @@ fn plane_derivatives(derivatives: Derivatives, transform: Mat4, w: u32, h: u32) 
 fn quad_and_analytic_derivatives_agree_exactly_when_affine() {
     let (w, h) = (64u32, 64u32);
     // Orthographic view from above, rotated: an affine mapping.
-    let ortho = orthographic(1.5, 0.1, 10.0) * look_at(Vec3::new(0.0, 5.0, -2.0), Vec3::new(0.0, 0.0, -2.0), Vec3::new(0.3, 0.0, -1.0));
+    let ortho = orthographic(1.5, 0.1, 10.0)
+        * look_at(
+            Vec3::new(0.0, 5.0, -2.0),
+            Vec3::new(0.0, 0.0, -2.0),
+            Vec3::new(0.3, 0.0, -1.0),
+        );
     let q = plane_derivatives(Derivatives::Quad, ortho, w, h);
     let a = plane_derivatives(Derivatives::Analytic, ortho, w, h);
     let mut n = 0;
@@ -380,7 +503,13 @@ fn quad_and_analytic_derivatives_agree_exactly_when_affine() {
 }
 
 fn perspective_derivative_error(w: u32) -> f32 {
-    let cam = camera(Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.0, -2.0), 60.0, w, w);
+    let cam = camera(
+        Vec3::new(0.0, 1.0, 0.0),
+        Vec3::new(0.0, 0.0, -2.0),
+        60.0,
+        w,
+        w,
+    );
     let q = plane_derivatives(Derivatives::Quad, cam.transform, w, w);
     let a = plane_derivatives(Derivatives::Analytic, cam.transform, w, w);
     let mut worst = 0.0f32;
@@ -405,7 +534,10 @@ fn quad_derivatives_agree_with_analytic_ones_to_first_order_in_perspective() {
     assert!(coarse < 0.2, "coarse {coarse}");
     assert!(coarse > 1e-4, "perspective must differ: {coarse}");
     let ratio = coarse / fine;
-    assert!((1.6..2.5).contains(&ratio), "error ratio {ratio} (coarse {coarse}, fine {fine})");
+    assert!(
+        (1.6..2.5).contains(&ratio),
+        "error ratio {ratio} (coarse {coarse}, fine {fine})"
+    );
 }
 
 #[test]
@@ -414,12 +546,26 @@ fn a_frame_is_bit_identical_on_one_and_on_two_threads() {
     use texfilter::sampler::Filter;
     use texfilter::scene::{builtin, RenderOptions};
     let scene = builtin("grazing-plane", texfilter::color::ColorSpace::Srgb).unwrap();
-    let opts = RenderOptions { samples_per_pixel: 8, pixel_filter: PixelFilter::Gaussian, seed: 3, ..RenderOptions::new(96, 80, Filter::Anisotropic(16).sampler()) };
+    let opts = RenderOptions {
+        samples_per_pixel: 8,
+        pixel_filter: PixelFilter::Gaussian,
+        seed: 3,
+        ..RenderOptions::new(96, 80, Filter::Anisotropic(16).sampler())
+    };
     let frame = scene.frame(&opts).unwrap();
-    let run = |threads| rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| frame.render());
+    let run = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| frame.render())
+    };
     let (one, two, three) = (run(1), run(2), run(3));
     assert!(one == two && two == three);
-    assert!(one.pixels.iter().any(|p| p.x > 0.1 && p.x < 0.9), "a real picture");
+    assert!(
+        one.pixels.iter().any(|p| p.x > 0.1 && p.x < 0.9),
+        "a real picture"
+    );
 }
 
 #[test]
@@ -431,14 +577,30 @@ fn bad_geometry_is_an_error_or_skipped_never_a_panic() {
     m.set_indices(vec![[0, 1, 2]]);
     assert!(m.validate().unwrap_err().to_string().contains("position"));
     m.set_attribute(0, 2, vec![0.0; 8]).unwrap();
-    assert!(m.validate().unwrap_err().to_string().contains("attribute 1"));
+    assert!(m
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .contains("attribute 1"));
     assert!(Frame::new(RenderSettings::new(0, 10)).is_err());
     assert!(Frame::new(RenderSettings::new(16385, 10)).is_err());
     // NaN and infinite positions: the triangle is skipped, the other drawn.
-    let pts = [Vec2::new(f32::NAN, 0.0), Vec2::new(1.0, 0.0), Vec2::new(0.0, 1.0), Vec2::new(f32::INFINITY, 0.0), Vec2::new(-1.0, -1.0), Vec2::new(1.0, -1.0), Vec2::new(-1.0, 1.0)];
+    let pts = [
+        Vec2::new(f32::NAN, 0.0),
+        Vec2::new(1.0, 0.0),
+        Vec2::new(0.0, 1.0),
+        Vec2::new(f32::INFINITY, 0.0),
+        Vec2::new(-1.0, -1.0),
+        Vec2::new(1.0, -1.0),
+        Vec2::new(-1.0, 1.0),
+    ];
     let mesh = mesh_2d(&pts, vec![[0, 1, 2], [3, 1, 2], [4, 5, 6]]);
     let rec = Recorder::new(32, 32);
-    render(mesh, recording_program(rec.clone(), Mat4::IDENTITY), RenderSettings::new(32, 32));
+    render(
+        mesh,
+        recording_program(rec.clone(), Mat4::IDENTITY),
+        RenderSettings::new(32, 32),
+    );
     assert_eq!(rec.count(2, 30), 1);
     assert_eq!(rec.count(30, 2), 0);
 }

@@ -54,15 +54,21 @@ impl Filter {
         let (mag, min, mip) = match self {
             Filter::Nearest => (FilterMode::Nearest, FilterMode::Nearest, MipmapFilter::None),
             Filter::Bilinear => (FilterMode::Linear, FilterMode::Linear, MipmapFilter::None),
-            Filter::NearestMipNearest => {
-                (FilterMode::Nearest, FilterMode::Nearest, MipmapFilter::Nearest)
-            }
-            Filter::BilinearMipNearest => {
-                (FilterMode::Linear, FilterMode::Linear, MipmapFilter::Nearest)
-            }
-            Filter::NearestMipLinear => {
-                (FilterMode::Nearest, FilterMode::Nearest, MipmapFilter::Linear)
-            }
+            Filter::NearestMipNearest => (
+                FilterMode::Nearest,
+                FilterMode::Nearest,
+                MipmapFilter::Nearest,
+            ),
+            Filter::BilinearMipNearest => (
+                FilterMode::Linear,
+                FilterMode::Linear,
+                MipmapFilter::Nearest,
+            ),
+            Filter::NearestMipLinear => (
+                FilterMode::Nearest,
+                FilterMode::Nearest,
+                MipmapFilter::Linear,
+            ),
             Filter::Trilinear | Filter::Anisotropic(_) | Filter::Ewa(_) => {
                 (FilterMode::Linear, FilterMode::Linear, MipmapFilter::Linear)
             }

@@ -18,12 +18,19 @@ use crate::texture::Texture;
 /// ```
 #[inline(always)]
 pub fn wrap_coordinate(i: i32, n: i32, mode: AddressMode) -> Option<i32> {
+    // Power-of-two sizes (the common case) wrap with a mask instead of a division.
+    let pow2 = n & (n - 1) == 0;
     match mode {
+        AddressMode::Repeat if pow2 => Some(i & (n - 1)),
         AddressMode::Repeat => Some(i.rem_euclid(n)),
         AddressMode::MirrorRepeat => {
             // Period 2n: copies alternate forward and mirrored, so -1 reads 0 (Vulkan's
             // mirror(i) = i for i >= 0, -(1 + i) otherwise, applied per period).
-            let t = i.rem_euclid(2 * n);
+            let t = if pow2 {
+                i & (2 * n - 1)
+            } else {
+                i.rem_euclid(2 * n)
+            };
             Some(if t >= n { 2 * n - 1 - t } else { t })
         }
         AddressMode::ClampToEdge => Some(i.clamp(0, n - 1)),
@@ -33,7 +40,13 @@ pub fn wrap_coordinate(i: i32, n: i32, mode: AddressMode) -> Option<i32> {
 
 /// The texel (ix, iy) of level `level`, with the sampler's address modes applied.
 #[inline(always)]
-pub fn fetch(texture: &Texture, level: usize, sampler: &SamplerDescriptor, ix: i32, iy: i32) -> Vec4 {
+pub fn fetch(
+    texture: &Texture,
+    level: usize,
+    sampler: &SamplerDescriptor,
+    ix: i32,
+    iy: i32,
+) -> Vec4 {
     let l = texture.level(level);
     let x = wrap_coordinate(ix, l.width() as i32, sampler.address_mode_u);
     let y = wrap_coordinate(iy, l.height() as i32, sampler.address_mode_v);
@@ -62,7 +75,10 @@ pub fn filter(
     let x = uv.x * l.width() as f32;
     let y = uv.y * l.height() as f32;
     match mode {
-        FilterMode::Nearest => (fetch(texture, level, sampler, floor_i32(x), floor_i32(y)), 1),
+        FilterMode::Nearest => (
+            fetch(texture, level, sampler, floor_i32(x), floor_i32(y)),
+            1,
+        ),
         FilterMode::Linear => (bilinear(texture, level, sampler, x - 0.5, y - 0.5), 4),
     }
 }
@@ -70,13 +86,29 @@ pub fn filter(
 /// Bilinear interpolation with texel centres at integer coordinates (x, y already shifted
 /// by -1/2): the lecture's lerp(t, lerp(s, f00, f10), lerp(s, f01, f11)).
 #[inline(always)]
-pub fn bilinear(texture: &Texture, level: usize, sampler: &SamplerDescriptor, x: f32, y: f32) -> Vec4 {
+pub fn bilinear(
+    texture: &Texture,
+    level: usize,
+    sampler: &SamplerDescriptor,
+    x: f32,
+    y: f32,
+) -> Vec4 {
     let (x0, y0) = (x.floor(), y.floor());
     let (s, t) = (x - x0, y - y0);
     let (ix, iy) = (x0 as i32, y0 as i32);
-    let f00 = fetch(texture, level, sampler, ix, iy);
-    let f10 = fetch(texture, level, sampler, ix.saturating_add(1), iy);
-    let f01 = fetch(texture, level, sampler, ix, iy.saturating_add(1));
-    let f11 = fetch(texture, level, sampler, ix.saturating_add(1), iy.saturating_add(1));
+    let l = texture.level(level);
+    let (w, h) = (l.width() as i32, l.height() as i32);
+    // Wrap each coordinate once, not once per texel.
+    let xs = [ix, ix.saturating_add(1)].map(|i| wrap_coordinate(i, w, sampler.address_mode_u));
+    let ys = [iy, iy.saturating_add(1)].map(|i| wrap_coordinate(i, h, sampler.address_mode_v));
+    let border = Vec4::from_array(sampler.border_color);
+    let texel = |x: Option<i32>, y: Option<i32>| match (x, y) {
+        (Some(x), Some(y)) => l.texel(x as u32, y as u32),
+        _ => border,
+    };
+    let f00 = texel(xs[0], ys[0]);
+    let f10 = texel(xs[1], ys[0]);
+    let f01 = texel(xs[0], ys[1]);
+    let f11 = texel(xs[1], ys[1]);
     f00.lerp(f10, s).lerp(f01.lerp(f11, s), t)
 }

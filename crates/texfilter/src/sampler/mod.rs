@@ -317,7 +317,10 @@ pub fn anisotropic_probes(
     footprint: &Footprint,
 ) -> AnisotropicProbes {
     let size = Vec2::new(texture.width() as f32, texture.height() as f32);
-    let (px, py) = ((footprint.duv_dx * size).length(), (footprint.duv_dy * size).length());
+    let (px, py) = (
+        (footprint.duv_dx * size).length(),
+        (footprint.duv_dy * size).length(),
+    );
     let (p_max, p_min, major) = if px >= py {
         (px, py, footprint.duv_dx)
     } else {

@@ -13,7 +13,11 @@ fn texture_from_fn(w: u32, h: u32, f: impl Fn(u32, u32) -> f32) -> Texture {
         .flat_map(|y| (0..w).map(move |x| (x, y)))
         .map(|(x, y)| Vec4::new(f(x, y), 0.0, 0.0, 1.0))
         .collect();
-    Texture::from_level(Level::new(w, h, texels).unwrap(), ColorSpace::Linear, DownsampleFilter::Box)
+    Texture::from_level(
+        Level::new(w, h, texels).unwrap(),
+        ColorSpace::Linear,
+        DownsampleFilter::Box,
+    )
 }
 
 /// Texels 0, 1, 2, 3 along one row: values are the texel index.
@@ -48,11 +52,20 @@ fn red(tex: &Texture, s: &SamplerDescriptor, u: f32) -> f32 {
 #[test]
 fn nearest_reads_the_texel_containing_the_point() {
     let t = ramp4();
-    for mode in [AddressMode::Repeat, AddressMode::MirrorRepeat, AddressMode::ClampToEdge, AddressMode::ClampToBorder] {
+    for mode in [
+        AddressMode::Repeat,
+        AddressMode::MirrorRepeat,
+        AddressMode::ClampToEdge,
+        AddressMode::ClampToBorder,
+    ] {
         let s = sampler_with(mode, FilterMode::Nearest);
         // Texel i covers u in [i/4, (i+1)/4).
         assert_eq!(red(&t, &s, 0.125), 0.0, "{mode:?}");
-        assert_eq!(red(&t, &s, 0.25), 1.0, "{mode:?}: left edge belongs to texel 1");
+        assert_eq!(
+            red(&t, &s, 0.25),
+            1.0,
+            "{mode:?}: left edge belongs to texel 1"
+        );
         assert_eq!(red(&t, &s, 0.2499), 0.0, "{mode:?}");
         assert_eq!(red(&t, &s, 0.875), 3.0, "{mode:?}");
     }
@@ -91,23 +104,54 @@ fn bilinear_interpolates_between_texel_centres() {
     assert!((red(&t, &s, 1.0) - 3.0).abs() < 1e-6);
     // Across the wrap boundary (u = 0 is halfway between texel -1 and texel 0):
     let wrap = |mode| red(&t, &sampler_with(mode, FilterMode::Linear), 0.0);
-    assert!((wrap(AddressMode::Repeat) - 1.5).abs() < 1e-6, "(3 + 0) / 2");
-    assert!((wrap(AddressMode::MirrorRepeat) - 0.0).abs() < 1e-6, "(0 + 0) / 2");
-    assert!((wrap(AddressMode::ClampToBorder) - 4.5).abs() < 1e-6, "(9 + 0) / 2");
+    assert!(
+        (wrap(AddressMode::Repeat) - 1.5).abs() < 1e-6,
+        "(3 + 0) / 2"
+    );
+    assert!(
+        (wrap(AddressMode::MirrorRepeat) - 0.0).abs() < 1e-6,
+        "(0 + 0) / 2"
+    );
+    assert!(
+        (wrap(AddressMode::ClampToBorder) - 4.5).abs() < 1e-6,
+        "(9 + 0) / 2"
+    );
     // u = 1 + 1/8 (texel 4's centre) under repeat reads texel 0 exactly.
-    assert!(red(&t, &sampler_with(AddressMode::Repeat, FilterMode::Linear), 1.125).abs() < 1e-6);
+    assert!(
+        red(
+            &t,
+            &sampler_with(AddressMode::Repeat, FilterMode::Linear),
+            1.125
+        )
+        .abs()
+            < 1e-6
+    );
 }
 
 #[test]
 fn bilinear_in_two_dimensions_matches_the_lecture_formula() {
     // f00 = 0, f10 = 1, f01 = 2, f11 = 4 on a 2x2 texture.
-    let t = texture_from_fn(2, 2, |x, y| [[0.0, 1.0], [2.0, 4.0]][y as usize][x as usize]);
+    let t = texture_from_fn(2, 2, |x, y| {
+        [[0.0, 1.0], [2.0, 4.0]][y as usize][x as usize]
+    });
     let s = sampler_with(AddressMode::ClampToEdge, FilterMode::Linear);
     let (sx, ty) = (0.3f32, 0.8f32);
     // Texel centres at 0.25 and 0.75: uv = 0.25 + 0.5 * (s, t).
     let uv = Vec2::new(0.25 + 0.5 * sx, 0.25 + 0.5 * ty);
-    let got = sample(&t, &s, &Footprint { uv, ..Default::default() }).color.x;
-    let expect = (1.0 - sx) * (1.0 - ty) * 0.0 + sx * (1.0 - ty) * 1.0 + (1.0 - sx) * ty * 2.0 + sx * ty * 4.0;
+    let got = sample(
+        &t,
+        &s,
+        &Footprint {
+            uv,
+            ..Default::default()
+        },
+    )
+    .color
+    .x;
+    let expect = (1.0 - sx) * (1.0 - ty) * 0.0
+        + sx * (1.0 - ty) * 1.0
+        + (1.0 - sx) * ty * 2.0
+        + sx * ty * 4.0;
     assert!((got - expect).abs() < 1e-5, "{got} vs {expect}");
 }
 
@@ -118,14 +162,21 @@ fn integer_aligned_bilinear_equals_nearest() {
     let near = sampler_with(AddressMode::Repeat, FilterMode::Nearest);
     for y in 0..8 {
         for x in 0..8 {
-            let fp = Footprint { uv: Vec2::new((x as f32 + 0.5) / 8.0, (y as f32 + 0.5) / 8.0), ..Default::default() };
+            let fp = Footprint {
+                uv: Vec2::new((x as f32 + 0.5) / 8.0, (y as f32 + 0.5) / 8.0),
+                ..Default::default()
+            };
             assert_eq!(sample(&t, &lin, &fp).color, sample(&t, &near, &fp).color);
         }
     }
 }
 
 fn isotropic(uv: Vec2, texels: f32, size: f32) -> Footprint {
-    Footprint { uv, duv_dx: Vec2::new(texels / size, 0.0), duv_dy: Vec2::new(0.0, texels / size) }
+    Footprint {
+        uv,
+        duv_dx: Vec2::new(texels / size, 0.0),
+        duv_dy: Vec2::new(0.0, texels / size),
+    }
 }
 
 #[test]
@@ -136,19 +187,37 @@ fn lambda_follows_the_specification() {
     let s = sample(&t, &tri, &isotropic(Vec2::splat(0.3), 8.0, 512.0));
     assert!((s.lod - 3.0).abs() < 1e-5);
     // Vector lengths, not components: (3, 4) texels per pixel is rho 5.
-    let fp = Footprint { uv: Vec2::splat(0.3), duv_dx: Vec2::new(3.0, 4.0) / 512.0, duv_dy: Vec2::new(0.0, 1.0) / 512.0 };
+    let fp = Footprint {
+        uv: Vec2::splat(0.3),
+        duv_dx: Vec2::new(3.0, 4.0) / 512.0,
+        duv_dy: Vec2::new(0.0, 1.0) / 512.0,
+    };
     let (rx, ry) = scale_factors(&t, &fp, LodFormula::Length);
     assert!((rx - 5.0).abs() < 1e-5 && (ry - 1.0).abs() < 1e-5);
     assert!((sample(&t, &tri, &fp).lod - 5f32.log2()).abs() < 1e-5);
     // The lecture's max-abs formula: max(3, 4, 0, 1) = 4.
-    let maxabs = SamplerDescriptor { lod_formula: LodFormula::MaxAbs, ..tri };
+    let maxabs = SamplerDescriptor {
+        lod_formula: LodFormula::MaxAbs,
+        ..tri
+    };
     assert!((sample(&t, &maxabs, &fp).lod - 2.0).abs() < 1e-5);
     // Bias and clamps.
-    let biased = SamplerDescriptor { lod_bias: 1.5, ..tri };
+    let biased = SamplerDescriptor {
+        lod_bias: 1.5,
+        ..tri
+    };
     assert!((sample(&t, &biased, &isotropic(Vec2::splat(0.3), 8.0, 512.0)).lod - 4.5).abs() < 1e-5);
-    let clamped = SamplerDescriptor { lod_max_clamp: 2.0, ..tri };
-    assert!((sample(&t, &clamped, &isotropic(Vec2::splat(0.3), 64.0, 512.0)).lod - 2.0).abs() < 1e-5);
-    let floor = SamplerDescriptor { lod_min_clamp: 1.0, ..tri };
+    let clamped = SamplerDescriptor {
+        lod_max_clamp: 2.0,
+        ..tri
+    };
+    assert!(
+        (sample(&t, &clamped, &isotropic(Vec2::splat(0.3), 64.0, 512.0)).lod - 2.0).abs() < 1e-5
+    );
+    let floor = SamplerDescriptor {
+        lod_min_clamp: 1.0,
+        ..tri
+    };
     assert!((sample(&t, &floor, &isotropic(Vec2::splat(0.3), 0.5, 512.0)).lod - 1.0).abs() < 1e-5);
     // Beyond the pyramid: the last level.
     assert!((sample(&t, &tri, &isotropic(Vec2::splat(0.3), 1e6, 512.0)).lod - 9.0).abs() < 1e-5);
@@ -178,9 +247,20 @@ fn magnification_and_minification_switch_at_lambda_zero() {
         address_mode_u: AddressMode::ClampToEdge,
         ..Default::default()
     };
-    let fp = |texels: f32| Footprint { uv: Vec2::new(0.5, 0.5), duv_dx: Vec2::new(texels / 4.0, 0.0), duv_dy: Vec2::ZERO };
-    assert_eq!(sample(&t, &s, &fp(0.99)).color.x, 2.0, "mag: nearest texel 2");
-    assert!((sample(&t, &s, &fp(1.01)).color.x - 1.5).abs() < 1e-6, "min: bilinear");
+    let fp = |texels: f32| Footprint {
+        uv: Vec2::new(0.5, 0.5),
+        duv_dx: Vec2::new(texels / 4.0, 0.0),
+        duv_dy: Vec2::ZERO,
+    };
+    assert_eq!(
+        sample(&t, &s, &fp(0.99)).color.x,
+        2.0,
+        "mag: nearest texel 2"
+    );
+    assert!(
+        (sample(&t, &s, &fp(1.01)).color.x - 1.5).abs() < 1e-6,
+        "min: bilinear"
+    );
 }
 
 #[test]
@@ -191,13 +271,26 @@ fn trilinear_is_continuous_in_lambda() {
     for k in 1..9 {
         let below = sample(&t, &s, &isotropic(uv, 2f32.powf(k as f32 - 1e-4), 512.0)).color;
         let above = sample(&t, &s, &isotropic(uv, 2f32.powf(k as f32 + 1e-4), 512.0)).color;
-        assert!((below - above).abs().max_element() < 1e-3, "jump at level {k}: {below} vs {above}");
+        assert!(
+            (below - above).abs().max_element() < 1e-3,
+            "jump at level {k}: {below} vs {above}"
+        );
     }
     // Whereas nearest-level mipmapping does jump somewhere (the lecture's point).
     let n = Filter::BilinearMipNearest.sampler();
     let jumps = (1..9).any(|k| {
-        let lo = sample(&t, &n, &isotropic(uv, 2f32.powf(k as f32 + 0.5 - 1e-3), 512.0)).color;
-        let hi = sample(&t, &n, &isotropic(uv, 2f32.powf(k as f32 + 0.5 + 1e-3), 512.0)).color;
+        let lo = sample(
+            &t,
+            &n,
+            &isotropic(uv, 2f32.powf(k as f32 + 0.5 - 1e-3), 512.0),
+        )
+        .color;
+        let hi = sample(
+            &t,
+            &n,
+            &isotropic(uv, 2f32.powf(k as f32 + 0.5 + 1e-3), 512.0),
+        )
+        .color;
         (lo - hi).abs().max_element() > 1e-2
     });
     assert!(jumps);
@@ -207,7 +300,10 @@ fn trilinear_is_continuous_in_lambda() {
 fn trilinear_equals_bilinear_when_magnifying() {
     let t = Texture::checker_default_in(ColorSpace::Linear);
     let fp = isotropic(Vec2::new(0.123, 0.456), 0.5, 512.0);
-    assert_eq!(sample(&t, &Filter::Trilinear.sampler(), &fp).color, sample(&t, &Filter::Bilinear.sampler(), &fp).color);
+    assert_eq!(
+        sample(&t, &Filter::Trilinear.sampler(), &fp).color,
+        sample(&t, &Filter::Bilinear.sampler(), &fp).color
+    );
 }
 
 /// Footprints of every kind: magnified, isotropic, anisotropic at many angles and ratios.
@@ -221,8 +317,16 @@ fn footprints() -> Vec<Footprint> {
                 let dy = Vec2::new(-s, c) * minor / 512.0;
                 // Offsets keep the points off texel boundaries, where uv + integer rounds differently.
                 let uv = Vec2::new(0.1123 + 0.07 * i as f32, 0.8929 - 0.05 * i as f32);
-                out.push(Footprint { uv, duv_dx: dx, duv_dy: dy });
-                out.push(Footprint { uv, duv_dx: dy, duv_dy: dx });
+                out.push(Footprint {
+                    uv,
+                    duv_dx: dx,
+                    duv_dy: dy,
+                });
+                out.push(Footprint {
+                    uv,
+                    duv_dx: dy,
+                    duv_dy: dx,
+                });
             }
         }
     }
@@ -232,13 +336,28 @@ fn footprints() -> Vec<Footprint> {
 #[test]
 fn a_constant_texture_stays_constant_under_every_filter() {
     let c = Vec4::new(0.25, 0.5, 0.75, 1.0);
-    let tex = Texture::from_level(Level::new(37, 20, vec![c; 37 * 20]).unwrap(), ColorSpace::Linear, DownsampleFilter::Box);
+    let tex = Texture::from_level(
+        Level::new(37, 20, vec![c; 37 * 20]).unwrap(),
+        ColorSpace::Linear,
+        DownsampleFilter::Box,
+    );
     for f in Filter::ALL {
-        for mode in [AddressMode::Repeat, AddressMode::MirrorRepeat, AddressMode::ClampToEdge] {
-            let s = SamplerDescriptor { address_mode_u: mode, address_mode_v: mode, ..f.sampler() };
+        for mode in [
+            AddressMode::Repeat,
+            AddressMode::MirrorRepeat,
+            AddressMode::ClampToEdge,
+        ] {
+            let s = SamplerDescriptor {
+                address_mode_u: mode,
+                address_mode_v: mode,
+                ..f.sampler()
+            };
             for fp in footprints() {
                 let got = sample(&tex, &s, &fp).color;
-                assert!((got - c).abs().max_element() < 1e-5, "{f} {mode:?} {fp:?}: {got}");
+                assert!(
+                    (got - c).abs().max_element() < 1e-5,
+                    "{f} {mode:?} {fp:?}: {got}"
+                );
             }
         }
     }
@@ -250,7 +369,10 @@ fn results_stay_within_the_texels_range() {
     for f in Filter::ALL {
         for fp in footprints() {
             let c = sample(&t, &f.sampler(), &fp).color;
-            assert!(c.min_element() >= -1e-6 && c.max_element() <= 1.0 + 1e-6, "{f}: {c}");
+            assert!(
+                c.min_element() >= -1e-6 && c.max_element() <= 1.0 + 1e-6,
+                "{f}: {c}"
+            );
         }
     }
 }
@@ -260,8 +382,14 @@ fn repeat_is_periodic() {
     let t = texture_from_fn(16, 8, |x, y| ((x * 7 + y * 3) % 11) as f32);
     for f in Filter::ALL {
         for fp in footprints().into_iter().step_by(7) {
-            let shifted = Footprint { uv: fp.uv + Vec2::new(3.0, -2.0), ..fp };
-            let (a, b) = (sample(&t, &f.sampler(), &fp).color, sample(&t, &f.sampler(), &shifted).color);
+            let shifted = Footprint {
+                uv: fp.uv + Vec2::new(3.0, -2.0),
+                ..fp
+            };
+            let (a, b) = (
+                sample(&t, &f.sampler(), &fp).color,
+                sample(&t, &f.sampler(), &shifted).color,
+            );
             assert!((a - b).abs().max_element() < 2e-3, "{f}: {a} vs {b}");
         }
     }
@@ -270,13 +398,22 @@ fn repeat_is_periodic() {
 #[test]
 fn anisotropic_with_one_probe_equals_trilinear() {
     let t = Texture::checker_default_in(ColorSpace::Linear);
-    let one = SamplerDescriptor { anisotropy_clamp: 1, ..Filter::Anisotropic(16).sampler() };
+    let one = SamplerDescriptor {
+        anisotropy_clamp: 1,
+        ..Filter::Anisotropic(16).sampler()
+    };
     for fp in footprints() {
-        assert_eq!(sample(&t, &one, &fp), sample(&t, &Filter::Trilinear.sampler(), &fp));
+        assert_eq!(
+            sample(&t, &one, &fp),
+            sample(&t, &Filter::Trilinear.sampler(), &fp)
+        );
     }
     // An isotropic footprint gives N = 1 even with a clamp of 16.
     let fp = isotropic(Vec2::splat(0.4), 6.0, 512.0);
-    assert_eq!(sample(&t, &Filter::Anisotropic(16).sampler(), &fp), sample(&t, &Filter::Trilinear.sampler(), &fp));
+    assert_eq!(
+        sample(&t, &Filter::Anisotropic(16).sampler(), &fp),
+        sample(&t, &Filter::Trilinear.sampler(), &fp)
+    );
 }
 
 #[test]
@@ -289,10 +426,18 @@ fn anisotropic_probes_lie_on_the_major_axis_at_any_angle() {
             let (sn, cs) = angle.sin_cos();
             let minor = 2.0;
             let major_vec = Vec2::new(cs, sn) * minor * ratio / 512.0;
-            let fp = Footprint { uv: Vec2::new(0.5, 0.5), duv_dx: Vec2::new(-sn, cs) * minor / 512.0, duv_dy: major_vec };
+            let fp = Footprint {
+                uv: Vec2::new(0.5, 0.5),
+                duv_dx: Vec2::new(-sn, cs) * minor / 512.0,
+                duv_dy: major_vec,
+            };
             let probes = anisotropic_probes(&t, &s, &fp);
             let n = probes.positions().len();
-            assert_eq!(n, (ratio.ceil() as usize).min(16), "angle {k}0 ratio {ratio}");
+            assert_eq!(
+                n,
+                (ratio.ceil() as usize).min(16),
+                "angle {k}0 ratio {ratio}"
+            );
             let dir = major_vec.normalize();
             let mut mean = Vec2::ZERO;
             for (i, p) in probes.positions().iter().enumerate() {
@@ -316,18 +461,32 @@ fn ewa_on_a_linear_ramp_returns_the_ramp_at_the_centre() {
     // A ramp along x and y; its mip levels are the same ramp, so a symmetric filter
     // returns the ramp's value at the sample point.
     let (w, h) = (256u32, 256u32);
-    let t = texture_from_fn(w, h, |x, y| (x as f32 + 0.5) / w as f32 + 0.5 * (y as f32 + 0.5) / h as f32);
-    let s = SamplerDescriptor { address_mode_u: AddressMode::ClampToEdge, address_mode_v: AddressMode::ClampToEdge, ..Filter::Ewa(16).sampler() };
+    let t = texture_from_fn(w, h, |x, y| {
+        (x as f32 + 0.5) / w as f32 + 0.5 * (y as f32 + 0.5) / h as f32
+    });
+    let s = SamplerDescriptor {
+        address_mode_u: AddressMode::ClampToEdge,
+        address_mode_v: AddressMode::ClampToEdge,
+        ..Filter::Ewa(16).sampler()
+    };
     for fp in footprints() {
         // Keep the ellipse away from the edges, where clamping breaks the ramp.
-        let fp = Footprint { uv: Vec2::new(0.43, 0.57), duv_dx: fp.duv_dx * 0.25, duv_dy: fp.duv_dy * 0.25 };
+        let fp = Footprint {
+            uv: Vec2::new(0.43, 0.57),
+            duv_dx: fp.duv_dx * 0.25,
+            duv_dy: fp.duv_dy * 0.25,
+        };
         let expect = fp.uv.x + 0.5 * fp.uv.y;
         let result = sample(&t, &s, &fp);
         // Symmetric weights on a discrete texel lattice: the weights' centroid can sit off
         // the centre by a small fraction of a texel of the level used. Allow 0.05 texel.
         let texel = 2f32.powf(result.lod.ceil()) / w as f32;
         let tolerance = 0.05 * texel * 1.5 + 1e-5;
-        assert!((result.color.x - expect).abs() < tolerance, "{fp:?}: {} vs {expect}", result.color.x);
+        assert!(
+            (result.color.x - expect).abs() < tolerance,
+            "{fp:?}: {} vs {expect}",
+            result.color.x
+        );
     }
 }
 
@@ -346,7 +505,11 @@ fn ewa_weights_integrate_to_the_gaussian_over_the_ellipse() {
     let e2 = (-2.0f32).exp();
     let semi = |l: f32| (l * l + 1.0).sqrt();
     let integral = std::f32::consts::PI * semi(a_len) * semi(b_len) * ((1.0 - e2) / 2.0 - e2);
-    assert!((sums.weight_sum / integral - 1.0).abs() < 0.03, "{} vs {integral}", sums.weight_sum);
+    assert!(
+        (sums.weight_sum / integral - 1.0).abs() < 0.03,
+        "{} vs {integral}",
+        sums.weight_sum
+    );
     // And the normalized result of a constant 1 is exactly 1.
     assert!((sums.weighted.x / sums.weight_sum - 1.0).abs() < 1e-5);
 }
@@ -355,7 +518,11 @@ fn ewa_weights_integrate_to_the_gaussian_over_the_ellipse() {
 fn ewa_eccentricity_clamp_bounds_the_texels_fetched() {
     let t = Texture::checker_default_in(ColorSpace::Linear);
     let s = Filter::Ewa(16).sampler();
-    let fp = |ratio: f32| Footprint { uv: Vec2::splat(0.5), duv_dx: Vec2::new(2.0 * ratio, 0.0) / 512.0, duv_dy: Vec2::new(0.0, 2.0) / 512.0 };
+    let fp = |ratio: f32| Footprint {
+        uv: Vec2::splat(0.5),
+        duv_dx: Vec2::new(2.0 * ratio, 0.0) / 512.0,
+        duv_dy: Vec2::new(0.0, 2.0) / 512.0,
+    };
     // After the clamp the minor axis is at least major/16, and the level is chosen so the
     // minor axis spans 1 to 2 texels: the finer level's ellipse (with +1 reconstruction)
     // has semi-axes of at most sqrt(32^2+1) and sqrt(2^2+1) texels, the coarser one half
@@ -365,21 +532,31 @@ fn ewa_eccentricity_clamp_bounds_the_texels_fetched() {
     let bound = 1.2 * pi * (semi(32.0) * semi(2.0) + semi(16.0) * semi(1.0));
     for ratio in [16.0, 100.0, 1000.0, 1e6] {
         let n = sample(&t, &s, &fp(ratio)).texels;
-        assert!((n as f32) < bound, "ratio {ratio}: {n} texels, bound {bound}");
+        assert!(
+            (n as f32) < bound,
+            "ratio {ratio}: {n} texels, bound {bound}"
+        );
     }
     for fp in footprints() {
         let n = sample(&t, &s, &fp).texels;
         assert!((n as f32) < bound, "{fp:?}: {n} texels");
     }
     // Without the clamp a 1000:1 footprint would cover thousands of texels at its level.
-    let loose = SamplerDescriptor { anisotropy_clamp: 16, ..s };
+    let loose = SamplerDescriptor {
+        anisotropy_clamp: 16,
+        ..s
+    };
     assert!(sample(&t, &loose, &fp(1000.0)).texels < 400);
 }
 
 #[test]
 fn ewa_falls_back_to_bilinear_when_magnifying() {
     let t = Texture::checker_default_in(ColorSpace::Linear);
-    let fp = Footprint { uv: Vec2::new(0.3, 0.6), duv_dx: Vec2::new(0.5, 0.2) / 512.0, duv_dy: Vec2::new(-0.1, 0.7) / 512.0 };
+    let fp = Footprint {
+        uv: Vec2::new(0.3, 0.6),
+        duv_dx: Vec2::new(0.5, 0.2) / 512.0,
+        duv_dy: Vec2::new(-0.1, 0.7) / 512.0,
+    };
     let e = sample(&t, &Filter::Ewa(16).sampler(), &fp);
     let b = sample(&t, &Filter::Bilinear.sampler(), &fp);
     assert_eq!(e, b);
@@ -397,8 +574,14 @@ fn texel_counts_per_filter() {
     assert_eq!(count(Filter::BilinearMipNearest), 4);
     assert_eq!(count(Filter::NearestMipLinear), 2);
     assert_eq!(count(Filter::Trilinear), 8);
-    let aniso = Footprint { duv_dx: fp.duv_dx * 4.0, ..fp };
-    assert_eq!(sample(&t, &Filter::Anisotropic(16).sampler(), &aniso).texels, 4 * 8);
+    let aniso = Footprint {
+        duv_dx: fp.duv_dx * 4.0,
+        ..fp
+    };
+    assert_eq!(
+        sample(&t, &Filter::Anisotropic(16).sampler(), &aniso).texels,
+        4 * 8
+    );
 }
 
 #[test]

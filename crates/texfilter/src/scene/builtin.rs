@@ -68,9 +68,9 @@ pub fn builtin(name: &str, color_space: ColorSpace) -> Result<Scene> {
         },
         other => {
             return Err(Error::invalid(format!(
-                "unknown scene '{other}' (built-in scenes: {}; or a .toml, .obj, .gltf or .glb file)",
-                BUILTIN_SCENES.join(", ")
-            )))
+            "unknown scene '{other}' (built-in scenes: {}; or a .toml, .obj, .gltf or .glb file)",
+            BUILTIN_SCENES.join(", ")
+        )))
         }
     };
     Ok(scene)
@@ -93,7 +93,10 @@ pub fn grazing_plane_mesh() -> Mesh {
     let corners = [(-50.0, -50.0), (50.0, -50.0), (50.0, 50.0), (-50.0, 50.0)];
     let mut mesh = Mesh::new();
     let positions = corners.iter().flat_map(|&(x, z)| [x, 0.0, z]).collect();
-    let uvs = corners.iter().flat_map(|&(x, z)| [x / 2.0, z / 2.0]).collect();
+    let uvs = corners
+        .iter()
+        .flat_map(|&(x, z)| [x / 2.0, z / 2.0])
+        .collect();
     mesh.set_attribute(0, 3, positions).expect("3 components");
     mesh.set_attribute(1, 2, uvs).expect("2 components");
     mesh.set_indices(vec![[0, 1, 2], [0, 2, 3]]);

@@ -14,11 +14,13 @@ use glam::{Mat4, Quat, Vec3, Vec4};
 use crate::color::{rgba8_to_linear, ColorSpace};
 use crate::framebuffer::{PixelFilter, RenderedImage};
 use crate::mesh::Mesh;
-use crate::pipeline::{Derivatives, DrawState, Fragment, Frame, Program, RenderSettings, VertexInput};
+use crate::pipeline::{
+    Derivatives, DrawState, Fragment, Frame, Program, RenderSettings, VertexInput,
+};
 use crate::sampler::nearest_level;
-use crate::viz::{level_color, level_color_continuous};
 use crate::sampler::{AddressMode, SamplerDescriptor};
 use crate::texture::Texture;
+use crate::viz::{level_color, level_color_continuous};
 use crate::{Error, Result};
 
 pub use builtin::{builtin, BUILTIN_SCENES};
