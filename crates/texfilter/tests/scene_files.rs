@@ -484,6 +484,29 @@ fn bad_gltf_files_are_errors_naming_the_file() {
     let no_uv = dir.join("no_uv.gltf");
     std::fs::write(&no_uv, doc.to_string()).unwrap();
     assert_error(&no_uv, &no_uv, "no texture coordinates (TEXCOORD_0)");
+
+    doc["accessors"][0]["type"] = json!("VEC2");
+    let vec2 = dir.join("vec2_positions.gltf");
+    std::fs::write(&vec2, doc.to_string()).unwrap();
+    assert_error(
+        &vec2,
+        &vec2,
+        "POSITION accessor 0: Vec2 of F32, expected Vec3",
+    );
+    doc["accessors"][0]["type"] = json!("VEC3");
+    doc["accessors"][2]["count"] = json!(0);
+    let empty = dir.join("empty_indices.gltf");
+    std::fs::write(&empty, doc.to_string()).unwrap();
+    assert_error(&empty, &empty, "indices accessor 2: no elements");
+    doc["accessors"][2]["count"] = json!(6);
+    doc["bufferViews"][0]["byteStride"] = json!(4);
+    let stride = dir.join("short_stride.gltf");
+    std::fs::write(&stride, doc.to_string()).unwrap();
+    assert_error(
+        &stride,
+        &stride,
+        "POSITION accessor 0: byte stride 4 smaller than its 12-byte elements",
+    );
 }
 
 // ---------------------------------------------------------------- TOML

@@ -18,6 +18,7 @@ use std::sync::Arc;
 use glam::{Mat4, Vec3};
 use gltf::mesh::Mode;
 use gltf::texture::{MagFilter, MinFilter, WrappingMode};
+use gltf::Semantic;
 
 use super::mesh_file::Geometry;
 use super::Scene;
@@ -129,17 +130,18 @@ impl GltfFile<'_> {
         transform: Mat4,
     ) -> Result<()> {
         let what = format!("primitive {}", primitive.index());
+        let set = primitive
+            .material()
+            .pbr_metallic_roughness()
+            .base_color_texture()
+            .map_or(0, |info| info.tex_coord());
+        self.check_accessors(&what, primitive, set)?;
         let reader = primitive.reader(|b| self.buffers.get(b.index()).map(|d| &d.0[..]));
         let positions: Vec<[f32; 3]> = reader
             .read_positions()
             .ok_or_else(|| Error::file(self.path, format!("{what} has no readable POSITION")))?
             .map(|p| transform.transform_point3(Vec3::from(p)).to_array())
             .collect();
-        let set = primitive
-            .material()
-            .pbr_metallic_roughness()
-            .base_color_texture()
-            .map_or(0, |info| info.tex_coord());
         let uvs: Vec<[f32; 2]> = reader
             .read_tex_coords(set)
             .ok_or_else(|| {
@@ -158,6 +160,60 @@ impl GltfFile<'_> {
             return Ok(());
         };
         geometry.append(self.path, &what, &positions, &uvs, &triangles)
+    }
+
+    /// Checks the type, count and stride of the accessors a primitive is read through (the
+    /// gltf crate's readers assume them: they would misread, or panic on a stride shorter
+    /// than an element).
+    fn check_accessors(&self, what: &str, primitive: &gltf::Primitive, set: u32) -> Result<()> {
+        use gltf::accessor::{DataType as T, Dimensions as D};
+        let checks = [
+            (
+                "POSITION".to_string(),
+                primitive.get(&Semantic::Positions),
+                D::Vec3,
+                &[T::F32][..],
+            ),
+            (
+                format!("TEXCOORD_{set}"),
+                primitive.get(&Semantic::TexCoords(set)),
+                D::Vec2,
+                &[T::F32, T::U8, T::U16][..],
+            ),
+            (
+                "indices".to_string(),
+                primitive.indices(),
+                D::Scalar,
+                &[T::U8, T::U16, T::U32][..],
+            ),
+        ];
+        for (name, accessor, dimensions, types) in checks {
+            let Some(a) = accessor else { continue };
+            let bad = |m: String| {
+                Error::file(
+                    self.path,
+                    format!("{what}: {name} accessor {}: {m}", a.index()),
+                )
+            };
+            if a.count() == 0 {
+                return Err(bad("no elements".into()));
+            }
+            if a.dimensions() != dimensions || !types.contains(&a.data_type()) {
+                return Err(bad(format!(
+                    "{:?} of {:?}, expected {dimensions:?} of {types:?}",
+                    a.dimensions(),
+                    a.data_type()
+                )));
+            }
+            let stride = a.view().and_then(|v| v.stride());
+            if let Some(st) = stride.filter(|&st| st < a.size()) {
+                return Err(bad(format!(
+                    "byte stride {st} smaller than its {}-byte elements",
+                    a.size()
+                )));
+            }
+        }
+        Ok(())
     }
 
     /// Decodes a texture's image: an external file, a buffer view (GLB) or a data URI.
