@@ -15,7 +15,7 @@ use std::time::Instant;
 use image::RgbaImage;
 
 use crate::color::ColorSpace;
-use crate::framebuffer::{save_png, write_atomic, RenderedImage};
+use crate::framebuffer::{write_atomic, RenderedImage};
 use crate::metrics::{self, FilterMeasurement};
 use crate::pipeline::Derivatives;
 use crate::reference::{self, ReferenceOptions};
@@ -421,13 +421,6 @@ pub fn write_report(dir: &Path, c: &Comparison) -> Result<Vec<PathBuf>> {
         written.push(path);
     }
     Ok(written)
-}
-
-/// Writes one picture of a report atomically (for front ends adding files by hand).
-pub fn write_png(dir: &Path, file: &str, img: &RgbaImage) -> Result<PathBuf> {
-    let path = dir.join(file);
-    save_png(img, &path)?;
-    Ok(path)
 }
 
 /// One row of `metrics.json` / `metrics.csv`.
