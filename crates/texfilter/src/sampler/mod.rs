@@ -204,8 +204,19 @@ pub fn sample(texture: &Texture, sampler: &SamplerDescriptor, footprint: &Footpr
     if sampler.anisotropy_clamp > 1 && sampler.mipmap_filter != MipmapFilter::None {
         return sample_anisotropic(texture, sampler, footprint);
     }
-    let (rho_x, rho_y) = scale_factors(texture, footprint, sampler.lod_formula);
-    let lambda = level_of_detail(rho_x.max(rho_y), sampler);
+    let lambda = match sampler.lod_formula {
+        // log2(max(|a|, |b|)) = log2(max(|a|^2, |b|^2)) / 2: no square roots.
+        LodFormula::Length => {
+            let size = Vec2::new(texture.width() as f32, texture.height() as f32);
+            let (dx, dy) = (footprint.duv_dx * size, footprint.duv_dy * size);
+            let rho2 = dx.length_squared().max(dy.length_squared());
+            lod::bias_and_clamp(0.5 * rho2.log2(), sampler)
+        }
+        LodFormula::MaxAbs => {
+            let (rho_x, rho_y) = scale_factors(texture, footprint, sampler.lod_formula);
+            level_of_detail(rho_x.max(rho_y), sampler)
+        }
+    };
     sample_at_lod(texture, sampler, footprint.uv, lambda)
 }
 
