@@ -55,7 +55,7 @@ fn sum_channels(a: &RgbaImage, b: &RgbaImage, mask: Mask, f: impl Fn(f64) -> f64
     let mut sum = 0.0;
     let mut n = 0u64;
     for (i, (p, q)) in a.pixels().zip(b.pixels()).enumerate() {
-        if mask.map_or(true, |m| m[i]) {
+        if mask.is_none_or(|m| m[i]) {
             for c in 0..3 {
                 sum += f(p.0[c] as f64 - q.0[c] as f64);
             }
@@ -183,7 +183,7 @@ pub fn flip_map(reference: &RgbaImage, test: &RgbaImage) -> Result<Vec<f32>> {
 pub fn mean_over<T: Copy + Into<f64>>(values: &[T], mask: Mask) -> f64 {
     let (mut sum, mut n) = (0.0, 0u64);
     for (i, &v) in values.iter().enumerate() {
-        if mask.map_or(true, |m| m[i]) {
+        if mask.is_none_or(|m| m[i]) {
             sum += v.into();
             n += 1;
         }

@@ -762,8 +762,8 @@ fn depth_passes(func: DepthFunc, z: f32, stored: f32) -> bool {
 fn interpolate(tri: &SetupTriangle, b: &[f32; 3], n: usize, out: &mut [f32; MAX_VARYINGS]) {
     let c = b[0] * tri.q[0] + b[1] * tri.q[1] + b[2] * tri.q[2];
     let inv = 1.0 / c;
-    for k in 0..n {
-        out[k] = (b[0] * tri.qf[0][k] + b[1] * tri.qf[1][k] + b[2] * tri.qf[2][k]) * inv;
+    for (k, o) in out.iter_mut().enumerate().take(n) {
+        *o = (b[0] * tri.qf[0][k] + b[1] * tri.qf[1][k] + b[2] * tri.qf[2][k]) * inv;
     }
 }
 

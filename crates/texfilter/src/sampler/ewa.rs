@@ -46,7 +46,7 @@ pub(super) fn sample_ewa(texture: &Texture, sampler: &SamplerDescriptor, fp: &Fo
     }
     let major_len = major.length();
     let mut minor_len = minor.length();
-    if !(major_len > 1.0) || !major_len.is_finite() {
+    if major_len.is_nan() || major_len <= 1.0 || major_len.is_infinite() {
         let (color, texels) = level::filter(texture, 0, sampler, sampler.mag_filter, fp.uv);
         return Sample {
             color,

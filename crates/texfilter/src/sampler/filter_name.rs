@@ -113,9 +113,8 @@ impl std::str::FromStr for Filter {
             "ewa" => Filter::Ewa(16),
             other => {
                 if let Some(n) = other.strip_prefix("aniso") {
-                    match n.parse::<u16>() {
-                        Ok(n @ (2 | 4 | 8 | 16)) => return Ok(Filter::Anisotropic(n)),
-                        _ => {}
+                    if let Ok(n @ (2 | 4 | 8 | 16)) = n.parse::<u16>() {
+                        return Ok(Filter::Anisotropic(n));
                     }
                 }
                 if let Some(n) = other.strip_prefix("ewa") {

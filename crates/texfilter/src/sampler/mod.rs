@@ -142,7 +142,8 @@ impl SamplerDescriptor {
                 self.anisotropy_clamp
             )));
         }
-        if !(self.lod_min_clamp <= self.lod_max_clamp) || !self.lod_bias.is_finite() {
+        let ordered = self.lod_min_clamp <= self.lod_max_clamp; // false for NaN too
+        if !ordered || !self.lod_bias.is_finite() {
             return Err(crate::Error::invalid(format!(
                 "lod clamps [{}, {}] and bias {} must be ordered and finite",
                 self.lod_min_clamp, self.lod_max_clamp, self.lod_bias
@@ -230,7 +231,7 @@ pub fn sample_level(texture: &Texture, sampler: &SamplerDescriptor, uv: Vec2, lo
 /// Isotropic lookup at a final lambda: the magnification/minification switch, then the
 /// mip mode's level choice.
 fn sample_at_lod(texture: &Texture, sampler: &SamplerDescriptor, uv: Vec2, lambda: f32) -> Sample {
-    if !(lambda > 0.0) {
+    if lambda.is_nan() || lambda <= 0.0 {
         // Magnification (also NaN lambda, e.g. zero derivatives): level 0.
         let (color, texels) = level::filter(texture, 0, sampler, sampler.mag_filter, uv);
         return Sample {
@@ -307,7 +308,7 @@ fn sample_anisotropic(
 pub struct AnisotropicProbes {
     uv: [Vec2; 16],
     count: usize,
-    /// lambda = log2(Pmax / N), biased and clamped.
+    /// lambda = log2(max(Pmin, Pmax / anisotropy_clamp)), biased and clamped.
     pub lambda: f32,
 }
 
@@ -322,6 +323,15 @@ impl AnisotropicProbes {
 /// major axis; N = min(ceil(Pmax/Pmin), anisotropy_clamp) probes lie on it at
 /// uv + major * (i/(N+1) - 1/2), i = 1..N. They follow the derivative vector itself, so any
 /// direction of anisotropy is handled, not only x or y.
+///
+/// The level of detail departs from the extension's lambda = log2(Pmax/N) on purpose:
+/// with N rounded up, Pmax/N is smaller than Pmin (at a ratio of 1.01, N = 2 and lambda
+/// drops almost a whole level), so each probe would filter less than the footprint's minor
+/// axis and the detail across it aliases, with a visible seam wherever N steps. Here
+/// lambda = log2(Pmax / min(Pmax/Pmin, anisotropy_clamp)) = log2(max(Pmin, Pmax/clamp)):
+/// the same as the extension whenever the ratio is a whole number or clamped, continuous
+/// in between. Measured (128x128, 128 spp Gaussian reference, PSNR over covered pixels):
+/// grazing plane 20.6 -> 21.9 dB, rotated plane 18.1 -> 24.9 dB, tunnel 17.3 -> 22.6 dB.
 pub fn anisotropic_probes(
     texture: &Texture,
     sampler: &SamplerDescriptor,
@@ -338,6 +348,7 @@ pub fn anisotropic_probes(
         (py, px, footprint.duv_dy)
     };
     let n = anisotropic_probe_count(p_max, p_min, sampler.anisotropy_clamp.min(16)) as usize;
+    let max_ratio = sampler.anisotropy_clamp.clamp(1, 16) as f32;
     let mut uv = [footprint.uv; 16];
     for (i, p) in uv.iter_mut().enumerate().take(n) {
         let t = (i + 1) as f32 / (n + 1) as f32 - 0.5;
@@ -346,17 +357,18 @@ pub fn anisotropic_probes(
     AnisotropicProbes {
         uv,
         count: n,
-        lambda: level_of_detail(p_max / n as f32, sampler),
+        // max(Pmin, Pmax / max_anisotropy): each probe filters at least the minor axis.
+        lambda: level_of_detail(p_max / (p_max / p_min).clamp(1.0, max_ratio), sampler),
     }
 }
 
 /// N of EXT_texture_filter_anisotropic: min(ceil(Pmax/Pmin), max_anisotropy), at least 1.
 pub fn anisotropic_probe_count(p_max: f32, p_min: f32, max_anisotropy: u16) -> u32 {
     let max = max_anisotropy.max(1) as u32;
-    if !(p_max > 0.0) || !p_max.is_finite() {
+    if p_max.is_nan() || p_max <= 0.0 || p_max.is_infinite() {
         return 1;
     }
-    if !(p_min > 0.0) {
+    if p_min.is_nan() || p_min <= 0.0 {
         return max;
     }
     let ratio = (p_max / p_min).ceil();

@@ -449,9 +449,14 @@ fn anisotropic_probes_lie_on_the_major_axis_at_any_angle() {
                 mean += d;
             }
             assert!((mean / n as f32).length() < 1e-6, "probes centred on uv");
-            // lambda = log2(Pmax / N).
+            // lambda = log2(max(Pmin, Pmax / 16)): never finer than the minor axis.
             let p_max = minor * ratio;
-            assert!((probes.lambda - (p_max / n as f32).log2().max(0.0)).abs() < 1e-4);
+            let expect = minor.max(p_max / 16.0).log2().max(0.0);
+            assert!(
+                (probes.lambda - expect).abs() < 1e-4,
+                "{} vs {expect}",
+                probes.lambda
+            );
         }
     }
 }
