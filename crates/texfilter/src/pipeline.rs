@@ -473,14 +473,28 @@ impl Frame {
         let s = &self.settings;
         let pattern = SamplePattern::new(s.samples_per_pixel, s.seed);
         let mut pass = PassBuffer::new(rect, self.clear_color);
-        let mut acc = TileAccumulator::new(rect, s.pixel_filter, weights);
-        for sample in 0..pattern.samples() {
-            pass.reset(self.clear_color, &pattern, sample);
+        let render_pass = |pass: &mut PassBuffer| {
             for &ti in bin {
                 let tri = &triangles[ti as usize];
                 let draw = &self.draws[tri.draw as usize];
-                rasterize_into(&mut pass, tri, draw, s.derivatives);
+                rasterize_into(pass, tri, draw, s.derivatives);
             }
+        };
+        if pattern.samples() == 1 && s.pixel_filter == PixelFilter::Box {
+            // One sample, box resolve: the pass is the tile (the region has no margin).
+            pass.reset(self.clear_color, &pattern, 0);
+            render_pass(&mut pass);
+            return TileOutput {
+                width: pass.width,
+                pixels: pass.color,
+                texels: pass.texels.iter().map(|&t| t as u64).collect(),
+                coverage: pass.hit.iter().map(|&h| h as u32).collect(),
+            };
+        }
+        let mut acc = TileAccumulator::new(rect, s.pixel_filter, weights);
+        for sample in 0..pattern.samples() {
+            pass.reset(self.clear_color, &pattern, sample);
+            render_pass(&mut pass);
             acc.gather(&pass);
         }
         acc.finish(self.clear_color)
