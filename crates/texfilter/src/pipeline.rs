@@ -849,6 +849,8 @@ struct TileAccumulator<'a> {
     weight_sum: Vec<f32>,
     texels: Vec<u64>,
     coverage: Vec<u32>,
+    /// Per-pass scratch: each region quad's 1D weights in x and y.
+    quad_weights: Vec<[[f32; 2 * MAX_MARGIN + 1]; 2]>,
 }
 
 impl<'a> TileAccumulator<'a> {
@@ -867,6 +869,7 @@ impl<'a> TileAccumulator<'a> {
             weight_sum: vec![0.0; width * height],
             texels: vec![0; width * height],
             coverage: vec![0; width * height],
+            quad_weights: Vec::new(),
         }
     }
 
@@ -890,47 +893,50 @@ impl<'a> TileAccumulator<'a> {
         }
     }
 
-    /// Wider filters: every sample of the tile and its margin is splatted onto the pixels
-    /// within the margin, with the separable weight w(dx) w(dy). Each pixel receives its
-    /// contributions in region order, pass after pass: the same order on any thread.
+    /// Wider filters: each pixel gathers the samples of the pixels within the margin,
+    /// weighted by the separable w(dx) w(dy). The 1D weights depend only on a quad's sample
+    /// offset, so they are tabulated once per quad and pass; every pixel adds its
+    /// contributions in the same order on any thread.
     fn splat(&mut self, pass: &PassBuffer) {
         let m = self.margin;
-        let (x1, y1) = (self.x0 + self.width as i32, self.y0 + self.height as i32);
-        let ny0 = (self.y0 - m).max(pass.ry0);
-        let ny1 = (y1 + m).min(pass.ry1);
-        let nx0 = (self.x0 - m).max(pass.rx0);
-        let nx1 = (x1 + m).min(pass.rx1);
-        let mut wx = [0.0f32; 2 * MAX_MARGIN + 1];
-        let mut wy = [0.0f32; 2 * MAX_MARGIN + 1];
-        for ny in ny0..ny1 {
-            let row = (ny - pass.ry0) as usize * pass.width;
-            for nx in nx0..nx1 {
-                let (ox, oy) = pass.offset(nx, ny);
-                // Target (nx + k, ny + j): sample minus target centre is -k + offset - 1/2.
-                for k in -m..=m {
-                    wx[(k + m) as usize] = self.weights.weight(-(k as i64) * ONE + ox - ONE / 2);
-                    wy[(k + m) as usize] = self.weights.weight(-(k as i64) * ONE + oy - ONE / 2);
-                }
-                let c = pass.color[row + (nx - pass.rx0) as usize];
-                for j in -m..=m {
-                    let ty = ny + j;
-                    if ty < self.y0 || ty >= y1 {
-                        continue;
-                    }
-                    let trow = (ty - self.y0) as usize * self.width;
-                    for k in -m..=m {
-                        let tx = nx + k;
-                        if tx < self.x0 || tx >= x1 {
-                            continue;
-                        }
-                        let w = wx[(k + m) as usize] * wy[(j + m) as usize];
-                        let t = trow + (tx - self.x0) as usize;
-                        self.color[t] += c * w;
-                        self.weight_sum[t] += w;
+        let taps = (2 * m + 1) as usize;
+        // Weights of each region quad's sample towards targets at offset t = -m..=m
+        // (target = sample pixel + t): the sample lies at -t + offset - 1/2 from it.
+        self.quad_weights.clear();
+        for &(ox, oy) in &pass.offsets {
+            let mut w = [[0.0f32; 2 * MAX_MARGIN + 1]; 2];
+            for t in -m..=m {
+                w[0][(t + m) as usize] = self.weights.weight(-(t as i64) * ONE + ox - ONE / 2);
+                w[1][(t + m) as usize] = self.weights.weight(-(t as i64) * ONE + oy - ONE / 2);
+            }
+            self.quad_weights.push(w);
+        }
+        for ty in 0..self.height {
+            let y = self.y0 + ty as i32;
+            let (ny0, ny1) = ((y - m).max(pass.ry0), (y + m + 1).min(pass.ry1));
+            for tx in 0..self.width {
+                let x = self.x0 + tx as i32;
+                let (nx0, nx1) = ((x - m).max(pass.rx0), (x + m + 1).min(pass.rx1));
+                let mut c = Vec4::ZERO;
+                let mut wsum = 0.0;
+                for ny in ny0..ny1 {
+                    let row = (ny - pass.ry0) as usize;
+                    let qrow = (row >> 1) * pass.quads_x;
+                    let jy = (y - ny + m) as usize;
+                    for nx in nx0..nx1 {
+                        let col = (nx - pass.rx0) as usize;
+                        let qw = &self.quad_weights[qrow + (col >> 1)];
+                        let w = qw[0][(x - nx + m) as usize] * qw[1][jy];
+                        c += pass.color[row * pass.width + col] * w;
+                        wsum += w;
                     }
                 }
+                let i = ty * self.width + tx;
+                self.color[i] += c;
+                self.weight_sum[i] += wsum;
             }
         }
+        debug_assert!(taps <= 2 * MAX_MARGIN + 1);
     }
 
     fn finish(self, clear: Vec4) -> TileOutput {
