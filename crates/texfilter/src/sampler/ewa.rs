@@ -28,11 +28,12 @@ static WEIGHTS: LazyLock<[f32; WEIGHT_TABLE_SIZE]> = LazyLock::new(|| {
     })
 });
 
-/// The Gaussian weight at squared ellipse radius `r2` (r2 < 1 inside).
+/// The Gaussian weight at squared ellipse radius `r2` (r2 < 1 inside), from `table`
+/// (pass `&WEIGHTS` once per loop: each access of the lazy static checks its state).
 #[inline(always)]
-pub(super) fn weight(r2: f32) -> f32 {
+fn weight(table: &[f32; WEIGHT_TABLE_SIZE], r2: f32) -> f32 {
     let i = ((r2 * WEIGHT_TABLE_SIZE as f32) as usize).min(WEIGHT_TABLE_SIZE - 1);
-    WEIGHTS[i]
+    table[i]
 }
 
 /// EWA lookup; magnification (the major axis within one texel) falls back to the sampler's
@@ -142,7 +143,7 @@ pub(super) struct EwaSums {
     pub texels: u32,
 }
 
-/// Every texel centre inside the ellipse, weighted by [`weight`].
+/// Every texel centre inside the ellipse, weighted by the Gaussian table.
 pub(super) fn ewa_sums(
     texture: &Texture,
     level: usize,
@@ -170,6 +171,7 @@ pub(super) fn ewa_sums(
     let s1 = (st.x + e.half_width).floor() as i32;
     let t0 = (st.y - e.half_height).ceil() as i32;
     let t1 = (st.y + e.half_height).floor() as i32;
+    let table: &[f32; WEIGHT_TABLE_SIZE] = &WEIGHTS;
     let mut sum = Vec4::ZERO;
     let mut weight_sum = 0.0;
     let mut texels = 0;
@@ -179,7 +181,7 @@ pub(super) fn ewa_sums(
             let ss = is as f32 - st.x;
             let r2 = e.a * ss * ss + e.b * ss * tt + e.c * tt * tt;
             if r2 < 1.0 {
-                let w = weight(r2);
+                let w = weight(table, r2);
                 sum += level::fetch(texture, level, sampler, is, it) * w;
                 weight_sum += w;
                 texels += 1;
