@@ -23,40 +23,21 @@ const SKY: [u8; 4] = [64, 128, 192, 255];
 pub fn builtin(name: &str, color_space: ColorSpace) -> Result<Scene> {
     let texture = Arc::new(Texture::checker_default_in(color_space));
     let scene = match name {
-        "grazing-plane" => Scene {
-            name: name.into(),
-            mesh: Arc::new(grazing_plane_mesh()),
-            projection: Projection::Camera(grazing_camera()),
-            clear_color: SKY,
+        "grazing-plane" => checker_scene(name, grazing_plane_mesh(), grazing_camera(), texture),
+        "rotated-plane" => checker_scene(
+            name,
+            grazing_plane_mesh(),
+            grazing_camera().rolled(45.0),
             texture,
-            address_modes: (AddressMode::Repeat, AddressMode::Repeat),
-            default_size: (256, 256),
-        },
-        "rotated-plane" => Scene {
-            name: name.into(),
-            mesh: Arc::new(grazing_plane_mesh()),
-            projection: Projection::Camera(grazing_camera().rolled(45.0)),
-            clear_color: SKY,
-            texture,
-            address_modes: (AddressMode::Repeat, AddressMode::Repeat),
-            default_size: (256, 256),
-        },
-        "tunnel" => Scene {
-            name: name.into(),
-            mesh: Arc::new(tunnel_mesh(64, 100.0)),
-            projection: Projection::Camera(Camera {
+        ),
+        "tunnel" => {
+            let camera = Camera {
                 eye: Vec3::new(0.0, 0.0, 0.0),
                 target: Vec3::new(0.0, 0.0, -10.0),
-                up: Vec3::Y,
-                fov_y_degrees: 60.0,
-                near: 0.1,
-                far: 1000.0,
-            }),
-            clear_color: SKY,
-            texture,
-            address_modes: (AddressMode::Repeat, AddressMode::Repeat),
-            default_size: (256, 256),
-        },
+                ..grazing_camera()
+            };
+            checker_scene(name, tunnel_mesh(64, 100.0), camera, texture)
+        }
         "homework" => Scene {
             name: name.into(),
             mesh: Arc::new(homework_mesh()),
@@ -74,6 +55,19 @@ pub fn builtin(name: &str, color_space: ColorSpace) -> Result<Scene> {
         }
     };
     Ok(scene)
+}
+
+/// A 256x256 scene under the sky colour with repeat addressing.
+fn checker_scene(name: &str, mesh: Mesh, camera: Camera, texture: Arc<Texture>) -> Scene {
+    Scene {
+        name: name.into(),
+        mesh: Arc::new(mesh),
+        projection: Projection::Camera(camera),
+        clear_color: SKY,
+        texture,
+        address_modes: (AddressMode::Repeat, AddressMode::Repeat),
+        default_size: (256, 256),
+    }
 }
 
 /// The grazing plane's camera: eye (0,1,0), target (0,0.5,-10), fov 60, near 0.1, far 1000.
