@@ -17,12 +17,12 @@ pub enum Error {
         message: String,
     },
     /// An I/O failure while writing output.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {cause}", path.display())]
     Io {
         /// The file being written.
         path: PathBuf,
         /// The underlying error.
-        source: std::io::Error,
+        cause: std::io::Error,
     },
 }
 

@@ -410,9 +410,9 @@ fn png_bytes(img: &RgbaImage) -> Result<Vec<u8>> {
 /// paths written.
 pub fn write_report(dir: &Path, c: &Comparison) -> Result<Vec<PathBuf>> {
     let files = report_files(c)?;
-    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+    std::fs::create_dir_all(dir).map_err(|cause| Error::Io {
         path: dir.to_path_buf(),
-        source,
+        cause,
     })?;
     let mut written = Vec::new();
     for (name, bytes) in files {
