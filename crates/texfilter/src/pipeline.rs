@@ -310,6 +310,8 @@ pub struct DrawCall {
     pub program: Arc<dyn Program>,
     /// Fixed-function state.
     pub state: DrawState,
+    /// Vertices in the mesh (checked by [`Frame::draw`]).
+    vertex_count: usize,
 }
 
 /// A frame: settings, clear colour and the draw calls, rendered by [`Frame::render`].
@@ -371,7 +373,7 @@ impl Frame {
         program: Arc<dyn Program>,
         state: DrawState,
     ) -> Result<()> {
-        mesh.validate()?;
+        let vertex_count = mesh.validate()?;
         if program.varying_count() > MAX_VARYINGS {
             return Err(Error::invalid(format!(
                 "program has {} varyings, at most {MAX_VARYINGS} are supported",
@@ -382,6 +384,7 @@ impl Frame {
             mesh,
             program,
             state,
+            vertex_count,
         });
         Ok(())
     }
@@ -420,8 +423,7 @@ impl Frame {
         let mut out = Vec::new();
         for (d, draw) in self.draws.iter().enumerate() {
             let n = draw.program.varying_count();
-            let vertex_count = draw.mesh.validate().unwrap_or(0);
-            let vertices: Vec<ClipVertex> = (0..vertex_count)
+            let vertices: Vec<ClipVertex> = (0..draw.vertex_count)
                 .into_par_iter()
                 .map(|i| {
                     let mut v = [0.0f32; MAX_VARYINGS];
