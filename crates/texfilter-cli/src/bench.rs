@@ -128,19 +128,20 @@ fn bench_filter(
         ..RenderOptions::new(w, h, filter.sampler())
     };
     let frame = scene.frame(&opts)?;
+    // One image reused for every frame, as a GL framebuffer is: the first (warm-up or
+    // timed) frame allocates it, later ones only overwrite it.
+    let mut image = texfilter::framebuffer::RenderedImage::default();
     for _ in 0..a.warmup {
-        std::hint::black_box(frame.render());
+        frame.render_into(&mut image, &|_, _| {});
+        std::hint::black_box(&image);
     }
     let mut times = Vec::with_capacity(a.frames as usize);
-    let mut last = None;
     for _ in 0..a.frames {
         let start = Instant::now();
-        let image = frame.render();
+        frame.render_into(&mut image, &|_, _| {});
         times.push(start.elapsed());
-        // Freeing the image is outside the timed span: a GL framebuffer is reused, not freed.
-        last = Some(std::hint::black_box(image));
+        std::hint::black_box(&image);
     }
-    let image = last.expect("frames >= 1");
     let tex = &scene.texture;
     let median_ms = ms(median(&mut times));
     Ok(BenchResult {

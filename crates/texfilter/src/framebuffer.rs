@@ -92,7 +92,7 @@ impl PixelFilter {
 }
 
 /// A rendered frame in linear light, with what each pixel cost and covered.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct RenderedImage {
     /// Width in pixels.
     pub width: u32,

@@ -396,6 +396,24 @@ impl Frame {
 
     /// Renders, calling `progress(done, total)` as tiles complete (from worker threads).
     pub fn render_with_progress(&self, progress: &(dyn Fn(u64, u64) + Sync)) -> RenderedImage {
+        let mut image = RenderedImage::default();
+        self.render_into(&mut image, progress);
+        image
+    }
+
+    /// Renders into `image`, reusing its buffers (as a GL framebuffer is reused from frame
+    /// to frame: no allocation and no page faults for the pixels after the first frame).
+    pub fn render_into(&self, image: &mut RenderedImage, progress: &(dyn Fn(u64, u64) + Sync)) {
+        let n = self.settings.width as usize * self.settings.height as usize;
+        image.width = self.settings.width;
+        image.height = self.settings.height;
+        image.samples_per_pixel = self.settings.samples_per_pixel;
+        image.filter_margin = self.settings.pixel_filter.margin();
+        // Every element is overwritten by its tile; resizing only allocates on a new size.
+        image.pixels.resize(n, Vec4::ZERO);
+        image.texels.resize(n, 0);
+        image.coverage.resize(n, 0);
+        let writer = ImageWriter::new(image);
         let triangles = self.setup_triangles();
         let (w, h) = (self.settings.width as i32, self.settings.height as i32);
         let margin = self.settings.pixel_filter.margin();
@@ -405,16 +423,11 @@ impl Frame {
         let total = (tiles_x * tiles_y) as u64;
         let done = AtomicU64::new(0);
         let weights = FilterTable::new(self.settings.pixel_filter);
-        let tiles: Vec<TileOutput> = (0..tiles_x * tiles_y)
-            .into_par_iter()
-            .map(|t| {
-                let rect = TileRect::new(t % tiles_x, t / tiles_x, w, h, margin);
-                let out = self.render_tile(&rect, &triangles, &bins[t as usize], &weights);
-                progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
-                out
-            })
-            .collect();
-        self.assemble(tiles, tiles_x)
+        (0..tiles_x * tiles_y).into_par_iter().for_each(|t| {
+            let rect = TileRect::new(t % tiles_x, t / tiles_x, w, h, margin);
+            self.render_tile(&rect, &triangles, &bins[t as usize], &weights, &writer);
+            progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+        });
     }
 
     /// Vertex stage, clipping and setup for every draw, in draw order.
@@ -471,7 +484,8 @@ impl Frame {
         triangles: &[SetupTriangle],
         bin: &[u32],
         weights: &FilterTable,
-    ) -> TileOutput {
+        out: &ImageWriter,
+    ) {
         let s = &self.settings;
         let pattern = SamplePattern::new(s.samples_per_pixel, s.seed);
         let mut pass = PassBuffer::new(rect, self.clear_color);
@@ -486,12 +500,21 @@ impl Frame {
             // One sample, box resolve: the pass is the tile (the region has no margin).
             pass.reset(self.clear_color, &pattern, 0);
             render_pass(&mut pass);
-            return TileOutput {
-                width: pass.width,
-                pixels: pass.color,
-                texels: pass.texels.iter().map(|&t| t as u64).collect(),
-                coverage: pass.hit.iter().map(|&h| h as u32).collect(),
-            };
+            for (row, y) in (rect.y0..rect.y1).enumerate() {
+                let src = row * pass.width..(row + 1) * pass.width;
+                // SAFETY: this tile's own pixels; tiles are disjoint.
+                let (pixels, texels, coverage) = unsafe { out.row(rect.x0, y, pass.width) };
+                pixels.copy_from_slice(&pass.color[src.clone()]);
+                for ((t, c), (&pt, &hit)) in texels
+                    .iter_mut()
+                    .zip(coverage.iter_mut())
+                    .zip(pass.texels[src.clone()].iter().zip(&pass.hit[src]))
+                {
+                    *t = pt as u64;
+                    *c = hit as u32;
+                }
+            }
+            return;
         }
         let mut acc = TileAccumulator::new(rect, s.pixel_filter, weights);
         for sample in 0..pattern.samples() {
@@ -499,43 +522,7 @@ impl Frame {
             render_pass(&mut pass);
             acc.gather(&pass);
         }
-        acc.finish(self.clear_color)
-    }
-
-    fn assemble(&self, tiles: Vec<TileOutput>, tiles_x: i32) -> RenderedImage {
-        let (w, h) = (self.settings.width as usize, self.settings.height as usize);
-        let mut img = RenderedImage {
-            width: w as u32,
-            height: h as u32,
-            pixels: vec![Vec4::ZERO; w * h],
-            texels: vec![0; w * h],
-            coverage: vec![0; w * h],
-            samples_per_pixel: self.settings.samples_per_pixel,
-            filter_margin: self.settings.pixel_filter.margin(),
-        };
-        // Row by row, in parallel: each image row copies one segment from each tile of its
-        // tile row.
-        let tile_row =
-            |y: usize| &tiles[(y / TILE as usize) * tiles_x as usize..][..tiles_x as usize];
-        let rows = img
-            .pixels
-            .par_chunks_mut(w)
-            .zip(img.texels.par_chunks_mut(w))
-            .zip(img.coverage.par_chunks_mut(w))
-            .enumerate();
-        rows.for_each(|(y, ((pixels, texels), coverage))| {
-            let row = y % TILE as usize;
-            let mut x0 = 0;
-            for tile in tile_row(y) {
-                let src = row * tile.width..(row + 1) * tile.width;
-                let dst = x0..x0 + tile.width;
-                pixels[dst.clone()].copy_from_slice(&tile.pixels[src.clone()]);
-                texels[dst.clone()].copy_from_slice(&tile.texels[src.clone()]);
-                coverage[dst].copy_from_slice(&tile.coverage[src]);
-                x0 += tile.width;
-            }
-        });
-        img
+        acc.finish(self.clear_color, rect, out);
     }
 }
 
@@ -711,7 +698,12 @@ fn rasterize_into(
             if mask == 0 {
                 continue;
             }
-            let bary = lanes.map(|w| tri.barycentrics(&w));
+            let bary = [
+                tri.barycentrics(&lanes[0]),
+                tri.barycentrics(&lanes[1]),
+                tri.barycentrics(&lanes[2]),
+                tri.barycentrics(&lanes[3]),
+            ];
             if derivatives == Derivatives::Quad {
                 for (l, b) in bary.iter().enumerate() {
                     interpolate(tri, b, n, &mut values[l]);
@@ -941,25 +933,68 @@ impl<'a> TileAccumulator<'a> {
         debug_assert!(taps <= 2 * MAX_MARGIN + 1);
     }
 
-    fn finish(self, clear: Vec4) -> TileOutput {
-        let pixels = self
-            .color
-            .iter()
-            .zip(&self.weight_sum)
-            .map(|(&c, &w)| if w > 0.0 { c / w } else { clear })
-            .collect();
-        TileOutput {
-            width: self.width,
-            pixels,
-            texels: self.texels,
-            coverage: self.coverage,
+    /// Normalizes by the weights and writes the tile into the image.
+    fn finish(self, clear: Vec4, rect: &TileRect, out: &ImageWriter) {
+        for (row, y) in (rect.y0..rect.y1).enumerate() {
+            let src = row * self.width..(row + 1) * self.width;
+            // SAFETY: this tile's own pixels; tiles are disjoint.
+            let (pixels, texels, coverage) = unsafe { out.row(rect.x0, y, self.width) };
+            for (p, (&c, &w)) in pixels.iter_mut().zip(
+                self.color[src.clone()]
+                    .iter()
+                    .zip(&self.weight_sum[src.clone()]),
+            ) {
+                *p = if w > 0.0 { c / w } else { clear };
+            }
+            texels.copy_from_slice(&self.texels[src.clone()]);
+            coverage.copy_from_slice(&self.coverage[src]);
         }
     }
 }
 
-struct TileOutput {
+/// Write access to the output image for tiles rendered in parallel.
+///
+/// `unsafe` buys measured speed here: writing tiles in place removed a full-image copy and
+/// a per-tile allocation every frame (7.6 % of a 1024x1024 trilinear frame in the profile).
+/// It is sound because tiles are disjoint rectangles of the image, each written by exactly
+/// one task, and the image outlives the parallel loop that holds the writer.
+struct ImageWriter {
+    pixels: *mut Vec4,
+    texels: *mut u64,
+    coverage: *mut u32,
     width: usize,
-    pixels: Vec<Vec4>,
-    texels: Vec<u64>,
-    coverage: Vec<u32>,
+    len: usize,
+}
+
+// SAFETY: see the type's documentation: concurrent writers touch disjoint elements.
+unsafe impl Sync for ImageWriter {}
+
+impl ImageWriter {
+    fn new(image: &mut RenderedImage) -> Self {
+        ImageWriter {
+            pixels: image.pixels.as_mut_ptr(),
+            texels: image.texels.as_mut_ptr(),
+            coverage: image.coverage.as_mut_ptr(),
+            width: image.width as usize,
+            len: image.pixels.len(),
+        }
+    }
+
+    /// The `n` pixels of row `y` from column `x0`.
+    ///
+    /// # Safety
+    /// No other live slice may overlap them (each tile asks only for its own rows).
+    #[allow(clippy::mut_from_ref)]
+    unsafe fn row(&self, x0: i32, y: i32, n: usize) -> (&mut [Vec4], &mut [u64], &mut [u32]) {
+        let start = y as usize * self.width + x0 as usize;
+        assert!(start + n <= self.len && x0 as usize + n <= self.width);
+        // SAFETY: in bounds (asserted) and exclusive (the caller's contract).
+        unsafe {
+            (
+                std::slice::from_raw_parts_mut(self.pixels.add(start), n),
+                std::slice::from_raw_parts_mut(self.texels.add(start), n),
+                std::slice::from_raw_parts_mut(self.coverage.add(start), n),
+            )
+        }
+    }
 }

@@ -169,7 +169,11 @@ impl SetupTriangle {
     /// Screen-space barycentrics from edge values.
     #[inline(always)]
     pub fn barycentrics(&self, w: &[i64; 3]) -> [f32; 3] {
-        w.map(|wi| wi as f32 * self.inv_area)
+        [
+            w[0] as f32 * self.inv_area,
+            w[1] as f32 * self.inv_area,
+            w[2] as f32 * self.inv_area,
+        ]
     }
 }
 

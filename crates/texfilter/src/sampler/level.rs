@@ -98,9 +98,17 @@ pub fn bilinear(
     let (ix, iy) = (x0 as i32, y0 as i32);
     let l = texture.level(level);
     let (w, h) = (l.width() as i32, l.height() as i32);
-    // Wrap each coordinate once, not once per texel.
-    let xs = [ix, ix.saturating_add(1)].map(|i| wrap_coordinate(i, w, sampler.address_mode_u));
-    let ys = [iy, iy.saturating_add(1)].map(|i| wrap_coordinate(i, h, sampler.address_mode_v));
+    // Wrap each coordinate once, not once per texel. (Written out: `[_; 2].map` with a
+    // closure was not inlined and showed as a call per lookup in the profile.)
+    let (mu, mv) = (sampler.address_mode_u, sampler.address_mode_v);
+    let xs = [
+        wrap_coordinate(ix, w, mu),
+        wrap_coordinate(ix.saturating_add(1), w, mu),
+    ];
+    let ys = [
+        wrap_coordinate(iy, h, mv),
+        wrap_coordinate(iy.saturating_add(1), h, mv),
+    ];
     let border = Vec4::from_array(sampler.border_color);
     let texel = |x: Option<i32>, y: Option<i32>| match (x, y) {
         (Some(x), Some(y)) => l.texel(x as u32, y as u32),
