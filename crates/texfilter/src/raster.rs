@@ -14,6 +14,10 @@ pub const SUBPIXEL_BITS: u32 = 12;
 /// One pixel in fixed-point units.
 pub const ONE: i64 = 1 << SUBPIXEL_BITS;
 
+/// Largest window coordinate accepted (2^17 pixels): in fixed point 2^29, so edge-function
+/// products stay below 2^61 in i64.
+pub const MAX_WINDOW_COORD: f32 = 131072.0;
+
 /// A triangle in window space, ready to rasterize: vertices ordered so its area is
 /// positive, edge function coefficients, and per-vertex attributes for interpolation.
 #[derive(Clone, Debug)]
@@ -90,6 +94,14 @@ impl SetupTriangle {
         height: u32,
         draw: u32,
     ) -> Option<Self> {
+        // The guard band keeps real vertices within 4.5 x 16384 pixels; clipping in f32 can
+        // still produce garbage far outside when the input spans huge magnitudes. Such a
+        // triangle has no precision left: skip it rather than overflow the fixed point.
+        if v.iter()
+            .any(|p| !(p.x.abs() <= MAX_WINDOW_COORD && p.y.abs() <= MAX_WINDOW_COORD))
+        {
+            return None;
+        }
         let mut x = v.map(|p| to_fixed(p.x));
         let mut y = v.map(|p| to_fixed(p.y));
         let orient = (x[1] - x[0]) * (y[2] - y[0]) - (y[1] - y[0]) * (x[2] - x[0]);

@@ -604,3 +604,33 @@ fn bad_geometry_is_an_error_or_skipped_never_a_panic() {
     assert_eq!(rec.count(2, 30), 1);
     assert_eq!(rec.count(30, 2), 0);
 }
+
+#[test]
+fn wild_clip_coordinates_never_panic_or_overflow() {
+    // Tests build with overflow checks: any fixed-point overflow in setup or edge
+    // functions would panic here. Coordinates span tiny and huge magnitudes, w of both
+    // signs and near zero, on the largest framebuffer width allowed.
+    let mut rng = Lcg(7);
+    let mut wild = || {
+        let mag = [1e-8f32, 1e-3, 0.5, 1.0, 3.0, 1e3, 1e8, 1e30][(rng.next() * 8.0) as usize % 8];
+        (rng.next() * 2.0 - 1.0) * mag
+    };
+    let n = 3000;
+    let positions: Vec<f32> = (0..n * 4).map(|_| wild()).collect();
+    let mut mesh = Mesh::new();
+    mesh.set_attribute(0, 4, positions).unwrap();
+    mesh.set_attribute(1, 2, vec![0.5; n * 2]).unwrap();
+    mesh.set_indices(
+        (0..n as u32 / 3)
+            .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
+            .collect(),
+    );
+    for (w, h) in [(64, 48), (16384, 8), (8, 16384)] {
+        let rec = Recorder::new(w, h);
+        render(
+            mesh.clone(),
+            recording_program(rec, Mat4::IDENTITY),
+            RenderSettings::new(w, h),
+        );
+    }
+}
