@@ -607,3 +607,49 @@ fn filter_names_round_trip() {
     assert!("aniso3".parse::<Filter>().is_err());
     assert!("".parse::<Filter>().is_err());
 }
+
+#[test]
+fn wild_footprints_never_panic() {
+    // Tests build with overflow checks: NaN, infinite and huge coordinates and derivatives
+    // must give some colour (possibly NaN) without panicking, under every filter and mode.
+    let t = texture_from_fn(5, 3, |x, y| (x + y) as f32);
+    let values = [
+        0.0f32,
+        1e-30,
+        0.3,
+        -0.7,
+        1e9,
+        -1e30,
+        f32::MAX,
+        f32::NAN,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+    ];
+    let mut n = 0;
+    for f in Filter::ALL {
+        for mode in [
+            AddressMode::Repeat,
+            AddressMode::MirrorRepeat,
+            AddressMode::ClampToEdge,
+            AddressMode::ClampToBorder,
+        ] {
+            let s = SamplerDescriptor {
+                address_mode_u: mode,
+                address_mode_v: mode,
+                ..f.sampler()
+            };
+            for (i, &u) in values.iter().enumerate() {
+                let d = values[(i * 7 + 3) % values.len()];
+                let fp = Footprint {
+                    uv: Vec2::new(u, -u),
+                    duv_dx: Vec2::new(d, 0.1),
+                    duv_dy: Vec2::new(0.01, d),
+                };
+                let _ = sample(&t, &s, &fp);
+                let _ = sample_level(&t, &s, fp.uv, d);
+                n += 1;
+            }
+        }
+    }
+    assert_eq!(n, Filter::ALL.len() * 4 * values.len());
+}
