@@ -231,50 +231,72 @@ pub fn sample_level(texture: &Texture, sampler: &SamplerDescriptor, uv: Vec2, lo
 /// Isotropic lookup at a final lambda: the magnification/minification switch, then the
 /// mip mode's level choice.
 fn sample_at_lod(texture: &Texture, sampler: &SamplerDescriptor, uv: Vec2, lambda: f32) -> Sample {
-    if lambda.is_nan() || lambda <= 0.0 {
-        // Magnification (also NaN lambda, e.g. zero derivatives): level 0.
-        let (color, texels) = level::filter(texture, 0, sampler, sampler.mag_filter, uv);
-        return Sample {
-            color,
-            texels,
-            lod: 0.0,
+    LevelChoice::new(texture, sampler, lambda).sample(texture, sampler, uv)
+}
+
+/// Which levels a lookup at one lambda reads, with which filter and blend: the
+/// magnification/minification switch and the mip mode's level choice, decided once so the
+/// probes of an anisotropic lookup share it.
+#[derive(Clone, Copy, Debug)]
+struct LevelChoice {
+    /// The finer (or only) level.
+    hi: usize,
+    /// The coarser level and its blend weight; weight 0 reads `hi` alone.
+    lo: usize,
+    delta: f32,
+    filter: FilterMode,
+    /// The lod reported for the mip-level views.
+    lod: f32,
+}
+
+impl LevelChoice {
+    fn new(texture: &Texture, sampler: &SamplerDescriptor, lambda: f32) -> Self {
+        let single = |level: usize, filter: FilterMode, lod: f32| LevelChoice {
+            hi: level,
+            lo: level,
+            delta: 0.0,
+            filter,
+            lod,
         };
-    }
-    let last = texture.level_count() - 1;
-    match sampler.mipmap_filter {
-        MipmapFilter::None => {
-            let (color, texels) = level::filter(texture, 0, sampler, sampler.min_filter, uv);
-            Sample {
-                color,
-                texels,
-                lod: 0.0,
-            }
+        if lambda.is_nan() || lambda <= 0.0 {
+            // Magnification (also NaN lambda, e.g. zero derivatives): level 0.
+            return single(0, sampler.mag_filter, 0.0);
         }
-        MipmapFilter::Nearest => {
-            let d = lod::nearest_level(lambda, last);
-            let (color, texels) = level::filter(texture, d, sampler, sampler.min_filter, uv);
-            Sample {
-                color,
-                texels,
-                lod: d as f32,
+        let last = texture.level_count() - 1;
+        match sampler.mipmap_filter {
+            MipmapFilter::None => single(0, sampler.min_filter, 0.0),
+            MipmapFilter::Nearest => {
+                let d = lod::nearest_level(lambda, last);
+                single(d, sampler.min_filter, d as f32)
             }
-        }
-        MipmapFilter::Linear => {
-            let (hi, lo, delta) = lod::linear_levels(lambda, last);
-            let (c_hi, n_hi) = level::filter(texture, hi, sampler, sampler.min_filter, uv);
-            if delta == 0.0 || lo == hi {
-                return Sample {
-                    color: c_hi,
-                    texels: n_hi,
+            MipmapFilter::Linear => {
+                let (hi, lo, delta) = lod::linear_levels(lambda, last);
+                LevelChoice {
+                    hi,
+                    lo,
+                    delta,
+                    filter: sampler.min_filter,
                     lod: lambda.min(last as f32),
-                };
+                }
             }
-            let (c_lo, n_lo) = level::filter(texture, lo, sampler, sampler.min_filter, uv);
-            Sample {
-                color: c_hi.lerp(c_lo, delta),
-                texels: n_hi + n_lo,
-                lod: lambda.min(last as f32),
-            }
+        }
+    }
+
+    #[inline]
+    fn sample(&self, texture: &Texture, sampler: &SamplerDescriptor, uv: Vec2) -> Sample {
+        let (c_hi, n_hi) = level::filter(texture, self.hi, sampler, self.filter, uv);
+        if self.delta == 0.0 || self.lo == self.hi {
+            return Sample {
+                color: c_hi,
+                texels: n_hi,
+                lod: self.lod,
+            };
+        }
+        let (c_lo, n_lo) = level::filter(texture, self.lo, sampler, self.filter, uv);
+        Sample {
+            color: c_hi.lerp(c_lo, self.delta),
+            texels: n_hi + n_lo,
+            lod: self.lod,
         }
     }
 }
@@ -287,19 +309,19 @@ fn sample_anisotropic(
     footprint: &Footprint,
 ) -> Sample {
     let probes = anisotropic_probes(texture, sampler, footprint);
+    // Every probe reads the same levels: choose them once.
+    let levels = LevelChoice::new(texture, sampler, probes.lambda);
     let mut color = Vec4::ZERO;
     let mut texels = 0;
-    let mut lod = 0.0;
     for &uv in probes.positions() {
-        let s = sample_at_lod(texture, sampler, uv, probes.lambda);
+        let s = levels.sample(texture, sampler, uv);
         color += s.color;
         texels += s.texels;
-        lod = s.lod;
     }
     Sample {
         color: color / probes.count as f32,
         texels,
-        lod,
+        lod: levels.lod,
     }
 }
 
