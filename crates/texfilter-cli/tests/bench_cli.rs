@@ -11,6 +11,17 @@ fn texfilter(args: &[&str]) -> Output {
         .expect("the texfilter binary runs")
 }
 
+/// Runs the binary, expects success, and parses stdout as JSON.
+fn bench_json(args: &[&str]) -> serde_json::Value {
+    let out = texfilter(args);
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("stdout is JSON")
+}
+
 const KEYS: [&str; 6] = [
     "filter",
     "median_ms",
@@ -22,7 +33,7 @@ const KEYS: [&str; 6] = [
 
 #[test]
 fn json_has_one_entry_per_filter_with_every_key() {
-    let out = texfilter(&[
+    let v = bench_json(&[
         "bench",
         "--size",
         "32x24",
@@ -36,12 +47,6 @@ fn json_has_one_entry_per_filter_with_every_key() {
         "--filters",
         "nearest,GL_LINEAR_MIPMAP_LINEAR,aniso4,ewa",
     ]);
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
     let entries = v.as_array().expect("a JSON array");
     let names: Vec<&str> = entries
         .iter()
@@ -95,7 +100,7 @@ fn json_has_one_entry_per_filter_with_every_key() {
 
 #[test]
 fn table_names_every_filter() {
-    let out = texfilter(&[
+    let v = bench_json(&[
         "bench",
         "--size",
         "16x16",
@@ -160,12 +165,6 @@ fn supersampled_frames_fetch_per_sample() {
         "gaussian",
         "--json",
     ]);
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let t = v[0]["texels_per_pixel"].as_f64().unwrap();
     assert!(
         t > 4.0 && t <= 16.0,
@@ -176,7 +175,7 @@ fn supersampled_frames_fetch_per_sample() {
 
 #[test]
 fn thread_list_gives_one_entry_per_count_and_filter() {
-    let out = texfilter(&[
+    let v = bench_json(&[
         "bench",
         "--size",
         "16x16",
@@ -190,12 +189,6 @@ fn thread_list_gives_one_entry_per_count_and_filter() {
         "1,2",
         "--json",
     ]);
-    assert!(
-        out.status.success(),
-        "stderr: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let got: Vec<(String, u64)> = v
         .as_array()
         .unwrap()

@@ -893,7 +893,7 @@ impl<'a> TileAccumulator<'a> {
     /// contributions in the same order on any thread.
     fn splat(&mut self, pass: &PassBuffer) {
         let m = self.margin;
-        let taps = (2 * m + 1) as usize;
+        debug_assert!(m as usize <= MAX_MARGIN);
         // Weights of each region quad's sample towards targets at offset t = -m..=m
         // (target = sample pixel + t): the sample lies at -t + offset - 1/2 from it.
         self.quad_weights.clear();
@@ -930,7 +930,6 @@ impl<'a> TileAccumulator<'a> {
                 self.weight_sum[i] += wsum;
             }
         }
-        debug_assert!(taps <= 2 * MAX_MARGIN + 1);
     }
 
     /// Normalizes by the weights and writes the tile into the image.
