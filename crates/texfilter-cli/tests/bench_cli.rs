@@ -100,7 +100,7 @@ fn json_has_one_entry_per_filter_with_every_key() {
 
 #[test]
 fn table_names_every_filter() {
-    let v = bench_json(&[
+    let out = texfilter(&[
         "bench",
         "--size",
         "16x16",
@@ -151,7 +151,7 @@ fn supersampled_frames_fetch_per_sample() {
     // Bilinear fetches 4 texels per covered sample: with 4 samples per pixel a covered
     // pixel costs 16, so the whole-image mean lies in (4, 16] when geometry covers a
     // good part of the image (the plane covers about half of it).
-    let out = texfilter(&[
+    let v = bench_json(&[
         "bench",
         "--size",
         "16x16",
