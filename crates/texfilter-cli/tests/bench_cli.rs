@@ -68,21 +68,18 @@ fn json_has_one_entry_per_filter_with_every_key() {
             "{e}"
         );
     }
-    // The default checker is 512x512 (DESIGN.md); a full pyramid stored losslessly holds at
-    // least level 0 in RGBA8 plus a third of it for the smaller levels.
+    // The default checker is 512x512 (DESIGN.md), 8-bit: every level 512 >> i square at 4
+    // bytes a texel, 10 levels: just under 4/3 of level 0.
     let e = &entries[0];
     assert_eq!(
         (e["texture_width"].as_u64(), e["texture_height"].as_u64()),
         (Some(512), Some(512))
     );
-    let bytes = e["pyramid_bytes"].as_f64().unwrap();
-    assert!(
-        bytes >= 512.0 * 512.0 * 4.0 * 4.0 / 3.0,
-        "pyramid of {bytes} bytes"
-    );
+    let expected: u64 = (0..10).map(|i| (512u64 >> i).pow(2) * 4).sum();
+    assert_eq!(e["pyramid_bytes"].as_u64(), Some(expected));
     let ratio = e["pyramid_over_rgba8"].as_f64().unwrap();
     assert!(
-        (ratio - bytes / (512.0 * 512.0 * 4.0)).abs() < 1e-9,
+        (ratio - expected as f64 / (512.0 * 512.0 * 4.0)).abs() < 1e-9 && ratio < 4.0 / 3.0,
         "{ratio}"
     );
     // Nearest fetches one texel per covered pixel and the sky fetches none: (0, 1].

@@ -52,6 +52,12 @@ pub fn linear_to_srgb(c: f32) -> f32 {
 static SRGB_DECODE: LazyLock<[f32; 256]> =
     LazyLock::new(|| std::array::from_fn(|i| srgb_to_linear(i as f32 / 255.0)));
 
+/// The decode table itself: entry v is the linear value of sRGB byte v. Hot loops take the
+/// reference once (each access of the lazy static checks its state).
+pub fn srgb_decode_table() -> &'static [f32; 256] {
+    &SRGB_DECODE
+}
+
 /// An 8-bit channel value to the renderer's number in `space`.
 ///
 /// ```

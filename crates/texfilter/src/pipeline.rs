@@ -165,6 +165,60 @@ impl Fragment<'_> {
     }
 }
 
+/// The fragments of one 2x2 quad that passed coverage and the depth test, shaded together
+/// (lane l is pixel (l & 1, l >> 1) of the quad).
+pub struct QuadFragment<'a> {
+    /// Lanes to shade: bit l set for lane l.
+    pub mask: u8,
+    /// Window position of each lane's sample.
+    pub positions: [Vec2; 4],
+    /// Window depth of each lane.
+    pub depth: [f32; 4],
+    varyings: usize,
+    values: &'a [[f32; MAX_VARYINGS]; 4],
+    ddx: &'a [[f32; MAX_VARYINGS]; 4],
+    ddy: &'a [[f32; MAX_VARYINGS]; 4],
+    texels: [u32; 4],
+}
+
+impl QuadFragment<'_> {
+    /// The lanes to shade, in order.
+    pub fn lanes(&self) -> impl Iterator<Item = usize> {
+        let mask = self.mask;
+        (0..4).filter(move |l| mask & (1 << l) != 0)
+    }
+
+    /// Lane `l` as a single [`Fragment`] (its texel count starts at 0; add it back with
+    /// [`QuadFragment::add_texels`]).
+    pub fn fragment(&self, l: usize) -> Fragment<'_> {
+        let n = self.varyings;
+        Fragment {
+            position: self.positions[l],
+            depth: self.depth[l],
+            values: &self.values[l][..n],
+            ddx: &self.ddx[l][..n],
+            ddy: &self.ddy[l][..n],
+            texels: 0,
+        }
+    }
+
+    /// Varyings i and i+1 of lane `l` with their derivatives.
+    #[inline]
+    pub fn grad2(&self, l: usize, i: usize) -> Grad2 {
+        Grad2 {
+            value: Vec2::new(self.values[l][i], self.values[l][i + 1]),
+            ddx: Vec2::new(self.ddx[l][i], self.ddx[l][i + 1]),
+            ddy: Vec2::new(self.ddy[l][i], self.ddy[l][i + 1]),
+        }
+    }
+
+    /// Counts `n` texels fetched for lane `l`.
+    #[inline]
+    pub fn add_texels(&mut self, l: usize, n: u32) {
+        self.texels[l] += n;
+    }
+}
+
 /// A shader program: the vertex stage and the fragment stage.
 ///
 /// Write your own by implementing this trait, or from two closures with [`FnProgram`].
@@ -175,6 +229,20 @@ pub trait Program: Send + Sync {
     fn vertex(&self, input: &VertexInput<'_>, varyings: &mut [f32]) -> Vec4;
     /// Fragment stage: returns the linear RGBA colour of the sample.
     fn fragment(&self, fragment: &mut Fragment<'_>) -> Vec4;
+    /// The fragment stage for a whole quad: the colours of the lanes in `quad.mask` (other
+    /// lanes are ignored). The default runs [`Program::fragment`] lane by lane; a program
+    /// overrides it to shade the four lanes together (one call per quad instead of per
+    /// fragment, and lookups that share their setup). It must give what `fragment` gives.
+    fn fragment_quad(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4] {
+        let mut out = [Vec4::ZERO; 4];
+        for l in quad.lanes() {
+            let mut frag = quad.fragment(l);
+            out[l] = self.fragment(&mut frag);
+            let texels = frag.texels;
+            quad.add_texels(l, texels);
+        }
+        out
+    }
 }
 
 /// A [`Program`] made of two closures.
@@ -674,8 +742,8 @@ fn rasterize_into(
     let y1 = by1.min(pass.ry1);
     let n = tri.varying_count;
     let mut values = [[0.0f32; MAX_VARYINGS]; 4];
-    let mut ddx = [0.0f32; MAX_VARYINGS];
-    let mut ddy = [0.0f32; MAX_VARYINGS];
+    let mut ddx = [[0.0f32; MAX_VARYINGS]; 4];
+    let mut ddy = [[0.0f32; MAX_VARYINGS]; 4];
     for qy in (y0..y1).step_by(2) {
         for qx in (x0..x1).step_by(2) {
             let (ox, oy) = pass.offset(qx, qy);
@@ -709,6 +777,9 @@ fn rasterize_into(
                     interpolate(tri, b, n, &mut values[l]);
                 }
             }
+            let mut depth = [0.0f32; 4];
+            let mut positions = [Vec2::ZERO; 4];
+            let mut index = [0usize; 4];
             for l in 0..4 {
                 if mask & (1 << l) == 0 {
                     continue;
@@ -719,37 +790,53 @@ fn rasterize_into(
                 let z = b[0] * tri.z[0] + b[1] * tri.z[1] + b[2] * tri.z[2];
                 if draw.state.depth_test && !depth_passes(draw.state.depth_func, z, pass.depth[idx])
                 {
+                    mask &= !(1 << l);
                     continue;
                 }
                 match derivatives {
                     Derivatives::Quad => {
                         let (row, col) = (l & 2, l & 1);
                         for k in 0..n {
-                            ddx[k] = values[row + 1][k] - values[row][k];
-                            ddy[k] = values[col + 2][k] - values[col][k];
+                            ddx[l][k] = values[row + 1][k] - values[row][k];
+                            ddy[l][k] = values[col + 2][k] - values[col][k];
                         }
                     }
                     Derivatives::Analytic => {
-                        interpolate_analytic(tri, b, n, &mut values[l], &mut ddx, &mut ddy);
+                        let (v, dx, dy) = (&mut values[l], &mut ddx[l], &mut ddy[l]);
+                        interpolate_analytic(tri, b, n, v, dx, dy);
                     }
                 }
-                let mut frag = Fragment {
-                    position: Vec2::new(
-                        x as f32 + ox as f32 / ONE as f32,
-                        y as f32 + oy as f32 / ONE as f32,
-                    ),
-                    depth: z,
-                    values: &values[l][..n],
-                    ddx: &ddx[..n],
-                    ddy: &ddy[..n],
-                    texels: 0,
-                };
-                let color = draw.program.fragment(&mut frag);
-                pass.color[idx] = color;
+                depth[l] = z;
+                positions[l] = Vec2::new(
+                    x as f32 + ox as f32 / ONE as f32,
+                    y as f32 + oy as f32 / ONE as f32,
+                );
+                index[l] = idx;
+            }
+            if mask == 0 {
+                continue;
+            }
+            let mut quad = QuadFragment {
+                mask,
+                positions,
+                depth,
+                varyings: n,
+                values: &values,
+                ddx: &ddx,
+                ddy: &ddy,
+                texels: [0; 4],
+            };
+            let colors = draw.program.fragment_quad(&mut quad);
+            for l in 0..4 {
+                if mask & (1 << l) == 0 {
+                    continue;
+                }
+                let idx = index[l];
+                pass.color[idx] = colors[l];
                 pass.hit[idx] = true;
-                pass.texels[idx] += frag.texels;
+                pass.texels[idx] += quad.texels[l];
                 if draw.state.depth_test {
-                    pass.depth[idx] = z;
+                    pass.depth[idx] = depth[l];
                 }
             }
         }

@@ -1,49 +1,119 @@
-//! Textures: linear-light texel storage, the mip pyramid and its construction.
+//! Textures: texel storage, the mip pyramid and its construction.
 //!
-//! Storage decision: every level keeps texels as linear `f32` RGBA (16 bytes a texel).
-//! 8-bit sRGB storage would need a decode per fetch (a table lookup per channel) and could
-//! not hold the pyramid's averaged values without re-quantizing them; f32 makes every
-//! fetch one aligned 16-byte load, and the pyramid costs 4/3 of level 0 either way.
+//! Storage decision: 8-bit sources (every image file, the procedural checker) keep every
+//! level in 8 bits per channel, as a GPU does: [`TexelFormat::Rgba8UnormSrgb`] for sRGB
+//! colour (decoded to linear per fetch through a 256-entry table, so filtering still
+//! happens in linear light) and [`TexelFormat::Rgba8Unorm`] for linear data. A pyramid
+//! then costs 4/3 of the RGBA8 level 0, and four texels share a 16-byte cache slot that an
+//! f32 texel fills alone (a 512x512 level 0 is 1 MiB instead of 4 MiB: it stays in L2).
+//! Levels are averaged in f32 from the exact (unrounded) level above and rounded once.
+//! Float sources ([`Level::new`]) keep [`TexelFormat::Rgba32Float`]: exact, 4x the bytes.
 
 use std::path::Path;
 
 use glam::Vec4;
 
-use crate::color::{rgba8_to_linear, ColorSpace};
+use crate::color::{linear_to_rgba8, rgba8_to_linear, ColorSpace};
 use crate::{Error, Result};
 
 /// Largest texture side accepted by default (configurable through [`TextureLimits`]).
 pub const DEFAULT_MAX_TEXTURE_SIDE: u32 = 16384;
 
-/// One level of a mip pyramid: a `width` x `height` grid of linear RGBA texels, row 0 at the
-/// top of the image (texture coordinate v = 0).
+/// How a level stores its texels (the names of wgpu's `TextureFormat`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TexelFormat {
+    /// 8 bits per channel holding linear values (GL_RGBA8).
+    Rgba8Unorm,
+    /// 8 bits per channel, colour sRGB-encoded, alpha linear (GL_SRGB8_ALPHA8).
+    Rgba8UnormSrgb,
+    /// A 32-bit float per channel, linear: exact, 16 bytes a texel.
+    Rgba32Float,
+}
+
+impl TexelFormat {
+    /// The 8-bit format that stores values of `space`.
+    pub fn rgba8(space: ColorSpace) -> Self {
+        match space {
+            ColorSpace::Srgb => TexelFormat::Rgba8UnormSrgb,
+            ColorSpace::Linear => TexelFormat::Rgba8Unorm,
+        }
+    }
+
+    /// Bytes of one texel.
+    pub fn bytes_per_texel(self) -> usize {
+        match self {
+            TexelFormat::Rgba8Unorm | TexelFormat::Rgba8UnormSrgb => 4,
+            TexelFormat::Rgba32Float => 16,
+        }
+    }
+}
+
+/// One level of a mip pyramid: a `width` x `height` grid of texels, row 0 at the top of the
+/// image (texture coordinate v = 0), stored in its [`TexelFormat`].
 #[derive(Clone, Debug)]
 pub struct Level {
     width: u32,
     height: u32,
-    texels: Vec<Vec4>,
+    format: TexelFormat,
+    /// The texels of the 8-bit formats (empty otherwise).
+    rgba8: Vec<[u8; 4]>,
+    /// The texels of [`TexelFormat::Rgba32Float`] (empty otherwise).
+    float: Vec<Vec4>,
 }
 
 impl Level {
-    /// A level from row-major texels. Errors if the sizes disagree or a side is zero.
+    /// A float level from row-major linear texels. Errors if the sizes disagree or a side
+    /// is zero.
     pub fn new(width: u32, height: u32, texels: Vec<Vec4>) -> Result<Self> {
-        if width == 0 || height == 0 {
-            return Err(Error::invalid(format!(
-                "texture size {width}x{height}: both sides must be at least 1"
-            )));
-        }
-        if texels.len() != width as usize * height as usize {
-            return Err(Error::invalid(format!(
-                "texture of {width}x{height} needs {} texels, got {}",
-                width as usize * height as usize,
-                texels.len()
-            )));
-        }
+        check_texel_count(width, height, texels.len())?;
         Ok(Level {
             width,
             height,
-            texels,
+            format: TexelFormat::Rgba32Float,
+            rgba8: Vec::new(),
+            float: texels,
         })
+    }
+
+    /// An 8-bit level from row-major RGBA8 values, read as `space` says (sRGB colour and
+    /// linear alpha, or all linear).
+    ///
+    /// ```
+    /// use texfilter::color::ColorSpace;
+    /// use texfilter::texture::{Level, TexelFormat};
+    /// let l = Level::from_rgba8(1, 1, vec![[188, 0, 255, 51]], ColorSpace::Srgb).unwrap();
+    /// assert_eq!(l.format(), TexelFormat::Rgba8UnormSrgb);
+    /// let t = l.texel(0, 0);
+    /// assert!((t.x - 0.5).abs() < 0.005 && t.z == 1.0 && t.w == 0.2);
+    /// ```
+    pub fn from_rgba8(
+        width: u32,
+        height: u32,
+        texels: Vec<[u8; 4]>,
+        space: ColorSpace,
+    ) -> Result<Self> {
+        check_texel_count(width, height, texels.len())?;
+        Ok(Level {
+            width,
+            height,
+            format: TexelFormat::rgba8(space),
+            rgba8: texels,
+            float: Vec::new(),
+        })
+    }
+
+    /// Linear texels stored in `format` (8-bit formats round to nearest).
+    fn encode(width: u32, height: u32, texels: Vec<Vec4>, format: TexelFormat) -> Level {
+        let space = match format {
+            TexelFormat::Rgba32Float => {
+                return Level::new(width, height, texels).expect("sizes match by construction")
+            }
+            TexelFormat::Rgba8Unorm => ColorSpace::Linear,
+            TexelFormat::Rgba8UnormSrgb => ColorSpace::Srgb,
+        };
+        let bytes = texels.iter().map(|&t| linear_to_rgba8(t, space)).collect();
+        Level::from_rgba8(width, height, bytes, space).expect("sizes match by construction")
     }
 
     /// Width in texels.
@@ -56,30 +126,75 @@ impl Level {
         self.height
     }
 
-    /// The texel at (x, y); both must be in range.
-    #[inline(always)]
-    pub fn texel(&self, x: u32, y: u32) -> Vec4 {
-        debug_assert!(x < self.width && y < self.height);
-        // SAFETY-free fast path: the index is in range by the callers' address handling.
-        self.texels[y as usize * self.width as usize + x as usize]
+    /// How the texels are stored.
+    pub fn format(&self) -> TexelFormat {
+        self.format
     }
 
-    /// All texels, row-major.
-    pub fn texels(&self) -> &[Vec4] {
-        &self.texels
+    /// The linear texel at (x, y); both must be in range.
+    #[inline]
+    pub fn texel(&self, x: u32, y: u32) -> Vec4 {
+        debug_assert!(x < self.width && y < self.height);
+        let i = y as usize * self.width as usize + x as usize;
+        match self.format {
+            TexelFormat::Rgba32Float => self.float[i],
+            TexelFormat::Rgba8Unorm => rgba8_to_linear(self.rgba8[i], ColorSpace::Linear),
+            TexelFormat::Rgba8UnormSrgb => rgba8_to_linear(self.rgba8[i], ColorSpace::Srgb),
+        }
+    }
+
+    /// All texels as linear RGBA, row-major (a decoded copy for the 8-bit formats).
+    pub fn texels(&self) -> Vec<Vec4> {
+        match self.format {
+            TexelFormat::Rgba32Float => self.float.clone(),
+            _ => (0..self.height)
+                .flat_map(|y| (0..self.width).map(move |x| (x, y)))
+                .map(|(x, y)| self.texel(x, y))
+                .collect(),
+        }
+    }
+
+    /// The stored 8-bit texels, row-major (empty for float levels): the samplers' fast path.
+    pub(crate) fn rgba8_texels(&self) -> &[[u8; 4]] {
+        &self.rgba8
+    }
+
+    /// The stored float texels, row-major (empty for 8-bit levels).
+    pub(crate) fn float_texels(&self) -> &[Vec4] {
+        &self.float
+    }
+
+    /// Bytes the texels take.
+    pub fn bytes(&self) -> usize {
+        self.width as usize * self.height as usize * self.format.bytes_per_texel()
     }
 
     /// Mean of all texels (in f64 to keep the pyramid's mean checks meaningful).
     pub fn mean(&self) -> [f64; 4] {
         let mut s = [0.0f64; 4];
-        for t in &self.texels {
+        for t in self.texels() {
             for (c, v) in s.iter_mut().zip(t.to_array()) {
                 *c += v as f64;
             }
         }
-        let n = self.texels.len() as f64;
+        let n = (self.width as usize * self.height as usize) as f64;
         s.map(|c| c / n)
     }
+}
+
+fn check_texel_count(width: u32, height: u32, len: usize) -> Result<()> {
+    if width == 0 || height == 0 {
+        return Err(Error::invalid(format!(
+            "texture size {width}x{height}: both sides must be at least 1"
+        )));
+    }
+    if len != width as usize * height as usize {
+        return Err(Error::invalid(format!(
+            "texture of {width}x{height} needs {} texels, got {len}",
+            width as usize * height as usize
+        )));
+    }
+    Ok(())
 }
 
 /// How each mip level is made from the one above it.
@@ -138,11 +253,25 @@ pub struct Texture {
 }
 
 impl Texture {
-    /// Builds the pyramid of `base` with `filter`.
+    /// Builds the pyramid of `base` with `filter`; every level is stored in `base`'s
+    /// format. Each level is averaged from the exact f32 values of the one above, so
+    /// 8-bit levels are rounded once, not once per level.
     pub fn from_level(base: Level, color_space: ColorSpace, filter: DownsampleFilter) -> Self {
+        let format = base.format;
+        let mut exact = FloatImage {
+            width: base.width,
+            height: base.height,
+            texels: base.texels(),
+        };
         let mut levels = vec![base];
-        while let Some(next) = next_level(levels.last().expect("non-empty"), filter) {
-            levels.push(next);
+        while let Some(next) = next_level(&exact, filter) {
+            levels.push(Level::encode(
+                next.width,
+                next.height,
+                next.texels.clone(),
+                format,
+            ));
+            exact = next;
         }
         Texture {
             levels,
@@ -150,13 +279,11 @@ impl Texture {
         }
     }
 
-    /// A texture from 8-bit RGBA data, decoded per `color_space`, box pyramid.
+    /// A texture from 8-bit RGBA data, stored in the 8-bit format of `color_space`, box
+    /// pyramid.
     pub fn from_rgba8(img: &image::RgbaImage, color_space: ColorSpace) -> Result<Self> {
-        let texels = img
-            .pixels()
-            .map(|p| rgba8_to_linear(p.0, color_space))
-            .collect();
-        let base = Level::new(img.width(), img.height(), texels)?;
+        let texels = img.pixels().map(|p| p.0).collect();
+        let base = Level::from_rgba8(img.width(), img.height(), texels, color_space)?;
         Ok(Texture::from_level(
             base,
             color_space,
@@ -187,12 +314,9 @@ impl Texture {
             .decode()
             .map_err(|e| Error::file(path, format!("not a readable image: {e}")))?;
         let rgba = img.to_rgba8();
-        let texels = rgba
-            .pixels()
-            .map(|p| rgba8_to_linear(p.0, color_space))
-            .collect();
-        let base =
-            Level::new(rgba.width(), rgba.height(), texels).map_err(|e| Error::file(path, e))?;
+        let texels = rgba.pixels().map(|p| p.0).collect();
+        let base = Level::from_rgba8(rgba.width(), rgba.height(), texels, color_space)
+            .map_err(|e| Error::file(path, e))?;
         Ok(Texture::from_level(base, color_space, filter))
     }
 
@@ -257,12 +381,14 @@ impl Texture {
         self.color_space
     }
 
+    /// How the texels of every level are stored.
+    pub fn format(&self) -> TexelFormat {
+        self.levels[0].format
+    }
+
     /// Bytes held by all levels' texels.
     pub fn bytes(&self) -> usize {
-        self.levels
-            .iter()
-            .map(|l| l.texels.len() * std::mem::size_of::<Vec4>())
-            .sum()
+        self.levels.iter().map(Level::bytes).sum()
     }
 }
 
@@ -282,8 +408,15 @@ fn check_size(path: &Path, w: u32, h: u32, limits: TextureLimits) -> Result<()> 
     Ok(())
 }
 
+/// A level's exact linear values while the pyramid is built.
+struct FloatImage {
+    width: u32,
+    height: u32,
+    texels: Vec<Vec4>,
+}
+
 /// The next smaller level (sides halved, rounded down, at least 1), or `None` at 1x1.
-fn next_level(level: &Level, filter: DownsampleFilter) -> Option<Level> {
+fn next_level(level: &FloatImage, filter: DownsampleFilter) -> Option<FloatImage> {
     if level.width == 1 && level.height == 1 {
         return None;
     }
@@ -310,7 +443,7 @@ fn next_level(level: &Level, filter: DownsampleFilter) -> Option<Level> {
             *t = t.max(Vec4::ZERO);
         }
     }
-    Some(Level {
+    Some(FloatImage {
         width: w,
         height: h,
         texels,
@@ -419,6 +552,58 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn eight_bit_levels_keep_the_mean_to_their_rounding() {
+        // Levels are averaged from the exact level above and rounded once: each level's
+        // mean stays within half an 8-bit step of level 0's (times sRGB's steepest slope,
+        // 2.4 linear per encoded unit near white, for sRGB).
+        for (space, slope) in [(ColorSpace::Linear, 1.0), (ColorSpace::Srgb, 2.4)] {
+            for (w, h) in [(64, 64), (33, 17), (640, 480)] {
+                let pixels = (0..w * h)
+                    .map(|i: u32| i.wrapping_mul(2654435761).to_le_bytes())
+                    .collect();
+                let tex = Texture::from_level(
+                    Level::from_rgba8(w, h, pixels, space).unwrap(),
+                    space,
+                    DownsampleFilter::Box,
+                );
+                let base = tex.level(0).mean();
+                for i in 1..tex.level_count() {
+                    assert_eq!(tex.level(i).format(), TexelFormat::rgba8(space));
+                    let m = tex.level(i).mean();
+                    for c in 0..4 {
+                        let bound = if c == 3 { 0.5 } else { 0.5 * slope } / 255.0 + 1e-6;
+                        assert!(
+                            (m[c] - base[c]).abs() <= bound,
+                            "{space:?} {w}x{h} level {i} channel {c}: {} vs {}",
+                            m[c],
+                            base[c]
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn an_rgba8_pyramid_takes_four_thirds_of_level_0() {
+        // Issue 5's memory target (<= 1.4x the RGBA8 level 0), on a 2048x2048 checker; the
+        // byte count is the sum of the level areas times 4, computed here independently.
+        let tex = Texture::checker(2048, 8, [255; 4], [0, 0, 0, 255], ColorSpace::Srgb).unwrap();
+        let expected: usize = (0..12).map(|i| (2048usize >> i).pow(2) * 4).sum();
+        assert_eq!(tex.level_count(), 12);
+        assert_eq!(tex.bytes(), expected);
+        let ratio = tex.bytes() as f64 / (2048.0 * 2048.0 * 4.0);
+        assert!(ratio <= 1.4 && ratio > 1.33, "{ratio}");
+        // Float sources keep 16 bytes a texel.
+        let float = Texture::from_level(
+            Level::new(4, 4, vec![Vec4::ONE; 16]).unwrap(),
+            ColorSpace::Linear,
+            DownsampleFilter::Box,
+        );
+        assert_eq!(float.bytes(), (16 + 4 + 1) * 16);
     }
 
     #[test]

@@ -11,8 +11,9 @@ use std::sync::LazyLock;
 
 use glam::{Vec2, Vec4};
 
+use super::format::TexelRead;
 use super::{level, FilterMode, Footprint, Sample, SamplerDescriptor};
-use crate::texture::Texture;
+use crate::texture::{Level, Texture};
 
 /// Entries of the weight table over r^2 in [0, 1).
 const WEIGHT_TABLE_SIZE: usize = 128;
@@ -38,7 +39,12 @@ fn weight(table: &[f32; WEIGHT_TABLE_SIZE], r2: f32) -> f32 {
 
 /// EWA lookup; magnification (the major axis within one texel) falls back to the sampler's
 /// magnification filter.
-pub(super) fn sample_ewa(texture: &Texture, sampler: &SamplerDescriptor, fp: &Footprint) -> Sample {
+pub(super) fn sample_ewa<F: TexelRead>(
+    texture: &Texture,
+    f: F,
+    sampler: &SamplerDescriptor,
+    fp: &Footprint,
+) -> Sample {
     let size = Vec2::new(texture.width() as f32, texture.height() as f32);
     // Compute the ellipse axes in level-0 texels, major first.
     let (mut major, mut minor) = (fp.duv_dx * size, fp.duv_dy * size);
@@ -48,7 +54,8 @@ pub(super) fn sample_ewa(texture: &Texture, sampler: &SamplerDescriptor, fp: &Fo
     let major_len = major.length();
     let mut minor_len = minor.length();
     if major_len.is_nan() || major_len <= 1.0 || major_len.is_infinite() {
-        let (color, texels) = level::filter(texture, 0, sampler, sampler.mag_filter, fp.uv);
+        let (color, texels) =
+            level::filter(texture.level(0), f, sampler, sampler.mag_filter, fp.uv);
         return Sample {
             color,
             texels,
@@ -70,7 +77,14 @@ pub(super) fn sample_ewa(texture: &Texture, sampler: &SamplerDescriptor, fp: &Fo
     let lod = super::lod::bias_and_clamp(minor_len.log2(), sampler).max(0.0);
     let last = texture.level_count() - 1;
     let (hi, lo, delta) = super::lod::linear_levels(lod, last);
-    let (c_hi, n_hi) = ewa_level(texture, hi, sampler, fp.uv, major / size, minor / size);
+    let (c_hi, n_hi) = ewa_level(
+        texture.level(hi),
+        f,
+        sampler,
+        fp.uv,
+        major / size,
+        minor / size,
+    );
     if delta == 0.0 || hi == lo {
         return Sample {
             color: c_hi,
@@ -78,7 +92,14 @@ pub(super) fn sample_ewa(texture: &Texture, sampler: &SamplerDescriptor, fp: &Fo
             lod: lod.min(last as f32),
         };
     }
-    let (c_lo, n_lo) = ewa_level(texture, lo, sampler, fp.uv, major / size, minor / size);
+    let (c_lo, n_lo) = ewa_level(
+        texture.level(lo),
+        f,
+        sampler,
+        fp.uv,
+        major / size,
+        minor / size,
+    );
     Sample {
         color: c_hi.lerp(c_lo, delta),
         texels: n_hi + n_lo,
@@ -116,21 +137,21 @@ pub(super) fn ellipse(axis0: Vec2, axis1: Vec2) -> Ellipse {
 }
 
 /// EWA at one level: the normalized weighted average and the texels fetched.
-fn ewa_level(
-    texture: &Texture,
-    level: usize,
+fn ewa_level<F: TexelRead>(
+    l: &Level,
+    f: F,
     sampler: &SamplerDescriptor,
     uv: Vec2,
     major_uv: Vec2,
     minor_uv: Vec2,
 ) -> (Vec4, u32) {
-    let sums = ewa_sums(texture, level, sampler, uv, major_uv, minor_uv);
+    let sums = ewa_sums(l, f, sampler, uv, major_uv, minor_uv);
     if sums.weight_sum > 0.0 {
         (sums.weighted / sums.weight_sum, sums.texels)
     } else {
         // Unreachable for finite input (a radius >= 1 ellipse holds a texel centre); kept
         // so that non-finite footprints return a value instead of NaN.
-        let (c, n) = level::filter(texture, level, sampler, FilterMode::Linear, uv);
+        let (c, n) = level::filter(l, f, sampler, FilterMode::Linear, uv);
         (c, sums.texels + n)
     }
 }
@@ -144,15 +165,14 @@ pub(super) struct EwaSums {
 }
 
 /// Every texel centre inside the ellipse, weighted by the Gaussian table.
-pub(super) fn ewa_sums(
-    texture: &Texture,
-    level: usize,
+pub(super) fn ewa_sums<F: TexelRead>(
+    l: &Level,
+    f: F,
     sampler: &SamplerDescriptor,
     uv: Vec2,
     major_uv: Vec2,
     minor_uv: Vec2,
 ) -> EwaSums {
-    let l = texture.level(level);
     let res = Vec2::new(l.width() as f32, l.height() as f32);
     // Texel centres at integer coordinates.
     let st = uv * res - Vec2::splat(0.5);
@@ -182,7 +202,7 @@ pub(super) fn ewa_sums(
             let r2 = e.a * ss * ss + e.b * ss * tt + e.c * tt * tt;
             if r2 < 1.0 {
                 let w = weight(table, r2);
-                sum += level::fetch(texture, level, sampler, is, it) * w;
+                sum += level::fetch_raw(l, f, sampler, is, it) * w;
                 weight_sum += w;
                 texels += 1;
             }

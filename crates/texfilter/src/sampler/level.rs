@@ -2,8 +2,9 @@
 
 use glam::{Vec2, Vec4};
 
+use super::format::{with_format, TexelRead};
 use super::{AddressMode, FilterMode, SamplerDescriptor};
-use crate::texture::Texture;
+use crate::texture::{Level, Texture};
 
 /// Maps an integer texel coordinate onto [0, n) per `mode`; `None` means "outside: read
 /// the border colour" (only [`AddressMode::ClampToBorder`]).
@@ -38,8 +39,7 @@ pub fn wrap_coordinate(i: i32, n: i32, mode: AddressMode) -> Option<i32> {
     }
 }
 
-/// The texel (ix, iy) of level `level`, with the sampler's address modes applied.
-#[inline(always)]
+/// The linear texel (ix, iy) of level `level`, with the sampler's address modes applied.
 pub fn fetch(
     texture: &Texture,
     level: usize,
@@ -47,60 +47,112 @@ pub fn fetch(
     ix: i32,
     iy: i32,
 ) -> Vec4 {
-    let l = texture.level(level);
+    with_format!(texture, f => f.finish(fetch_raw(texture.level(level), f, sampler, ix, iy)))
+}
+
+/// [`fetch`] in the format's raw units.
+#[inline(always)]
+pub(super) fn fetch_raw<F: TexelRead>(
+    l: &Level,
+    f: F,
+    sampler: &SamplerDescriptor,
+    ix: i32,
+    iy: i32,
+) -> Vec4 {
     let x = wrap_coordinate(ix, l.width() as i32, sampler.address_mode_u);
     let y = wrap_coordinate(iy, l.height() as i32, sampler.address_mode_v);
     match (x, y) {
-        (Some(x), Some(y)) => l.texel(x as u32, y as u32),
-        _ => Vec4::from_array(sampler.border_color),
+        // SAFETY: wrapped coordinates lie in [0, width) x [0, height).
+        (Some(x), Some(y)) => unsafe { f.load(l, y as usize * l.width() as usize + x as usize) },
+        _ => f.raw(Vec4::from_array(sampler.border_color)),
     }
 }
 
-/// Float to integer texel coordinate; NaN and huge values saturate instead of panicking.
+/// Float to integer texel coordinate: floor(x), with NaN and values beyond the i32 range
+/// mapping to i32::MIN (one `cvttss2si`: the instruction's own "integer indefinite";
+/// Rust's saturating `as` costs a compare-and-select sequence per conversion).
 #[inline(always)]
 fn floor_i32(x: f32) -> i32 {
-    x.floor() as i32
+    to_i32(x.floor())
 }
 
-/// Filters one level at uv with `mode`; returns the colour and the texels fetched.
-#[inline]
-pub fn filter(
-    texture: &Texture,
-    level: usize,
+/// `x` (already integral) to i32, out of range and NaN to i32::MIN.
+#[inline(always)]
+fn to_i32(x: f32) -> i32 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_cvttss_si32, _mm_set_ss};
+        // SAFETY: SSE is part of the x86_64 baseline.
+        unsafe { _mm_cvttss_si32(_mm_set_ss(x)) }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        if x.is_nan() || x >= 2147483648.0 || x < -2147483648.0 {
+            i32::MIN
+        } else {
+            x as i32
+        }
+    }
+}
+
+/// Filters one level at uv with `mode`; returns the raw colour and the texels fetched.
+#[inline(always)]
+pub(super) fn filter<F: TexelRead>(
+    l: &Level,
+    f: F,
     sampler: &SamplerDescriptor,
     mode: FilterMode,
     uv: Vec2,
 ) -> (Vec4, u32) {
-    let l = texture.level(level);
     let x = uv.x * l.width() as f32;
     let y = uv.y * l.height() as f32;
     match mode {
-        FilterMode::Nearest => (
-            fetch(texture, level, sampler, floor_i32(x), floor_i32(y)),
-            1,
-        ),
-        FilterMode::Linear => (bilinear(texture, level, sampler, x - 0.5, y - 0.5), 4),
+        FilterMode::Nearest => (fetch_raw(l, f, sampler, floor_i32(x), floor_i32(y)), 1),
+        FilterMode::Linear => (bilinear(l, f, sampler, x - 0.5, y - 0.5), 4),
     }
 }
 
 /// Bilinear interpolation with texel centres at integer coordinates (x, y already shifted
-/// by -1/2): the lecture's lerp(t, lerp(s, f00, f10), lerp(s, f01, f11)).
+/// by -1/2): the lecture's lerp(t, lerp(s, f00, f10), lerp(s, f01, f11)), raw units.
 #[inline(always)]
-pub fn bilinear(
-    texture: &Texture,
-    level: usize,
+pub(super) fn bilinear<F: TexelRead>(
+    l: &Level,
+    f: F,
     sampler: &SamplerDescriptor,
     x: f32,
     y: f32,
 ) -> Vec4 {
     let (x0, y0) = (x.floor(), y.floor());
     let (s, t) = (x - x0, y - y0);
-    let (ix, iy) = (x0 as i32, y0 as i32);
-    let l = texture.level(level);
+    let (ix, iy) = (to_i32(x0), to_i32(y0));
     let (w, h) = (l.width() as i32, l.height() as i32);
-    // Wrap each coordinate once, not once per texel. (Written out: `[_; 2].map` with a
-    // closure was not inlined and showed as a call per lookup in the profile.)
     let (mu, mv) = (sampler.address_mode_u, sampler.address_mode_v);
+    if mu == AddressMode::Repeat
+        && mv == AddressMode::Repeat
+        && w & (w - 1) == 0
+        && h & (h - 1) == 0
+    {
+        // The common case, branch-free: power-of-two sides repeat with a mask.
+        let (xa, xb) = (
+            (ix & (w - 1)) as usize,
+            (ix.wrapping_add(1) & (w - 1)) as usize,
+        );
+        let (ra, rb) = (
+            (iy & (h - 1)) as usize * w as usize,
+            (iy.wrapping_add(1) & (h - 1)) as usize * w as usize,
+        );
+        // SAFETY: masked coordinates lie in [0, w) x [0, h).
+        let (f00, f10, f01, f11) = unsafe {
+            (
+                f.load(l, ra + xa),
+                f.load(l, ra + xb),
+                f.load(l, rb + xa),
+                f.load(l, rb + xb),
+            )
+        };
+        return f00.lerp(f10, s).lerp(f01.lerp(f11, s), t);
+    }
+    // Wrap each coordinate once, not once per texel.
     let xs = [
         wrap_coordinate(ix, w, mu),
         wrap_coordinate(ix.saturating_add(1), w, mu),
@@ -109,9 +161,10 @@ pub fn bilinear(
         wrap_coordinate(iy, h, mv),
         wrap_coordinate(iy.saturating_add(1), h, mv),
     ];
-    let border = Vec4::from_array(sampler.border_color);
+    let border = f.raw(Vec4::from_array(sampler.border_color));
     let texel = |x: Option<i32>, y: Option<i32>| match (x, y) {
-        (Some(x), Some(y)) => l.texel(x as u32, y as u32),
+        // SAFETY: wrapped coordinates lie in [0, w) x [0, h).
+        (Some(x), Some(y)) => unsafe { f.load(l, y as usize * w as usize + x as usize) },
         _ => border,
     };
     let f00 = texel(xs[0], ys[0]);

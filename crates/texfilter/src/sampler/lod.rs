@@ -49,7 +49,64 @@ pub fn scale_factors(texture: &Texture, fp: &Footprint, formula: LodFormula) -> 
 /// assert_eq!(level_of_detail(0.25, &s), 0.0); // lod_min_clamp 0
 /// ```
 pub fn level_of_detail(rho: f32, sampler: &SamplerDescriptor) -> f32 {
-    bias_and_clamp(rho.log2(), sampler)
+    bias_and_clamp(log2(rho), sampler)
+}
+
+/// log2(x) inlined, within 3e-7 plus one ulp of the result of the exact value over every
+/// positive normal float, and exact at powers of two (a lambda of exactly 3 reads one level); zero, subnormal,
+/// infinite and NaN inputs take `f32::log2` (-inf, inf, NaN as it gives them).
+///
+/// Why not `f32::log2`: it is a call into libm, and it was 9 % of a trilinear frame.
+///
+/// ```
+/// use texfilter::sampler::log2;
+/// assert_eq!(log2(8.0), 3.0);
+/// assert_eq!(log2(0.25), -2.0);
+/// assert!((log2(6.0) - 6f32.log2()).abs() < 1e-6);
+/// ```
+#[inline(always)]
+pub fn log2(x: f32) -> f32 {
+    let bits = x.to_bits();
+    if !(1..255).contains(&(bits >> 23)) {
+        // Sign bit set (negative, -0), zero, subnormal, inf, NaN.
+        return x.log2();
+    }
+    log2_normal(bits)
+}
+
+/// [`log2`] of four values, written without branches per lane so the compiler can keep the
+/// four in one vector; lanes with special values take `f32::log2` afterwards.
+#[inline(always)]
+pub(crate) fn log2_lanes(x: [f32; 4]) -> [f32; 4] {
+    let mut out = x.map(|v| log2_normal(v.to_bits()));
+    for (o, v) in out.iter_mut().zip(x) {
+        if !(1..255).contains(&(v.to_bits() >> 23)) {
+            *o = v.log2();
+        }
+    }
+    out
+}
+
+/// log2 of the positive normal float with bits `bits`.
+#[inline(always)]
+fn log2_normal(bits: u32) -> f32 {
+    // x = 2^e * m with m in [sqrt(1/2), sqrt(2)): log2 x = e + log2 m, and
+    // log2 m = 2/ln2 * atanh(z), z = (m - 1)/(m + 1), |z| < 0.1716: an odd series in z.
+    const MANTISSA: u32 = 0x007f_ffff;
+    // Mantissas above sqrt(2)'s take m/2 (exponent field 126) and e + 1.
+    let big = (bits & MANTISSA) > (std::f32::consts::SQRT_2.to_bits() & MANTISSA);
+    let e = (bits >> 23) as i32 - 127 + big as i32;
+    let m = f32::from_bits((bits & MANTISSA) | if big { 0x3f00_0000 } else { 0x3f80_0000 });
+    let z = (m - 1.0) / (m + 1.0);
+    let z2 = z * z;
+    // 2/ln2 * (z + z^3/3 + z^5/5 + z^7/7 + z^9/9); the next term is below 2e-9.
+    // (Plain products, not `mul_add`: without FMA in the target that is a libm call.)
+    const K: f32 = 2.0 / std::f32::consts::LN_2;
+    let series = z2 * (1.0 / 9.0) + 1.0 / 7.0;
+    let series = z2 * series + 1.0 / 5.0;
+    let series = z2 * series + 1.0 / 3.0;
+    let series = z2 * series + 1.0;
+    e as f32 + K * z * series
 }
 
 /// Adds the bias and applies the clamps (NaN stays NaN: treated as magnification).
@@ -76,4 +133,51 @@ pub fn linear_levels(lambda: f32, last: usize) -> (usize, usize, f32) {
     }
     let hi = lambda.floor();
     (hi as usize, hi as usize + 1, lambda - hi)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::log2;
+
+    #[test]
+    fn fast_log2_matches_f64_log2() {
+        // Every 997th float bit pattern from the smallest normal up to f32::MAX, plus the
+        // neighbourhoods of 1 and sqrt 2 where the mantissa range is split.
+        let mut xs: Vec<f32> = (0x0080_0000u32..0x7f80_0000)
+            .step_by(997)
+            .map(f32::from_bits)
+            .collect();
+        for k in -2000i32..2000 {
+            xs.push(f32::from_bits((1.0f32.to_bits() as i32 + k) as u32));
+            xs.push(f32::from_bits(
+                (std::f32::consts::SQRT_2.to_bits() as i32 + k) as u32,
+            ));
+        }
+        for x in xs {
+            let exact = (x as f64).log2();
+            let got = log2(x) as f64;
+            let ulp = (exact as f32).abs().max(f32::MIN_POSITIVE) as f64 * f32::EPSILON as f64;
+            assert!(
+                (got - exact).abs() <= 3e-7 + ulp,
+                "log2({x:e}) = {got}, exact {exact}"
+            );
+        }
+        for e in -126..128 {
+            assert_eq!(log2(2f32.powi(e)), e as f32);
+        }
+        // The four-lane form gives the same bits, special values included.
+        let lanes = [3.7f32, 0.0, 1e-40, f32::INFINITY];
+        let four = super::log2_lanes(lanes);
+        for (x, y) in lanes.into_iter().zip(four) {
+            assert_eq!(log2(x).to_bits(), y.to_bits(), "log2_lanes({x})");
+        }
+    }
+
+    #[test]
+    fn fast_log2_special_values_follow_std() {
+        assert_eq!(log2(0.0), f32::NEG_INFINITY);
+        assert_eq!(log2(f32::INFINITY), f32::INFINITY);
+        assert!(log2(f32::NAN).is_nan() && log2(-1.0).is_nan());
+        assert_eq!(log2(f32::from_bits(1)), f32::from_bits(1).log2());
+    }
 }

@@ -11,16 +11,18 @@
 
 mod ewa;
 mod filter_name;
+mod format;
 mod level;
 mod lod;
 
 use glam::{Vec2, Vec4};
 
 use crate::texture::Texture;
+use format::{with_format, TexelRead};
 
 pub use filter_name::Filter;
 pub use level::{fetch, wrap_coordinate};
-pub use lod::{level_of_detail, nearest_level, scale_factors, LodFormula};
+pub use lod::{level_of_detail, log2, nearest_level, scale_factors, LodFormula};
 
 /// How texels are combined within one mip level (wgpu's `FilterMode`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -190,12 +192,97 @@ pub struct Sample {
 /// assert_eq!(s.texels, 4); // lambda exactly 3: one bilinear lookup
 /// ```
 pub fn sample(texture: &Texture, sampler: &SamplerDescriptor, footprint: &Footprint) -> Sample {
+    with_format!(texture, f => finish(f, sample_raw(texture, f, sampler, footprint)))
+}
+
+/// Filters at an explicit level of detail (GLSL `textureLod`): `lod` is lambda before the
+/// sampler's bias and clamps.
+pub fn sample_level(texture: &Texture, sampler: &SamplerDescriptor, uv: Vec2, lod: f32) -> Sample {
+    let lambda = lod::bias_and_clamp(lod, sampler);
+    with_format!(texture, f => finish(f, sample_at_lod(texture, f, sampler, uv, lambda)))
+}
+
+/// Four lookups at once, lane l at `footprints[l]` for the lanes set in `mask` (the others
+/// return a zero sample): exactly what [`sample`] gives lane by lane, with the isotropic
+/// level of detail of the four lanes computed together (one vectorizable pass of
+/// [`log2`]'s arithmetic instead of four dependent chains).
+pub fn sample_quad(
+    texture: &Texture,
+    sampler: &SamplerDescriptor,
+    footprints: &[Footprint; 4],
+    mask: u8,
+) -> [Sample; 4] {
+    with_format!(texture, f => sample_quad_raw(texture, f, sampler, footprints, mask).map(|s| finish(f, s)))
+}
+
+fn sample_quad_raw<F: TexelRead>(
+    texture: &Texture,
+    f: F,
+    sampler: &SamplerDescriptor,
+    footprints: &[Footprint; 4],
+    mask: u8,
+) -> [Sample; 4] {
+    let none = Sample {
+        color: Vec4::ZERO,
+        texels: 0,
+        lod: 0.0,
+    };
+    let mut out = [none; 4];
+    let lanes = (0..4).filter(|l| mask & (1 << l) != 0);
+    let anisotropic = sampler.anisotropy_clamp > 1 && sampler.mipmap_filter != MipmapFilter::None;
+    let no_level_choice =
+        sampler.mipmap_filter == MipmapFilter::None && sampler.mag_filter == sampler.min_filter;
+    let isotropic = !sampler.ewa
+        && sampler.lod_formula == LodFormula::Length
+        && !anisotropic
+        && !no_level_choice;
+    if !isotropic {
+        for l in lanes {
+            out[l] = sample_raw(texture, f, sampler, &footprints[l]);
+        }
+        return out;
+    }
+    // The `Length` branch of `sample_raw`, four lanes at a time.
+    let size = Vec2::new(texture.width() as f32, texture.height() as f32);
+    let rho2: [f32; 4] = std::array::from_fn(|l| {
+        let (dx, dy) = (footprints[l].duv_dx * size, footprints[l].duv_dy * size);
+        dx.length_squared().max(dy.length_squared())
+    });
+    let log_rho2 = lod::log2_lanes(rho2);
+    for l in lanes {
+        let lambda = lod::bias_and_clamp(0.5 * log_rho2[l], sampler);
+        out[l] = sample_at_lod(texture, f, sampler, footprints[l].uv, lambda);
+    }
+    out
+}
+
+/// A raw-unit sample converted to linear.
+#[inline(always)]
+fn finish<F: TexelRead>(f: F, mut s: Sample) -> Sample {
+    s.color = f.finish(s.color);
+    s
+}
+
+/// [`sample`] in the format's raw units.
+#[inline(always)]
+fn sample_raw<F: TexelRead>(
+    texture: &Texture,
+    f: F,
+    sampler: &SamplerDescriptor,
+    footprint: &Footprint,
+) -> Sample {
     if sampler.ewa {
-        return ewa::sample_ewa(texture, sampler, footprint);
+        return ewa::sample_ewa(texture, f, sampler, footprint);
     }
     if sampler.mipmap_filter == MipmapFilter::None && sampler.mag_filter == sampler.min_filter {
         // No level choice to make: skip the level of detail (the reference's hot path).
-        let (color, texels) = level::filter(texture, 0, sampler, sampler.mag_filter, footprint.uv);
+        let (color, texels) = level::filter(
+            texture.level(0),
+            f,
+            sampler,
+            sampler.mag_filter,
+            footprint.uv,
+        );
         return Sample {
             color,
             texels,
@@ -203,7 +290,7 @@ pub fn sample(texture: &Texture, sampler: &SamplerDescriptor, footprint: &Footpr
         };
     }
     if sampler.anisotropy_clamp > 1 && sampler.mipmap_filter != MipmapFilter::None {
-        return sample_anisotropic(texture, sampler, footprint);
+        return sample_anisotropic(texture, f, sampler, footprint);
     }
     let lambda = match sampler.lod_formula {
         // log2(max(|a|, |b|)) = log2(max(|a|^2, |b|^2)) / 2: no square roots.
@@ -211,27 +298,27 @@ pub fn sample(texture: &Texture, sampler: &SamplerDescriptor, footprint: &Footpr
             let size = Vec2::new(texture.width() as f32, texture.height() as f32);
             let (dx, dy) = (footprint.duv_dx * size, footprint.duv_dy * size);
             let rho2 = dx.length_squared().max(dy.length_squared());
-            lod::bias_and_clamp(0.5 * rho2.log2(), sampler)
+            lod::bias_and_clamp(0.5 * log2(rho2), sampler)
         }
         LodFormula::MaxAbs => {
             let (rho_x, rho_y) = scale_factors(texture, footprint, sampler.lod_formula);
             level_of_detail(rho_x.max(rho_y), sampler)
         }
     };
-    sample_at_lod(texture, sampler, footprint.uv, lambda)
-}
-
-/// Filters at an explicit level of detail (GLSL `textureLod`): `lod` is lambda before the
-/// sampler's bias and clamps.
-pub fn sample_level(texture: &Texture, sampler: &SamplerDescriptor, uv: Vec2, lod: f32) -> Sample {
-    let lambda = lod::bias_and_clamp(lod, sampler);
-    sample_at_lod(texture, sampler, uv, lambda)
+    sample_at_lod(texture, f, sampler, footprint.uv, lambda)
 }
 
 /// Isotropic lookup at a final lambda: the magnification/minification switch, then the
 /// mip mode's level choice.
-fn sample_at_lod(texture: &Texture, sampler: &SamplerDescriptor, uv: Vec2, lambda: f32) -> Sample {
-    LevelChoice::new(texture, sampler, lambda).sample(texture, sampler, uv)
+#[inline(always)]
+fn sample_at_lod<F: TexelRead>(
+    texture: &Texture,
+    f: F,
+    sampler: &SamplerDescriptor,
+    uv: Vec2,
+    lambda: f32,
+) -> Sample {
+    LevelChoice::new(texture, sampler, lambda).sample(texture, f, sampler, uv)
 }
 
 /// Which levels a lookup at one lambda reads, with which filter and blend: the
@@ -282,9 +369,15 @@ impl LevelChoice {
         }
     }
 
-    #[inline]
-    fn sample(&self, texture: &Texture, sampler: &SamplerDescriptor, uv: Vec2) -> Sample {
-        let (c_hi, n_hi) = level::filter(texture, self.hi, sampler, self.filter, uv);
+    #[inline(always)]
+    fn sample<F: TexelRead>(
+        &self,
+        texture: &Texture,
+        f: F,
+        sampler: &SamplerDescriptor,
+        uv: Vec2,
+    ) -> Sample {
+        let (c_hi, n_hi) = level::filter(texture.level(self.hi), f, sampler, self.filter, uv);
         if self.delta == 0.0 || self.lo == self.hi {
             return Sample {
                 color: c_hi,
@@ -292,7 +385,7 @@ impl LevelChoice {
                 lod: self.lod,
             };
         }
-        let (c_lo, n_lo) = level::filter(texture, self.lo, sampler, self.filter, uv);
+        let (c_lo, n_lo) = level::filter(texture.level(self.lo), f, sampler, self.filter, uv);
         Sample {
             color: c_hi.lerp(c_lo, self.delta),
             texels: n_hi + n_lo,
@@ -303,8 +396,9 @@ impl LevelChoice {
 
 /// GPU-style anisotropic filtering (EXT_texture_filter_anisotropic): equally weighted
 /// isotropic lookups at the probes of [`anisotropic_probes`].
-fn sample_anisotropic(
+fn sample_anisotropic<F: TexelRead>(
     texture: &Texture,
+    f: F,
     sampler: &SamplerDescriptor,
     footprint: &Footprint,
 ) -> Sample {
@@ -314,7 +408,7 @@ fn sample_anisotropic(
     let mut color = Vec4::ZERO;
     let mut texels = 0;
     for &uv in probes.positions() {
-        let s = levels.sample(texture, sampler, uv);
+        let s = levels.sample(texture, f, sampler, uv);
         color += s.color;
         texels += s.texels;
     }

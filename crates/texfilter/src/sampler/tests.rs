@@ -506,7 +506,14 @@ fn ewa_weights_integrate_to_the_gaussian_over_the_ellipse() {
     let angle = 0.6f32;
     let major = Vec2::new(angle.cos(), angle.sin()) * a_len / 512.0;
     let minor = Vec2::new(-angle.sin(), angle.cos()) * b_len / 512.0;
-    let sums = ewa::ewa_sums(&t, 0, &s, Vec2::splat(0.5), major, minor);
+    let sums = ewa::ewa_sums(
+        t.level(0),
+        format::Float32,
+        &s,
+        Vec2::splat(0.5),
+        major,
+        minor,
+    );
     let e2 = (-2.0f32).exp();
     let semi = |l: f32| (l * l + 1.0).sqrt();
     let integral = std::f32::consts::PI * semi(a_len) * semi(b_len) * ((1.0 - e2) / 2.0 - e2);
@@ -652,4 +659,152 @@ fn wild_footprints_never_panic() {
         }
     }
     assert_eq!(n, Filter::ALL.len() * 4 * values.len());
+}
+
+/// A pseudo-random footprint: uv anywhere (also outside [0, 1]), derivatives from 1/64 to
+/// 64 texels of a 64-texel texture in any direction, sometimes degenerate.
+fn random_footprint(i: u32) -> Footprint {
+    let h = |k: u32| {
+        let v = i
+            .wrapping_mul(2654435761)
+            .wrapping_add(k.wrapping_mul(40503))
+            .wrapping_mul(2246822519);
+        (v >> 8) as f32 / (1u32 << 24) as f32
+    };
+    let scale = |k: u32| 2f32.powf(h(k) * 12.0 - 6.0) / 64.0;
+    let dir = |k: u32| {
+        let a = h(k) * std::f32::consts::TAU;
+        Vec2::new(a.cos(), a.sin())
+    };
+    let mut fp = Footprint {
+        uv: Vec2::new(h(1) * 3.0 - 1.0, h(2) * 3.0 - 1.0),
+        duv_dx: dir(3) * scale(4),
+        duv_dy: dir(5) * scale(6),
+    };
+    match i % 17 {
+        0 => fp.duv_dx = Vec2::ZERO,
+        1 => fp.duv_dy = Vec2::ZERO,
+        2 => fp.duv_dx = Vec2::new(f32::NAN, 0.0),
+        _ => {}
+    }
+    fp
+}
+
+#[test]
+fn quad_lookups_equal_single_lookups_bit_for_bit() {
+    // The renderer shades quads with `sample_quad`; it must give exactly what `sample`
+    // gives lane by lane, for every filter, format and address mode, masked lanes zero.
+    let pixels: Vec<[u8; 4]> = (0..64 * 64u32)
+        .map(|i| {
+            let v = i.wrapping_mul(2654435761).to_le_bytes();
+            [v[3], v[2], v[1], 200 | v[0]]
+        })
+        .collect();
+    let textures = [
+        Texture::from_level(
+            Level::from_rgba8(64, 64, pixels.clone(), ColorSpace::Srgb).unwrap(),
+            ColorSpace::Srgb,
+            DownsampleFilter::Box,
+        ),
+        Texture::from_level(
+            Level::from_rgba8(64, 64, pixels.clone(), ColorSpace::Linear).unwrap(),
+            ColorSpace::Linear,
+            DownsampleFilter::Box,
+        ),
+        texture_from_fn(64, 64, |x, y| ((x * 7 + y * 13) % 64) as f32 / 64.0),
+        texture_from_fn(48, 40, |x, y| ((x * 3 + y * 5) % 11) as f32 / 11.0),
+    ];
+    let filters = [
+        Filter::Nearest,
+        Filter::Bilinear,
+        Filter::NearestMipNearest,
+        Filter::BilinearMipNearest,
+        Filter::NearestMipLinear,
+        Filter::Trilinear,
+        Filter::Anisotropic(4),
+        Filter::Ewa(8),
+    ];
+    let mut compared = 0;
+    for tex in &textures {
+        for filter in filters {
+            for mode in [
+                AddressMode::Repeat,
+                AddressMode::MirrorRepeat,
+                AddressMode::ClampToBorder,
+            ] {
+                let s = SamplerDescriptor {
+                    address_mode_u: mode,
+                    address_mode_v: mode,
+                    border_color: [0.25, 0.5, 0.75, 1.0],
+                    ..filter.sampler()
+                };
+                for q in 0..40u32 {
+                    let fps: [Footprint; 4] =
+                        std::array::from_fn(|l| random_footprint(4 * q + l as u32));
+                    let mask = (q % 15 + 1) as u8;
+                    let quad = sample_quad(tex, &s, &fps, mask);
+                    for l in 0..4 {
+                        if mask & (1 << l) == 0 {
+                            assert_eq!((quad[l].color, quad[l].texels), (Vec4::ZERO, 0));
+                            continue;
+                        }
+                        let single = sample(tex, &s, &fps[l]);
+                        let bits = |v: Vec4| v.to_array().map(f32::to_bits);
+                        assert_eq!(
+                            (bits(quad[l].color), quad[l].texels, quad[l].lod.to_bits()),
+                            (bits(single.color), single.texels, single.lod.to_bits()),
+                            "{filter:?} {mode:?} lane {l} of quad {q} at {:?}",
+                            fps[l]
+                        );
+                        compared += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(compared > 3000, "{compared} lookups compared");
+}
+
+#[test]
+fn eight_bit_textures_filter_like_their_float_decoding() {
+    // The same image stored as RGBA8 (sRGB and linear) and as the f32 values it decodes
+    // to: level 0 holds the same numbers, so magnified and level-0 lookups agree to
+    // float rounding; smaller levels differ by the 8-bit rounding of each level only.
+    for space in [ColorSpace::Srgb, ColorSpace::Linear] {
+        let pixels: Vec<[u8; 4]> = (0..32 * 32u32)
+            .map(|i| {
+                let v = i.wrapping_mul(2246822519).to_le_bytes();
+                [v[0], v[1], v[2], v[3]]
+            })
+            .collect();
+        let eight = Texture::from_level(
+            Level::from_rgba8(32, 32, pixels.clone(), space).unwrap(),
+            space,
+            DownsampleFilter::Box,
+        );
+        let float = Texture::from_level(
+            Level::new(32, 32, eight.level(0).texels()).unwrap(),
+            space,
+            DownsampleFilter::Box,
+        );
+        assert_eq!(eight.format(), crate::texture::TexelFormat::rgba8(space));
+        for filter in [Filter::Bilinear, Filter::Trilinear, Filter::Ewa(16)] {
+            for i in 0..500 {
+                let fp = random_footprint(i);
+                let (a, b) = (
+                    sample(&eight, &filter.sampler(), &fp),
+                    sample(&float, &filter.sampler(), &fp),
+                );
+                // 8-bit rounding: half a step of 1/255, times sRGB's steepest slope (~2.3).
+                let tolerance = if filter == Filter::Bilinear {
+                    1e-6
+                } else {
+                    0.5 / 255.0 * 2.4
+                };
+                let diff = (a.color - b.color).abs().max_element();
+                assert!(diff <= tolerance, "{space:?} {filter:?} {fp:?}: {diff}");
+                assert_eq!(a.texels, b.texels);
+            }
+        }
+    }
 }

@@ -15,10 +15,10 @@ use crate::color::{rgba8_to_linear, ColorSpace};
 use crate::framebuffer::{PixelFilter, RenderedImage};
 use crate::mesh::Mesh;
 use crate::pipeline::{
-    Derivatives, DrawState, Fragment, Frame, Program, RenderSettings, VertexInput,
+    Derivatives, DrawState, Fragment, Frame, Program, QuadFragment, RenderSettings, VertexInput,
 };
 use crate::sampler::nearest_level;
-use crate::sampler::{AddressMode, SamplerDescriptor};
+use crate::sampler::{self, AddressMode, Footprint, Sample, SamplerDescriptor};
 use crate::texture::Texture;
 use crate::viz::{level_color, level_color_continuous};
 use crate::{Error, Result};
@@ -230,6 +230,34 @@ impl Program for TexturedProgram {
             return FLAT_COLOR;
         }
         let s = fragment.sample(&self.texture, &self.sampler, fragment.grad2(0));
+        self.view_color(&s)
+    }
+
+    fn fragment_quad(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4] {
+        if self.view == View::Flat {
+            return [FLAT_COLOR; 4];
+        }
+        let footprints = std::array::from_fn(|l| {
+            let uv = quad.grad2(l, 0);
+            Footprint {
+                uv: uv.value,
+                duv_dx: uv.ddx,
+                duv_dy: uv.ddy,
+            }
+        });
+        let samples = sampler::sample_quad(&self.texture, &self.sampler, &footprints, quad.mask);
+        let mut out = [Vec4::ZERO; 4];
+        for l in quad.lanes() {
+            quad.add_texels(l, samples[l].texels);
+            out[l] = self.view_color(&samples[l]);
+        }
+        out
+    }
+}
+
+impl TexturedProgram {
+    /// What the view shows for a lookup's result.
+    fn view_color(&self, s: &Sample) -> Vec4 {
         match self.view {
             View::Color | View::Cost => s.color,
             View::MipLevel => level_color(nearest_level(s.lod, usize::MAX)),

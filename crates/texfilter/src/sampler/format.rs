@@ -1,0 +1,145 @@
+//! How the filters read stored texels: one [`TexelRead`] per [`TexelFormat`], chosen once
+//! per lookup so the inner loops are compiled for each format without a branch per texel.
+//!
+//! Filters work in each format's *raw* units and convert to linear once per lookup with
+//! [`TexelRead::finish`]: every filter is a weighted sum with weights summing to one, so
+//! scaling the sum by 1/255 equals scaling each texel, and 8-bit lookups skip a division
+//! per texel. Raw units: 8-bit channels as 0..255 floats, except sRGB colour channels,
+//! which must be decoded to linear before they are averaged (the table gives 0..1).
+
+use glam::Vec4;
+
+use crate::texture::Level;
+#[allow(unused_imports)] // named in the doc links
+use crate::texture::TexelFormat;
+
+/// Reads texels of one format in raw units.
+pub(super) trait TexelRead: Copy {
+    /// Texel `i` (row-major) of `level`, raw.
+    ///
+    /// # Safety
+    /// `i` must be below `level.width() * level.height()`. The callers index with wrapped
+    /// coordinates, in range by construction; skipping the bounds check is worth 2
+    /// instructions of the ~25 a texel costs.
+    unsafe fn load(&self, level: &Level, i: usize) -> Vec4;
+    /// Raw units to linear (applied to a finished weighted sum).
+    fn finish(&self, raw: Vec4) -> Vec4;
+    /// Linear to raw units (the border colour enters the sums this way).
+    fn raw(&self, linear: Vec4) -> Vec4;
+}
+
+/// [`TexelFormat::Rgba8Unorm`].
+#[derive(Clone, Copy)]
+pub(super) struct Unorm8;
+
+/// [`TexelFormat::Rgba8UnormSrgb`], with the decode table at hand.
+#[derive(Clone, Copy)]
+pub(super) struct Srgb8(&'static [f32; 256]);
+
+/// [`TexelFormat::Rgba32Float`]: raw is linear.
+#[derive(Clone, Copy)]
+pub(super) struct Float32;
+
+/// Four bytes to four floats 0..255 (one pmovzxbd and one cvtdq2ps where available).
+#[inline(always)]
+fn bytes_to_vec4(p: [u8; 4]) -> Vec4 {
+    #[cfg(all(target_arch = "x86_64", target_feature = "sse4.1"))]
+    {
+        use std::arch::x86_64::{_mm_cvtepi32_ps, _mm_cvtepu8_epi32, _mm_cvtsi32_si128};
+        // SAFETY: the target feature is enabled at compile time (cfg above).
+        unsafe {
+            let v = _mm_cvtepu8_epi32(_mm_cvtsi32_si128(i32::from_ne_bytes(p)));
+            Vec4::from(_mm_cvtepi32_ps(v))
+        }
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse4.1")))]
+    {
+        Vec4::new(p[0] as f32, p[1] as f32, p[2] as f32, p[3] as f32)
+    }
+}
+
+impl TexelRead for Unorm8 {
+    #[inline(always)]
+    unsafe fn load(&self, level: &Level, i: usize) -> Vec4 {
+        debug_assert!(i < level.rgba8_texels().len());
+        // SAFETY: in range (the caller's contract).
+        bytes_to_vec4(unsafe { *level.rgba8_texels().get_unchecked(i) })
+    }
+    #[inline(always)]
+    fn finish(&self, raw: Vec4) -> Vec4 {
+        raw / 255.0
+    }
+    #[inline(always)]
+    fn raw(&self, linear: Vec4) -> Vec4 {
+        linear * 255.0
+    }
+}
+
+impl TexelRead for Srgb8 {
+    #[inline(always)]
+    unsafe fn load(&self, level: &Level, i: usize) -> Vec4 {
+        debug_assert!(i < level.rgba8_texels().len());
+        // SAFETY: in range (the caller's contract).
+        let p = unsafe { *level.rgba8_texels().get_unchecked(i) };
+        let t = self.0;
+        Vec4::new(
+            t[p[0] as usize],
+            t[p[1] as usize],
+            t[p[2] as usize],
+            p[3] as f32,
+        )
+    }
+    #[inline(always)]
+    fn finish(&self, raw: Vec4) -> Vec4 {
+        raw / Vec4::new(1.0, 1.0, 1.0, 255.0)
+    }
+    #[inline(always)]
+    fn raw(&self, linear: Vec4) -> Vec4 {
+        linear * Vec4::new(1.0, 1.0, 1.0, 255.0)
+    }
+}
+
+impl TexelRead for Float32 {
+    #[inline(always)]
+    unsafe fn load(&self, level: &Level, i: usize) -> Vec4 {
+        debug_assert!(i < level.float_texels().len());
+        // SAFETY: in range (the caller's contract).
+        unsafe { *level.float_texels().get_unchecked(i) }
+    }
+    #[inline(always)]
+    fn finish(&self, raw: Vec4) -> Vec4 {
+        raw
+    }
+    #[inline(always)]
+    fn raw(&self, linear: Vec4) -> Vec4 {
+        linear
+    }
+}
+
+/// Calls `$body` with `$f` bound to the texture's [`TexelRead`] (a generic function per
+/// format, one match per lookup).
+macro_rules! with_format {
+    ($texture:expr, $f:ident => $body:expr) => {
+        match $texture.format() {
+            $crate::texture::TexelFormat::Rgba8Unorm => {
+                let $f = $crate::sampler::format::Unorm8;
+                $body
+            }
+            $crate::texture::TexelFormat::Rgba8UnormSrgb => {
+                let $f = $crate::sampler::format::Srgb8::new();
+                $body
+            }
+            $crate::texture::TexelFormat::Rgba32Float => {
+                let $f = $crate::sampler::format::Float32;
+                $body
+            }
+        }
+    };
+}
+pub(super) use with_format;
+
+impl Srgb8 {
+    pub(super) fn new() -> Self {
+        Srgb8(crate::color::srgb_decode_table())
+    }
+}
