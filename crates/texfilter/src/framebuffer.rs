@@ -100,8 +100,9 @@ pub struct RenderedImage {
     pub height: u32,
     /// Linear RGBA, row-major, row 0 at the top.
     pub pixels: Vec<Vec4>,
-    /// Texels fetched for each pixel's own samples, summed.
-    pub texels: Vec<u64>,
+    /// Texels fetched for each pixel's own samples, summed (saturating at u32::MAX: 4 bytes
+    /// a pixel instead of 8 is measurably less memory traffic per frame).
+    pub texels: Vec<u32>,
     /// How many of the pixel's own samples geometry covered.
     pub coverage: Vec<u32>,
     /// Samples per pixel of the render.
@@ -144,7 +145,7 @@ impl RenderedImage {
         let mut n = 0u64;
         for (i, &t) in self.texels.iter().enumerate() {
             if mask.is_none_or(|m| m[i]) {
-                sum += t;
+                sum += t as u64;
                 n += 1;
             }
         }

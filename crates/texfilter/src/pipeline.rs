@@ -29,7 +29,38 @@ use crate::{Error, Result};
 pub const MAX_VARYINGS: usize = 16;
 
 /// Side of a screen tile in pixels.
-const TILE: i32 = 32;
+/// Screen tiles: width x height in pixels, and how many across and down.
+///
+/// The shape depends on the pixel filter's margin. With no margin (one sample, box) tiles
+/// are 64x16: the image is row-major, so a tile's rows are separate 4 KiB-apart runs of
+/// the output, and each run costs cache-set and TLB pressure when it is first written;
+/// wide short tiles write a quarter as many runs (measured: trilinear 1024x1024, one
+/// thread, 47 -> 40 ms against 32x32). Wider filters render a margin around every tile,
+/// which square tiles keep smallest: 32x32 (the 512-sample reference is 5-10 % slower at
+/// 64x16).
+#[derive(Clone, Copy, Debug)]
+struct TileGrid {
+    w: i32,
+    h: i32,
+    tiles_x: i32,
+    tiles_y: i32,
+}
+
+impl TileGrid {
+    fn new(width: i32, height: i32, margin: i32) -> Self {
+        let (w, h) = if margin == 0 { (64, 16) } else { (32, 32) };
+        TileGrid {
+            w,
+            h,
+            tiles_x: (width + w - 1) / w,
+            tiles_y: (height + h - 1) / h,
+        }
+    }
+
+    fn count(&self) -> i32 {
+        self.tiles_x * self.tiles_y
+    }
+}
 
 /// Largest pixel-filter margin (pixels on each side whose samples reach a pixel).
 const MAX_MARGIN: usize = 2;
@@ -485,17 +516,26 @@ impl Frame {
         let triangles = self.setup_triangles();
         let (w, h) = (self.settings.width as i32, self.settings.height as i32);
         let margin = self.settings.pixel_filter.margin();
-        let tiles_x = (w + TILE - 1) / TILE;
-        let tiles_y = (h + TILE - 1) / TILE;
-        let bins = bin_triangles(&triangles, tiles_x, tiles_y, margin);
-        let total = (tiles_x * tiles_y) as u64;
+        let grid = TileGrid::new(w, h, margin);
+        let bins = bin_triangles(&triangles, &grid, margin);
+        let total = grid.count() as u64;
         let done = AtomicU64::new(0);
         let weights = FilterTable::new(self.settings.pixel_filter);
-        (0..tiles_x * tiles_y).into_par_iter().for_each(|t| {
-            let rect = TileRect::new(t % tiles_x, t / tiles_x, w, h, margin);
-            self.render_tile(&rect, &triangles, &bins[t as usize], &weights, &writer);
-            progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
-        });
+        // Each worker reuses one pass buffer for all its tiles (no allocation per tile).
+        (0..grid.count())
+            .into_par_iter()
+            .for_each_init(PassBuffer::default, |pass, t| {
+                let rect = TileRect::new(&grid, t, w, h, margin);
+                self.render_tile(
+                    pass,
+                    &rect,
+                    &triangles,
+                    &bins[t as usize],
+                    &weights,
+                    &writer,
+                );
+                progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+            });
     }
 
     /// Vertex stage, clipping and setup for every draw, in draw order.
@@ -548,6 +588,7 @@ impl Frame {
 
     fn render_tile(
         &self,
+        pass: &mut PassBuffer,
         rect: &TileRect,
         triangles: &[SetupTriangle],
         bin: &[u32],
@@ -556,7 +597,7 @@ impl Frame {
     ) {
         let s = &self.settings;
         let pattern = SamplePattern::new(s.samples_per_pixel, s.seed);
-        let mut pass = PassBuffer::new(rect, self.clear_color);
+        pass.resize_for(rect);
         let render_pass = |pass: &mut PassBuffer| {
             for &ti in bin {
                 let tri = &triangles[ti as usize];
@@ -567,18 +608,15 @@ impl Frame {
         if pattern.samples() == 1 && s.pixel_filter == PixelFilter::Box {
             // One sample, box resolve: the pass is the tile (the region has no margin).
             pass.reset(self.clear_color, &pattern, 0);
-            render_pass(&mut pass);
+            render_pass(pass);
             for (row, y) in (rect.y0..rect.y1).enumerate() {
                 let src = row * pass.width..(row + 1) * pass.width;
                 // SAFETY: this tile's own pixels; tiles are disjoint.
                 let (pixels, texels, coverage) = unsafe { out.row(rect.x0, y, pass.width) };
                 pixels.copy_from_slice(&pass.color[src.clone()]);
-                for ((t, c), (&pt, &hit)) in texels
-                    .iter_mut()
-                    .zip(coverage.iter_mut())
-                    .zip(pass.texels[src.clone()].iter().zip(&pass.hit[src]))
-                {
-                    *t = pt as u64;
+                texels.copy_from_slice(&pass.texels[src.clone()]);
+                // A loop of its own: it vectorizes (a zip with the other arrays did not).
+                for (c, &hit) in coverage.iter_mut().zip(&pass.hit[src]) {
                     *c = hit as u32;
                 }
             }
@@ -587,8 +625,8 @@ impl Frame {
         let mut acc = TileAccumulator::new(rect, s.pixel_filter, weights);
         for sample in 0..pattern.samples() {
             pass.reset(self.clear_color, &pattern, sample);
-            render_pass(&mut pass);
-            acc.gather(&pass);
+            render_pass(pass);
+            acc.gather(pass);
         }
         acc.finish(self.clear_color, rect, out);
     }
@@ -620,9 +658,10 @@ struct TileRect {
 }
 
 impl TileRect {
-    fn new(tx: i32, ty: i32, w: i32, h: i32, margin: i32) -> Self {
-        let (x0, y0) = (tx * TILE, ty * TILE);
-        let (x1, y1) = ((x0 + TILE).min(w), (y0 + TILE).min(h));
+    fn new(grid: &TileGrid, t: i32, w: i32, h: i32, margin: i32) -> Self {
+        let (tx, ty) = (t % grid.tiles_x, t / grid.tiles_x);
+        let (x0, y0) = (tx * grid.w, ty * grid.h);
+        let (x1, y1) = ((x0 + grid.w).min(w), (y0 + grid.h).min(h));
         TileRect {
             x0,
             y0,
@@ -644,22 +683,17 @@ impl TileRect {
     }
 }
 
-fn bin_triangles(
-    triangles: &[SetupTriangle],
-    tiles_x: i32,
-    tiles_y: i32,
-    margin: i32,
-) -> Vec<Vec<u32>> {
-    let mut bins = vec![Vec::new(); (tiles_x * tiles_y) as usize];
+fn bin_triangles(triangles: &[SetupTriangle], grid: &TileGrid, margin: i32) -> Vec<Vec<u32>> {
+    let mut bins = vec![Vec::new(); grid.count() as usize];
     for (i, t) in triangles.iter().enumerate() {
         let [x0, y0, x1, y1] = t.bbox;
-        let tx0 = ((x0 - margin).max(0) / TILE).min(tiles_x - 1);
-        let ty0 = ((y0 - margin).max(0) / TILE).min(tiles_y - 1);
-        let tx1 = ((x1 - 1 + margin) / TILE).min(tiles_x - 1);
-        let ty1 = ((y1 - 1 + margin) / TILE).min(tiles_y - 1);
+        let tx0 = ((x0 - margin).max(0) / grid.w).min(grid.tiles_x - 1);
+        let ty0 = ((y0 - margin).max(0) / grid.h).min(grid.tiles_y - 1);
+        let tx1 = ((x1 - 1 + margin) / grid.w).min(grid.tiles_x - 1);
+        let ty1 = ((y1 - 1 + margin) / grid.h).min(grid.tiles_y - 1);
         for ty in ty0..=ty1 {
             for tx in tx0..=tx1 {
-                bins[(ty * tiles_x + tx) as usize].push(i as u32);
+                bins[(ty * grid.tiles_x + tx) as usize].push(i as u32);
             }
         }
     }
@@ -667,6 +701,7 @@ fn bin_triangles(
 }
 
 /// One sample pass over a tile's region: a one-sample colour/depth buffer.
+#[derive(Default)]
 struct PassBuffer {
     rx0: i32,
     ry0: i32,
@@ -684,21 +719,15 @@ struct PassBuffer {
 }
 
 impl PassBuffer {
-    fn new(r: &TileRect, clear: Vec4) -> Self {
+    /// Sizes the buffers for the region of `r` (contents are set by [`PassBuffer::reset`]).
+    fn resize_for(&mut self, r: &TileRect) {
         let n = r.region_len();
-        PassBuffer {
-            rx0: r.rx0,
-            ry0: r.ry0,
-            rx1: r.rx1,
-            ry1: r.ry1,
-            width: r.region_width(),
-            color: vec![clear; n],
-            depth: vec![1.0; n],
-            hit: vec![false; n],
-            texels: vec![0; n],
-            offsets: Vec::new(),
-            quads_x: 0,
-        }
+        (self.rx0, self.ry0, self.rx1, self.ry1) = (r.rx0, r.ry0, r.rx1, r.ry1);
+        self.width = r.region_width();
+        self.color.resize(n, Vec4::ZERO);
+        self.depth.resize(n, 1.0);
+        self.hit.resize(n, false);
+        self.texels.resize(n, 0);
     }
 
     /// Clears the buffers and computes the sample offsets of pass `sample`.
@@ -834,7 +863,7 @@ fn rasterize_into(
                 let idx = index[l];
                 pass.color[idx] = colors[l];
                 pass.hit[idx] = true;
-                pass.texels[idx] += quad.texels[l];
+                pass.texels[idx] = pass.texels[idx].saturating_add(quad.texels[l]);
                 if draw.state.depth_test {
                     pass.depth[idx] = depth[l];
                 }
@@ -928,7 +957,7 @@ struct TileAccumulator<'a> {
     weights: &'a FilterTable,
     color: Vec<Vec4>,
     weight_sum: Vec<f32>,
-    texels: Vec<u64>,
+    texels: Vec<u32>,
     coverage: Vec<u32>,
     /// Per-pass scratch: each region quad's 1D weights in x and y.
     quad_weights: Vec<[[f32; 2 * MAX_MARGIN + 1]; 2]>,
@@ -961,7 +990,7 @@ impl<'a> TileAccumulator<'a> {
             let own_row = (y - pass.ry0) as usize * pass.width + (self.x0 - pass.rx0) as usize;
             for tx in 0..self.width {
                 let (i, own) = (ty * self.width + tx, own_row + tx);
-                self.texels[i] += pass.texels[own] as u64;
+                self.texels[i] = self.texels[i].saturating_add(pass.texels[own]);
                 self.coverage[i] += pass.hit[own] as u32;
                 if self.filter == PixelFilter::Box {
                     self.color[i] += pass.color[own];
@@ -1046,7 +1075,7 @@ impl<'a> TileAccumulator<'a> {
 /// one task, and the image outlives the parallel loop that holds the writer.
 struct ImageWriter {
     pixels: *mut Vec4,
-    texels: *mut u64,
+    texels: *mut u32,
     coverage: *mut u32,
     width: usize,
     len: usize,
@@ -1071,7 +1100,7 @@ impl ImageWriter {
     /// # Safety
     /// No other live slice may overlap them (each tile asks only for its own rows).
     #[allow(clippy::mut_from_ref)]
-    unsafe fn row(&self, x0: i32, y: i32, n: usize) -> (&mut [Vec4], &mut [u64], &mut [u32]) {
+    unsafe fn row(&self, x0: i32, y: i32, n: usize) -> (&mut [Vec4], &mut [u32], &mut [u32]) {
         let start = y as usize * self.width + x0 as usize;
         assert!(start + n <= self.len && x0 as usize + n <= self.width);
         // SAFETY: in bounds (asserted) and exclusive (the caller's contract).

@@ -368,7 +368,7 @@ fn report_files(c: &Comparison) -> Result<Vec<(String, Vec<u8>)>> {
 }
 
 /// The cost picture's scale: log2(1 + texels), so 1 and 1000 texels both read.
-fn log_cost(texels: u64) -> f32 {
+fn log_cost(texels: u32) -> f32 {
     (1.0 + texels as f32).log2()
 }
 

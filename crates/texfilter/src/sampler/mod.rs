@@ -245,6 +245,9 @@ fn sample_quad_raw<F: TexelRead>(
     // The `Length` branch of `sample_raw`, four lanes at a time.
     let size = Vec2::new(texture.width() as f32, texture.height() as f32);
     let rho2: [f32; 4] = std::array::from_fn(|l| {
+        if mask & (1 << l) == 0 {
+            return 1.0; // an unused lane: keep it off log2's slow path for zero
+        }
         let (dx, dy) = (footprints[l].duv_dx * size, footprints[l].duv_dy * size);
         dx.length_squared().max(dy.length_squared())
     });
