@@ -22,6 +22,17 @@ pub(super) trait TexelRead: Copy {
     /// coordinates, in range by construction; skipping the bounds check is worth 2
     /// instructions of the ~25 a texel costs.
     unsafe fn load(&self, level: &Level, i: usize) -> Vec4;
+    /// Four texels at once in SoA form (`[r, g, b, a]`, lane i from `idx[i]`), raw.
+    ///
+    /// # Safety
+    /// As [`TexelRead::load`], for every index.
+    #[inline(always)]
+    unsafe fn load4(&self, level: &Level, idx: [u32; 4]) -> [Vec4; 4] {
+        // SAFETY: the caller's contract.
+        let t = idx.map(|i| unsafe { self.load(level, i as usize) });
+        let m = glam::Mat4::from_cols(t[0], t[1], t[2], t[3]).transpose();
+        [m.x_axis, m.y_axis, m.z_axis, m.w_axis]
+    }
     /// Raw units to linear (applied to a finished weighted sum).
     fn finish(&self, raw: Vec4) -> Vec4;
     /// Linear to raw units (the border colour enters the sums this way).
@@ -59,6 +70,23 @@ fn bytes_to_vec4(p: [u8; 4]) -> Vec4 {
 }
 
 impl TexelRead for Unorm8 {
+    #[inline(always)]
+    unsafe fn load4(&self, level: &Level, idx: [u32; 4]) -> [Vec4; 4] {
+        let texels = level.rgba8_texels();
+        debug_assert!(idx.iter().all(|&i| (i as usize) < texels.len()));
+        // SAFETY: in range (the caller's contract).
+        let p = idx.map(|i| u32::from_le_bytes(unsafe { *texels.get_unchecked(i as usize) }));
+        // Channel c of the four texels: byte c of each word.
+        std::array::from_fn(|c| {
+            let shift = 8 * c as u32;
+            Vec4::new(
+                ((p[0] >> shift) & 255) as f32,
+                ((p[1] >> shift) & 255) as f32,
+                ((p[2] >> shift) & 255) as f32,
+                ((p[3] >> shift) & 255) as f32,
+            )
+        })
+    }
     #[inline(always)]
     unsafe fn load(&self, level: &Level, i: usize) -> Vec4 {
         debug_assert!(i < level.rgba8_texels().len());

@@ -74,17 +74,64 @@ pub fn log2(x: f32) -> f32 {
     log2_normal(bits)
 }
 
-/// [`log2`] of four values, written without branches per lane so the compiler can keep the
-/// four in one vector; lanes with special values take `f32::log2` afterwards.
+/// [`log2`] of four values in one SSE vector (the same operations as [`log2_normal`], so the
+/// same bits); lanes with special values take `f32::log2` afterwards.
 #[inline(always)]
 pub(crate) fn log2_lanes(x: [f32; 4]) -> [f32; 4] {
-    let mut out = x.map(|v| log2_normal(v.to_bits()));
+    let mut out = log2_normal_lanes(x);
     for (o, v) in out.iter_mut().zip(x) {
         if !(1..255).contains(&(v.to_bits() >> 23)) {
             *o = v.log2();
         }
     }
     out
+}
+
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn log2_normal_lanes(x: [f32; 4]) -> [f32; 4] {
+    use std::arch::x86_64::*;
+    const MANTISSA: i32 = 0x007f_ffff;
+    const K: f32 = 2.0 / std::f32::consts::LN_2;
+    // SAFETY: SSE2 is part of the x86_64 baseline; the transmutes are between 16-byte
+    // plain-data types.
+    unsafe {
+        let bits: __m128i = std::mem::transmute::<[f32; 4], __m128i>(x);
+        let mant = _mm_and_si128(bits, _mm_set1_epi32(MANTISSA));
+        let sqrt2 = _mm_set1_epi32((std::f32::consts::SQRT_2.to_bits() as i32) & MANTISSA);
+        let big = _mm_cmpgt_epi32(mant, sqrt2); // all ones where big
+                                                // e = exponent - 127 + big (big is -1 where set: subtract it).
+        let e = _mm_sub_epi32(
+            _mm_sub_epi32(_mm_srli_epi32(bits, 23), _mm_set1_epi32(127)),
+            big,
+        );
+        let exp_bits = _mm_or_si128(
+            _mm_and_si128(big, _mm_set1_epi32(0x3f00_0000)),
+            _mm_andnot_si128(big, _mm_set1_epi32(0x3f80_0000)),
+        );
+        let m = _mm_castsi128_ps(_mm_or_si128(mant, exp_bits));
+        let one = _mm_set1_ps(1.0);
+        let z = _mm_div_ps(_mm_sub_ps(m, one), _mm_add_ps(m, one));
+        let z2 = _mm_mul_ps(z, z);
+        let series = _mm_add_ps(
+            _mm_mul_ps(z2, _mm_set1_ps(1.0 / 9.0)),
+            _mm_set1_ps(1.0 / 7.0),
+        );
+        let series = _mm_add_ps(_mm_mul_ps(z2, series), _mm_set1_ps(1.0 / 5.0));
+        let series = _mm_add_ps(_mm_mul_ps(z2, series), _mm_set1_ps(1.0 / 3.0));
+        let series = _mm_add_ps(_mm_mul_ps(z2, series), one);
+        let r = _mm_add_ps(
+            _mm_cvtepi32_ps(e),
+            _mm_mul_ps(_mm_mul_ps(_mm_set1_ps(K), z), series),
+        );
+        std::mem::transmute::<__m128, [f32; 4]>(r)
+    }
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+#[inline(always)]
+fn log2_normal_lanes(x: [f32; 4]) -> [f32; 4] {
+    x.map(|v| log2_normal(v.to_bits()))
 }
 
 /// log2 of the positive normal float with bits `bits`.

@@ -14,6 +14,7 @@ mod filter_name;
 mod format;
 mod level;
 mod lod;
+mod simd;
 
 use glam::{Vec2, Vec4};
 
@@ -232,6 +233,12 @@ fn sample_quad_raw<F: TexelRead>(
     let anisotropic = sampler.anisotropy_clamp > 1 && sampler.mipmap_filter != MipmapFilter::None;
     let no_level_choice =
         sampler.mipmap_filter == MipmapFilter::None && sampler.mag_filter == sampler.min_filter;
+    let vector = simd::applies(texture, sampler);
+    if !sampler.ewa && no_level_choice && vector && sampler.mag_filter == FilterMode::Linear {
+        // GL_LINEAR: four bilinear lookups in level 0.
+        let fixed = LevelChoice::single(0, FilterMode::Linear, 0.0);
+        return sample_quad_levels(texture, f, sampler, footprints, mask, [fixed; 4]);
+    }
     let isotropic = !sampler.ewa
         && sampler.lod_formula == LodFormula::Length
         && !anisotropic
@@ -252,9 +259,71 @@ fn sample_quad_raw<F: TexelRead>(
         dx.length_squared().max(dy.length_squared())
     });
     let log_rho2 = lod::log2_lanes(rho2);
-    for l in lanes {
+    let choices: [LevelChoice; 4] = std::array::from_fn(|l| {
         let lambda = lod::bias_and_clamp(0.5 * log_rho2[l], sampler);
-        out[l] = sample_at_lod(texture, f, sampler, footprints[l].uv, lambda);
+        LevelChoice::new(texture, sampler, lambda)
+    });
+    if vector {
+        return sample_quad_levels(texture, f, sampler, footprints, mask, choices);
+    }
+    for l in lanes {
+        out[l] = choices[l].sample(texture, f, sampler, footprints[l].uv);
+    }
+    out
+}
+
+/// The lanes of a quad at their chosen levels: four lookups side by side ([`simd`]) where
+/// every lane filters bilinearly from the same finer level (nearly every quad), lane by
+/// lane otherwise. Requires [`simd::applies`].
+#[inline(always)]
+fn sample_quad_levels<F: TexelRead>(
+    texture: &Texture,
+    f: F,
+    sampler: &SamplerDescriptor,
+    footprints: &[Footprint; 4],
+    mask: u8,
+    choices: [LevelChoice; 4],
+) -> [Sample; 4] {
+    let none = Sample {
+        color: Vec4::ZERO,
+        texels: 0,
+        lod: 0.0,
+    };
+    let mut out = [none; 4];
+    let first = (0..4).find(|l| mask & (1 << l) != 0).unwrap_or(0);
+    let hi = choices[first].hi;
+    let uniform = (0..4).all(|l| {
+        mask & (1 << l) == 0 || (choices[l].hi == hi && choices[l].filter == FilterMode::Linear)
+    });
+    if !uniform {
+        for l in (0..4).filter(|l| mask & (1 << l) != 0) {
+            out[l] = choices[l].sample(texture, f, sampler, footprints[l].uv);
+        }
+        return out;
+    }
+    let u = Vec4::from_array(footprints.map(|fp| fp.uv.x));
+    let v = Vec4::from_array(footprints.map(|fp| fp.uv.y));
+    let c_hi = simd::bilinear4(texture.level(hi), f, u, v);
+    // Lanes that blend in the coarser level (which is hi + 1 for all of them).
+    let blends = |l: usize| mask & (1 << l) != 0 && choices[l].blends();
+    let colors = if (0..4).any(blends) {
+        let lo = choices[(0..4).find(|&l| blends(l)).expect("some lane blends")].lo;
+        let c_lo = simd::bilinear4(texture.level(lo), f, u, v);
+        let delta = Vec4::from_array(choices.map(|c| c.delta));
+        let (hi_colors, mixed) = (
+            simd::colors(&c_hi),
+            simd::colors(&simd::lerp4(&c_hi, &c_lo, delta)),
+        );
+        std::array::from_fn(|l| if blends(l) { mixed[l] } else { hi_colors[l] })
+    } else {
+        simd::colors(&c_hi)
+    };
+    for l in (0..4).filter(|l| mask & (1 << l) != 0) {
+        out[l] = Sample {
+            color: colors[l],
+            texels: if blends(l) { 8 } else { 4 },
+            lod: choices[l].lod,
+        };
     }
     out
 }
@@ -340,14 +409,25 @@ struct LevelChoice {
 }
 
 impl LevelChoice {
-    fn new(texture: &Texture, sampler: &SamplerDescriptor, lambda: f32) -> Self {
-        let single = |level: usize, filter: FilterMode, lod: f32| LevelChoice {
+    /// One level, no blend.
+    fn single(level: usize, filter: FilterMode, lod: f32) -> Self {
+        LevelChoice {
             hi: level,
             lo: level,
             delta: 0.0,
             filter,
             lod,
-        };
+        }
+    }
+
+    /// Whether the coarser level is blended in (else `hi` alone is read).
+    #[inline(always)]
+    fn blends(&self) -> bool {
+        !(self.delta == 0.0 || self.lo == self.hi)
+    }
+
+    fn new(texture: &Texture, sampler: &SamplerDescriptor, lambda: f32) -> Self {
+        let single = LevelChoice::single;
         if lambda.is_nan() || lambda <= 0.0 {
             // Magnification (also NaN lambda, e.g. zero derivatives): level 0.
             return single(0, sampler.mag_filter, 0.0);
@@ -381,7 +461,7 @@ impl LevelChoice {
         uv: Vec2,
     ) -> Sample {
         let (c_hi, n_hi) = level::filter(texture.level(self.hi), f, sampler, self.filter, uv);
-        if self.delta == 0.0 || self.lo == self.hi {
+        if !self.blends() {
             return Sample {
                 color: c_hi,
                 texels: n_hi,

@@ -1,0 +1,115 @@
+//! Four bilinear lookups at once, in SoA form (a vector per colour channel holding four
+//! lookups), for the common case: one level of a power-of-two texture addressed with
+//! `Repeat`. The four lookups are a quad's lanes, or four probes of an anisotropic lookup.
+//!
+//! Why: one lookup at a time is a long dependent chain (coordinates, floor, wrap, four
+//! loads, three lerps) with little for the core to overlap; four side by side fill the
+//! vector units and the load ports. The arithmetic is the scalar [`super::level`] path's,
+//! operation for operation (`a * (1 - s) + b * s`, no fused multiply-adds), so results are
+//! bit-identical to it (tested in `sampler::tests`).
+
+use glam::{Mat4, Vec4};
+
+use super::format::TexelRead;
+use super::AddressMode;
+use super::SamplerDescriptor;
+use crate::texture::{Level, Texture};
+
+/// Four values of each channel: `[r, g, b, a]`, lane i of each the i-th lookup.
+pub(super) type Soa = [Vec4; 4];
+
+/// Whether [`bilinear4`] serves this texture and sampler: `Repeat` on both axes and
+/// power-of-two sides (so every level is power-of-two and wraps with a mask).
+#[inline]
+pub(super) fn applies(texture: &Texture, sampler: &SamplerDescriptor) -> bool {
+    sampler.address_mode_u == AddressMode::Repeat
+        && sampler.address_mode_v == AddressMode::Repeat
+        && texture.width().is_power_of_two()
+        && texture.height().is_power_of_two()
+}
+
+/// Bilinear lookups at (u[i], v[i]), i = 0..4, in level `l` (power-of-two, `Repeat`); raw
+/// units, SoA.
+#[inline(always)]
+pub(super) fn bilinear4<F: TexelRead>(l: &Level, f: F, u: Vec4, v: Vec4) -> Soa {
+    let (w, h) = (l.width() as i32, l.height() as i32);
+    debug_assert!(w.count_ones() == 1 && h.count_ones() == 1);
+    // As the scalar path: x = u * width - 1/2, texel centres at integers.
+    let x = u * w as f32 - Vec4::splat(0.5);
+    let y = v * h as f32 - Vec4::splat(0.5);
+    let (x0, y0) = (x.floor(), y.floor());
+    let (s, t) = (x - x0, y - y0);
+    let (ix, iy) = (to_i32x4(x0), to_i32x4(y0));
+    let shift = w.trailing_zeros();
+    let corner = |dx: i32, dy: i32| -> [u32; 4] {
+        std::array::from_fn(|i| {
+            let cx = ix[i].wrapping_add(dx) & (w - 1);
+            let cy = iy[i].wrapping_add(dy) & (h - 1);
+            ((cy << shift) | cx) as u32
+        })
+    };
+    // SAFETY: masked coordinates lie in [0, w) x [0, h), so every index is in the level.
+    let (c00, c10, c01, c11) = unsafe {
+        (
+            load4(l, f, corner(0, 0)),
+            load4(l, f, corner(1, 0)),
+            load4(l, f, corner(0, 1)),
+            load4(l, f, corner(1, 1)),
+        )
+    };
+    let (one_s, one_t) = (Vec4::ONE - s, Vec4::ONE - t);
+    std::array::from_fn(|c| {
+        let top = c00[c] * one_s + c10[c] * s;
+        let bottom = c01[c] * one_s + c11[c] * s;
+        top * one_t + bottom * t
+    })
+}
+
+/// lerp(a, b, d) per lane and channel, as `Vec4::lerp` computes it.
+#[inline(always)]
+pub(super) fn lerp4(a: &Soa, b: &Soa, d: Vec4) -> Soa {
+    let one_d = Vec4::ONE - d;
+    std::array::from_fn(|c| a[c] * one_d + b[c] * d)
+}
+
+/// The four lookups as colours (SoA to AoS).
+#[inline(always)]
+pub(super) fn colors(soa: &Soa) -> [Vec4; 4] {
+    let m = Mat4::from_cols(soa[0], soa[1], soa[2], soa[3]).transpose();
+    [m.x_axis, m.y_axis, m.z_axis, m.w_axis]
+}
+
+/// Four texels of `l` in SoA form.
+///
+/// # Safety
+/// Every index must be below `l.width() * l.height()`.
+#[inline(always)]
+unsafe fn load4<F: TexelRead>(l: &Level, f: F, idx: [u32; 4]) -> Soa {
+    // SAFETY: the caller's contract.
+    unsafe { f.load4(l, idx) }
+}
+
+/// floor-ed values to i32 as `level::to_i32` does: NaN and out of range to i32::MIN.
+#[inline(always)]
+fn to_i32x4(x: Vec4) -> [i32; 4] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{__m128, __m128i, _mm_cvttps_epi32};
+        // SAFETY: SSE2 is part of the x86_64 baseline; __m128i and [i32; 4] have the same
+        // size and any bits are a valid [i32; 4].
+        unsafe {
+            let v: __m128i = _mm_cvttps_epi32(__m128::from(x));
+            std::mem::transmute::<__m128i, [i32; 4]>(v)
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        x.to_array().map(|v| {
+            if v.is_nan() || v >= 2147483648.0 || v < -2147483648.0 {
+                i32::MIN
+            } else {
+                v as i32
+            }
+        })
+    }
+}
