@@ -14,7 +14,7 @@
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 
-use glam::{Vec2, Vec4};
+use glam::{Vec2, Vec4, Vec4Swizzles};
 use rayon::prelude::*;
 
 use crate::clip::{clip_triangle, ClipVertex};
@@ -758,6 +758,11 @@ impl PassBuffer {
 
 /// Rasterizes one triangle into the pass buffer at sample `sample` of each pixel: quads,
 /// coverage, depth test, interpolation and derivatives, then the fragment stage.
+///
+/// Per quad, the three edge functions are evaluated once at lane 0; their extremes over
+/// the four lanes (lane offsets are whole pixels) decide "all outside" and "all inside"
+/// with one compare per edge, so only quads on an edge test lanes one by one. Barycentrics,
+/// depth and the varyings are then computed for the four lanes as vectors.
 fn rasterize_into(
     pass: &mut PassBuffer,
     tri: &SetupTriangle,
@@ -770,44 +775,71 @@ fn rasterize_into(
     let x1 = bx1.min(pass.rx1);
     let y1 = by1.min(pass.ry1);
     let n = tri.varying_count;
+    // Edge values relative to lane 0 and their extremes over the lanes, minus the
+    // top-left bias: lane l is inside edge i iff w00[i] + offset[l][i] - bias[i] >= 0.
+    let lane_offsets: [[i64; 3]; 4] = [
+        [0; 3],
+        tri.a.map(|a| a * ONE),
+        tri.b.map(|b| b * ONE),
+        std::array::from_fn(|i| (tri.a[i] + tri.b[i]) * ONE),
+    ];
+    let lowest: [i64; 3] =
+        std::array::from_fn(|i| lane_offsets.iter().map(|o| o[i]).min().unwrap_or(0) - tri.bias[i]);
+    let highest: [i64; 3] =
+        std::array::from_fn(|i| lane_offsets.iter().map(|o| o[i]).max().unwrap_or(0) - tri.bias[i]);
+    // Barycentric steps from lane 0 to the others (exact multiples of dbdx and dbdy).
+    let lane_dx = Vec4::new(0.0, 1.0, 0.0, 1.0);
+    let lane_dy = Vec4::new(0.0, 0.0, 1.0, 1.0);
+    let db: [Vec4; 3] = std::array::from_fn(|i| lane_dx * tri.dbdx[i] + lane_dy * tri.dbdy[i]);
     let mut values = [[0.0f32; MAX_VARYINGS]; 4];
     let mut ddx = [[0.0f32; MAX_VARYINGS]; 4];
     let mut ddy = [[0.0f32; MAX_VARYINGS]; 4];
     for qy in (y0..y1).step_by(2) {
+        // Lanes inside the bounding box and the region, by row and by column.
+        let rows = (qy >= by0) as u8 | (((qy + 1 < y1) as u8) << 2);
+        let row_mask = rows | (rows << 1);
         for qx in (x0..x1).step_by(2) {
             let (ox, oy) = pass.offset(qx, qy);
             let px = qx as i64 * ONE + ox;
             let py = qy as i64 * ONE + oy;
             let w00 = tri.edges_at(px, py);
-            let lanes: [[i64; 3]; 4] = [
-                w00,
-                std::array::from_fn(|i| w00[i] + tri.a[i] * ONE),
-                std::array::from_fn(|i| w00[i] + tri.b[i] * ONE),
-                std::array::from_fn(|i| w00[i] + (tri.a[i] + tri.b[i]) * ONE),
-            ];
-            let mut mask = 0u8;
-            for (l, w) in lanes.iter().enumerate() {
-                let (x, y) = (qx + (l as i32 & 1), qy + (l as i32 >> 1));
-                if x < x1 && y < y1 && x >= bx0 && y >= by0 && tri.inside(w) {
-                    mask |= 1 << l;
-                }
+            if (0..3).any(|i| w00[i] + highest[i] < 0) {
+                continue; // every lane outside one edge
             }
+            let cols = (qx >= bx0) as u8 | (((qx + 1 < x1) as u8) << 1);
+            let bounds = row_mask & (cols | (cols << 2));
+            let mut mask = if (0..3).all(|i| w00[i] + lowest[i] >= 0) {
+                0b1111
+            } else {
+                let mut m = 0u8;
+                for (l, o) in lane_offsets.iter().enumerate() {
+                    let w: [i64; 3] = std::array::from_fn(|i| w00[i] + o[i]);
+                    m |= (tri.inside(&w) as u8) << l;
+                }
+                m
+            } & bounds;
             if mask == 0 {
                 continue;
             }
-            let bary = [
-                tri.barycentrics(&lanes[0]),
-                tri.barycentrics(&lanes[1]),
-                tri.barycentrics(&lanes[2]),
-                tri.barycentrics(&lanes[3]),
-            ];
+            // Barycentrics of the four lanes: lane 0 exactly, the others by whole-pixel
+            // steps; b[i] holds edge i's barycentric for lanes 0..4.
+            let b0 = tri.barycentrics(&w00);
+            let b: [Vec4; 3] = std::array::from_fn(|i| Vec4::splat(b0[i]) + db[i]);
+            let z = b[0] * tri.z[0] + b[1] * tri.z[1] + b[2] * tri.z[2];
+            let inv = Vec4::ONE / (b[0] * tri.q[0] + b[1] * tri.q[1] + b[2] * tri.q[2]);
             if derivatives == Derivatives::Quad {
-                for (l, b) in bary.iter().enumerate() {
-                    interpolate(tri, b, n, &mut values[l]);
+                for k in 0..n {
+                    let v = (b[0] * tri.qf[0][k] + b[1] * tri.qf[1][k] + b[2] * tri.qf[2][k]) * inv;
+                    // d/dx within each row, d/dy within each column.
+                    let dx = v.yyww() - v.xxzz();
+                    let dy = v.zwzw() - v.xyxy();
+                    for l in 0..4 {
+                        values[l][k] = v[l];
+                        ddx[l][k] = dx[l];
+                        ddy[l][k] = dy[l];
+                    }
                 }
             }
-            let mut depth = [0.0f32; 4];
-            let mut positions = [Vec2::ZERO; 4];
             let mut index = [0usize; 4];
             for l in 0..4 {
                 if mask & (1 << l) == 0 {
@@ -815,40 +847,33 @@ fn rasterize_into(
                 }
                 let (x, y) = (qx + (l as i32 & 1), qy + (l as i32 >> 1));
                 let idx = (y - pass.ry0) as usize * pass.width + (x - pass.rx0) as usize;
-                let b = &bary[l];
-                let z = b[0] * tri.z[0] + b[1] * tri.z[1] + b[2] * tri.z[2];
-                if draw.state.depth_test && !depth_passes(draw.state.depth_func, z, pass.depth[idx])
+                if draw.state.depth_test
+                    && !depth_passes(draw.state.depth_func, z[l], pass.depth[idx])
                 {
                     mask &= !(1 << l);
                     continue;
                 }
-                match derivatives {
-                    Derivatives::Quad => {
-                        let (row, col) = (l & 2, l & 1);
-                        for k in 0..n {
-                            ddx[l][k] = values[row + 1][k] - values[row][k];
-                            ddy[l][k] = values[col + 2][k] - values[col][k];
-                        }
-                    }
-                    Derivatives::Analytic => {
-                        let (v, dx, dy) = (&mut values[l], &mut ddx[l], &mut ddy[l]);
-                        interpolate_analytic(tri, b, n, v, dx, dy);
-                    }
+                if derivatives == Derivatives::Analytic {
+                    let bl = [b[0][l], b[1][l], b[2][l]];
+                    let (v, dx, dy) = (&mut values[l], &mut ddx[l], &mut ddy[l]);
+                    interpolate_analytic(tri, &bl, n, v, dx, dy);
                 }
-                depth[l] = z;
-                positions[l] = Vec2::new(
-                    x as f32 + ox as f32 / ONE as f32,
-                    y as f32 + oy as f32 / ONE as f32,
-                );
                 index[l] = idx;
             }
             if mask == 0 {
                 continue;
             }
+            let (fx, fy) = (ox as f32 / ONE as f32, oy as f32 / ONE as f32);
+            let positions = std::array::from_fn(|l| {
+                Vec2::new(
+                    (qx + (l as i32 & 1)) as f32 + fx,
+                    (qy + (l as i32 >> 1)) as f32 + fy,
+                )
+            });
             let mut quad = QuadFragment {
                 mask,
                 positions,
-                depth,
+                depth: z.to_array(),
                 varyings: n,
                 values: &values,
                 ddx: &ddx,
@@ -865,7 +890,7 @@ fn rasterize_into(
                 pass.hit[idx] = true;
                 pass.texels[idx] = pass.texels[idx].saturating_add(quad.texels[l]);
                 if draw.state.depth_test {
-                    pass.depth[idx] = depth[l];
+                    pass.depth[idx] = z[l];
                 }
             }
         }
