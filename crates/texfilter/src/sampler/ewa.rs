@@ -33,8 +33,10 @@ static WEIGHTS: LazyLock<[f32; WEIGHT_TABLE_SIZE]> = LazyLock::new(|| {
 /// (pass `&WEIGHTS` once per loop: each access of the lazy static checks its state).
 #[inline(always)]
 fn weight(table: &[f32; WEIGHT_TABLE_SIZE], r2: f32) -> f32 {
-    let i = ((r2 * WEIGHT_TABLE_SIZE as f32) as usize).min(WEIGHT_TABLE_SIZE - 1);
-    table[i]
+    // r2 is in [0, 1) up to rounding: the clamp keeps the index in the table.
+    let i = ((r2 * WEIGHT_TABLE_SIZE as f32) as i32).clamp(0, WEIGHT_TABLE_SIZE as i32 - 1);
+    // SAFETY: clamped to the table.
+    unsafe { *table.get_unchecked(i as usize) }
 }
 
 /// EWA lookup; magnification (the major axis within one texel) falls back to the sampler's
@@ -195,16 +197,38 @@ pub(super) fn ewa_sums<F: TexelRead>(
     let mut sum = Vec4::ZERO;
     let mut weight_sum = 0.0;
     let mut texels = 0;
+    let (w, h) = (l.width() as i32, l.height() as i32);
+    // Power-of-two repeat (the common case) wraps with masks; other modes per texel.
+    let masked = super::simd::applies_to_level(l, sampler);
     for it in t0..=t1 {
         let tt = it as f32 - st.y;
-        for is in s0..=s1 {
-            let ss = is as f32 - st.x;
-            let r2 = e.a * ss * ss + e.b * ss * tt + e.c * tt * tt;
-            if r2 < 1.0 {
-                let w = weight(table, r2);
-                sum += level::fetch_raw(l, f, sampler, is, it) * w;
-                weight_sum += w;
-                texels += 1;
+        // r2 = A ss^2 + (B tt) ss + C tt^2, the row's terms once.
+        let (row_b, row_c) = (e.b * tt, e.c * tt * tt);
+        if masked {
+            // (Measured: a branch-free body, or solving each row's span, was slower.)
+            let row = ((it & (h - 1)) * w) as usize;
+            for is in s0..=s1 {
+                let ss = is as f32 - st.x;
+                let r2 = e.a * ss * ss + row_b * ss + row_c;
+                if r2 < 1.0 {
+                    let wt = weight(table, r2);
+                    // SAFETY: masked coordinates lie in the level.
+                    let t = unsafe { f.load(l, row + (is & (w - 1)) as usize) };
+                    sum += t * wt;
+                    weight_sum += wt;
+                    texels += 1;
+                }
+            }
+        } else {
+            for is in s0..=s1 {
+                let ss = is as f32 - st.x;
+                let r2 = e.a * ss * ss + row_b * ss + row_c;
+                if r2 < 1.0 {
+                    let wt = weight(table, r2);
+                    sum += level::fetch_raw(l, f, sampler, is, it) * wt;
+                    weight_sum += wt;
+                    texels += 1;
+                }
             }
         }
     }

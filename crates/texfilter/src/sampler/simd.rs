@@ -28,6 +28,15 @@ pub(super) fn applies(texture: &Texture, sampler: &SamplerDescriptor) -> bool {
         && texture.height().is_power_of_two()
 }
 
+/// [`applies`] for one level.
+#[inline]
+pub(super) fn applies_to_level(l: &Level, sampler: &SamplerDescriptor) -> bool {
+    sampler.address_mode_u == AddressMode::Repeat
+        && sampler.address_mode_v == AddressMode::Repeat
+        && l.width().is_power_of_two()
+        && l.height().is_power_of_two()
+}
+
 /// Bilinear lookups at (u[i], v[i]), i = 0..4, in level `l` (power-of-two, `Repeat`); raw
 /// units, SoA.
 #[inline(always)]
