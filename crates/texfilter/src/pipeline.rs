@@ -825,16 +825,18 @@ fn rasterize_into(
             // steps; b[i] holds edge i's barycentric for lanes 0..4.
             let b0 = tri.barycentrics(&w00);
             let b: [Vec4; 3] = std::array::from_fn(|i| Vec4::splat(b0[i]) + db[i]);
-            let z = b[0] * tri.z[0] + b[1] * tri.z[1] + b[2] * tri.z[2];
+            let z = (b[0] * tri.z[0] + b[1] * tri.z[1] + b[2] * tri.z[2]).to_array();
             let inv = Vec4::ONE / (b[0] * tri.q[0] + b[1] * tri.q[1] + b[2] * tri.q[2]);
             if derivatives == Derivatives::Quad {
                 for k in 0..n {
                     let v = (b[0] * tri.qf[0][k] + b[1] * tri.qf[1][k] + b[2] * tri.qf[2][k]) * inv;
                     // d/dx within each row, d/dy within each column.
-                    let dx = v.yyww() - v.xxzz();
-                    let dy = v.zwzw() - v.xyxy();
+                    // (Arrays, not `Vec4` indexing: glam's `Index` is a match per access.)
+                    let v_l = v.to_array();
+                    let dx = (v.yyww() - v.xxzz()).to_array();
+                    let dy = (v.zwzw() - v.xyxy()).to_array();
                     for l in 0..4 {
-                        values[l][k] = v[l];
+                        values[l][k] = v_l[l];
                         ddx[l][k] = dx[l];
                         ddy[l][k] = dy[l];
                     }
@@ -854,7 +856,7 @@ fn rasterize_into(
                     continue;
                 }
                 if derivatives == Derivatives::Analytic {
-                    let bl = [b[0][l], b[1][l], b[2][l]];
+                    let bl = b.map(|bi| bi.to_array()[l]);
                     let (v, dx, dy) = (&mut values[l], &mut ddx[l], &mut ddy[l]);
                     interpolate_analytic(tri, &bl, n, v, dx, dy);
                 }
@@ -873,7 +875,7 @@ fn rasterize_into(
             let mut quad = QuadFragment {
                 mask,
                 positions,
-                depth: z.to_array(),
+                depth: z,
                 varyings: n,
                 values: &values,
                 ddx: &ddx,
