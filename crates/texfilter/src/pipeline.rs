@@ -1054,6 +1054,15 @@ impl<'a> TileAccumulator<'a> {
             for tx in 0..self.width {
                 let x = self.x0 + tx as i32;
                 let (nx0, nx1) = ((x - m).max(pass.rx0), (x + m + 1).min(pass.rx1));
+                let i = ty * self.width + tx;
+                if m == 1 && nx1 - nx0 == 3 && ny1 - ny0 == 3 {
+                    // The common case (tent and Gaussian, away from the image border):
+                    // the same sum with constant bounds, which the compiler unrolls.
+                    let (c, wsum) = self.gather_3x3(pass, x, y);
+                    self.color[i] += c;
+                    self.weight_sum[i] += wsum;
+                    continue;
+                }
                 let mut c = Vec4::ZERO;
                 let mut wsum = 0.0;
                 for ny in ny0..ny1 {
@@ -1068,11 +1077,32 @@ impl<'a> TileAccumulator<'a> {
                         wsum += w;
                     }
                 }
-                let i = ty * self.width + tx;
                 self.color[i] += c;
                 self.weight_sum[i] += wsum;
             }
         }
+    }
+
+    /// The 3x3 neighbourhood of pixel (x, y), all inside the pass region, weighted: what
+    /// the general loop of [`TileAccumulator::splat`] computes for margin 1, in the same
+    /// order (rows, then columns, ascending), so the same bits.
+    #[inline(always)]
+    fn gather_3x3(&self, pass: &PassBuffer, x: i32, y: i32) -> (Vec4, f32) {
+        let mut c = Vec4::ZERO;
+        let mut wsum = 0.0;
+        for dy in 0..3 {
+            let row = (y - 1 + dy - pass.ry0) as usize;
+            let qrow = (row >> 1) * pass.quads_x;
+            let jy = (2 - dy) as usize;
+            for dx in 0..3 {
+                let col = (x - 1 + dx - pass.rx0) as usize;
+                let qw = &self.quad_weights[qrow + (col >> 1)];
+                let w = qw[0][(2 - dx) as usize] * qw[1][jy];
+                c += pass.color[row * pass.width + col] * w;
+                wsum += w;
+            }
+        }
+        (c, wsum)
     }
 
     /// Normalizes by the weights and writes the tile into the image.

@@ -48,6 +48,7 @@ pub fn scale_factors(texture: &Texture, fp: &Footprint, formula: LodFormula) -> 
 /// assert_eq!(level_of_detail(64.0, &s), 3.0);
 /// assert_eq!(level_of_detail(0.25, &s), 0.0); // lod_min_clamp 0
 /// ```
+#[inline]
 pub fn level_of_detail(rho: f32, sampler: &SamplerDescriptor) -> f32 {
     bias_and_clamp(log2(rho), sampler)
 }
@@ -157,6 +158,7 @@ fn log2_normal(bits: u32) -> f32 {
 }
 
 /// Adds the bias and applies the clamps (NaN stays NaN: treated as magnification).
+#[inline]
 pub fn bias_and_clamp(lambda_base: f32, sampler: &SamplerDescriptor) -> f32 {
     let l = lambda_base + sampler.lod_bias;
     if l.is_nan() {

@@ -213,7 +213,14 @@ pub fn sample_quad(
     footprints: &[Footprint; 4],
     mask: u8,
 ) -> [Sample; 4] {
-    with_format!(texture, f => sample_quad_raw(texture, f, sampler, footprints, mask).map(|s| finish(f, s)))
+    with_format!(texture, f => {
+        let mut out = sample_quad_raw(texture, f, sampler, footprints, mask);
+        // (A loop, not `map`: `map` on arrays was left out of line, 7 % of a frame.)
+        for s in &mut out {
+            s.color = f.finish(s.color);
+        }
+        out
+    })
 }
 
 fn sample_quad_raw<F: TexelRead>(
@@ -531,6 +538,7 @@ impl AnisotropicProbes {
 /// the same as the extension whenever the ratio is a whole number or clamped, continuous
 /// in between. Measured (128x128, 128 spp Gaussian reference, PSNR over covered pixels):
 /// grazing plane 20.6 -> 21.9 dB, rotated plane 18.1 -> 24.9 dB, tunnel 17.3 -> 22.6 dB.
+#[inline]
 pub fn anisotropic_probes(
     texture: &Texture,
     sampler: &SamplerDescriptor,
@@ -562,6 +570,7 @@ pub fn anisotropic_probes(
 }
 
 /// N of EXT_texture_filter_anisotropic: min(ceil(Pmax/Pmin), max_anisotropy), at least 1.
+#[inline]
 pub fn anisotropic_probe_count(p_max: f32, p_min: f32, max_anisotropy: u16) -> u32 {
     let max = max_anisotropy.max(1) as u32;
     if p_max.is_nan() || p_max <= 0.0 || p_max.is_infinite() {
