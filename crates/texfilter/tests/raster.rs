@@ -634,3 +634,67 @@ fn wild_clip_coordinates_never_panic_or_overflow() {
         );
     }
 }
+
+#[test]
+fn supersampled_pixels_are_the_filter_weighted_mean_of_their_neighbourhood() {
+    // Every sample's colour is a known function of its position; each pixel must be the
+    // pixel filter's weighted mean of the samples within its support, recomputed here
+    // from the public sample pattern (interior pixels and the image border take different
+    // code paths in the resolve).
+    use texfilter::framebuffer::PixelFilter;
+    use texfilter::raster::{SamplePattern, ONE};
+    let color_at = |p: Vec2| Vec4::new(p.x / 40.0, p.y / 30.0, (p.x * p.y).sin(), 1.0);
+    let (w, h) = (40u32, 30u32);
+    for filter in [PixelFilter::Box, PixelFilter::Tent, PixelFilter::Gaussian] {
+        for spp in [1u32, 4, 6] {
+            let mut mesh = Mesh::new();
+            mesh.set_attribute(0, 2, vec![-1.0, -1.0, 3.0, -1.0, -1.0, 3.0])
+                .unwrap();
+            mesh.set_indices(vec![[0, 1, 2]]);
+            let program = FnProgram::new(0, |v, _| v.attribute(0), move |f| color_at(f.position));
+            let settings = RenderSettings {
+                samples_per_pixel: spp,
+                pixel_filter: filter,
+                seed: 11,
+                ..RenderSettings::new(w, h)
+            };
+            let mut frame = Frame::new(settings).unwrap();
+            frame
+                .draw(Arc::new(mesh), Arc::new(program), DrawState::default())
+                .unwrap();
+            let image = frame.render();
+            let pattern = SamplePattern::new(spp, 11);
+            let m = filter.margin();
+            for y in 0..h as i32 {
+                for x in 0..w as i32 {
+                    let (mut sum, mut wsum) = (Vec4::ZERO, 0.0f32);
+                    for ny in (y - m).max(0)..=(y + m).min(h as i32 - 1) {
+                        for nx in (x - m).max(0)..=(x + m).min(w as i32 - 1) {
+                            for s in 0..spp {
+                                let (ox, oy) = pattern.offset(nx, ny, s);
+                                let p = Vec2::new(
+                                    nx as f32 + ox as f32 / ONE as f32,
+                                    ny as f32 + oy as f32 / ONE as f32,
+                                );
+                                let weight = if filter == PixelFilter::Box {
+                                    ((nx, ny) == (x, y)) as u32 as f32
+                                } else {
+                                    filter.weight_1d(p.x - (x as f32 + 0.5))
+                                        * filter.weight_1d(p.y - (y as f32 + 0.5))
+                                };
+                                sum += color_at(p) * weight;
+                                wsum += weight;
+                            }
+                        }
+                    }
+                    let expected = sum / wsum;
+                    let got = image.pixel(x as u32, y as u32);
+                    assert!(
+                        (got - expected).abs().max_element() < 1e-5,
+                        "{filter:?} {spp} spp pixel ({x}, {y}): {got} vs {expected}"
+                    );
+                }
+            }
+        }
+    }
+}
