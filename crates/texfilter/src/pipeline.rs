@@ -824,7 +824,7 @@ fn rasterize_into(
             // Barycentrics of the four lanes: lane 0 exactly, the others by whole-pixel
             // steps; b[i] holds edge i's barycentric for lanes 0..4.
             let b0 = tri.barycentrics(&w00);
-            let b: [Vec4; 3] = std::array::from_fn(|i| Vec4::splat(b0[i]) + db[i]);
+            let b: [Vec4; 3] = [0, 1, 2].map(|i| Vec4::splat(b0[i]) + db[i]);
             let z = (b[0] * tri.z[0] + b[1] * tri.z[1] + b[2] * tri.z[2]).to_array();
             let inv = Vec4::ONE / (b[0] * tri.q[0] + b[1] * tri.q[1] + b[2] * tri.q[2]);
             if derivatives == Derivatives::Quad {
@@ -866,7 +866,7 @@ fn rasterize_into(
                 continue;
             }
             let (fx, fy) = (ox as f32 / ONE as f32, oy as f32 / ONE as f32);
-            let positions = std::array::from_fn(|l| {
+            let positions = crate::sampler::lanes(|l| {
                 Vec2::new(
                     (qx + (l as i32 & 1)) as f32 + fx,
                     (qy + (l as i32 >> 1)) as f32 + fy,

@@ -77,7 +77,7 @@ impl TexelRead for Unorm8 {
         // SAFETY: in range (the caller's contract).
         let p = idx.map(|i| u32::from_le_bytes(unsafe { *texels.get_unchecked(i as usize) }));
         // Channel c of the four texels: byte c of each word.
-        std::array::from_fn(|c| {
+        super::lanes(|c| {
             let shift = 8 * c as u32;
             Vec4::new(
                 ((p[0] >> shift) & 255) as f32,

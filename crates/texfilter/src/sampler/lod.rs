@@ -181,7 +181,10 @@ pub fn linear_levels(lambda: f32, last: usize) -> (usize, usize, f32) {
         return (last, last, 0.0);
     }
     let hi = lambda.floor();
-    (hi as usize, hi as usize + 1, lambda - hi)
+    // SAFETY: hi is an integer in [0, last), last < 32 levels: in i32 range (no saturating
+    // conversion sequence needed).
+    let level = unsafe { hi.to_int_unchecked::<i32>() } as usize;
+    (level, level + 1, lambda - hi)
 }
 
 #[cfg(test)]

@@ -236,7 +236,7 @@ fn sample_quad_raw<F: TexelRead>(
         lod: 0.0,
     };
     let mut out = [none; 4];
-    let lanes = (0..4).filter(|l| mask & (1 << l) != 0);
+    let covered = (0..4).filter(|l| mask & (1 << l) != 0);
     let anisotropic = sampler.anisotropy_clamp > 1 && sampler.mipmap_filter != MipmapFilter::None;
     let no_level_choice =
         sampler.mipmap_filter == MipmapFilter::None && sampler.mag_filter == sampler.min_filter;
@@ -251,14 +251,14 @@ fn sample_quad_raw<F: TexelRead>(
         && !anisotropic
         && !no_level_choice;
     if !isotropic {
-        for l in lanes {
+        for l in covered {
             out[l] = sample_raw(texture, f, sampler, &footprints[l]);
         }
         return out;
     }
     // The `Length` branch of `sample_raw`, four lanes at a time.
     let size = Vec2::new(texture.width() as f32, texture.height() as f32);
-    let rho2: [f32; 4] = std::array::from_fn(|l| {
+    let rho2: [f32; 4] = lanes(|l| {
         if mask & (1 << l) == 0 {
             return 1.0; // an unused lane: keep it off log2's slow path for zero
         }
@@ -266,14 +266,14 @@ fn sample_quad_raw<F: TexelRead>(
         dx.length_squared().max(dy.length_squared())
     });
     let log_rho2 = lod::log2_lanes(rho2);
-    let choices: [LevelChoice; 4] = std::array::from_fn(|l| {
+    let choices: [LevelChoice; 4] = lanes(|l| {
         let lambda = lod::bias_and_clamp(0.5 * log_rho2[l], sampler);
         LevelChoice::new(texture, sampler, lambda)
     });
     if vector {
         return sample_quad_levels(texture, f, sampler, footprints, mask, choices);
     }
-    for l in lanes {
+    for l in covered {
         out[l] = choices[l].sample(texture, f, sampler, footprints[l].uv);
     }
     out
@@ -321,7 +321,7 @@ fn sample_quad_levels<F: TexelRead>(
             simd::colors(&c_hi),
             simd::colors(&simd::lerp4(&c_hi, &c_lo, delta)),
         );
-        std::array::from_fn(|l| if blends(l) { mixed[l] } else { hi_colors[l] })
+        lanes(|l| if blends(l) { mixed[l] } else { hi_colors[l] })
     } else {
         simd::colors(&c_hi)
     };
@@ -333,6 +333,13 @@ fn sample_quad_levels<F: TexelRead>(
         };
     }
     out
+}
+
+/// `[f(0), f(1), f(2), f(3)]`, written out: `std::array::from_fn` in the per-quad paths
+/// was left out of line (its closure call showed at 9 % of a trilinear frame).
+#[inline(always)]
+pub(crate) fn lanes<T>(mut f: impl FnMut(usize) -> T) -> [T; 4] {
+    [f(0), f(1), f(2), f(3)]
 }
 
 /// A raw-unit sample converted to linear.

@@ -11,6 +11,7 @@
 use glam::{Mat4, Vec4};
 
 use super::format::TexelRead;
+use super::lanes;
 use super::AddressMode;
 use super::SamplerDescriptor;
 use crate::texture::{Level, Texture};
@@ -51,7 +52,7 @@ pub(super) fn bilinear4<F: TexelRead>(l: &Level, f: F, u: Vec4, v: Vec4) -> Soa 
     let (ix, iy) = (to_i32x4(x0), to_i32x4(y0));
     let shift = w.trailing_zeros();
     let corner = |dx: i32, dy: i32| -> [u32; 4] {
-        std::array::from_fn(|i| {
+        lanes(|i| {
             let cx = ix[i].wrapping_add(dx) & (w - 1);
             let cy = iy[i].wrapping_add(dy) & (h - 1);
             ((cy << shift) | cx) as u32
@@ -67,7 +68,7 @@ pub(super) fn bilinear4<F: TexelRead>(l: &Level, f: F, u: Vec4, v: Vec4) -> Soa 
         )
     };
     let (one_s, one_t) = (Vec4::ONE - s, Vec4::ONE - t);
-    std::array::from_fn(|c| {
+    lanes(|c| {
         let top = c00[c] * one_s + c10[c] * s;
         let bottom = c01[c] * one_s + c11[c] * s;
         top * one_t + bottom * t
@@ -78,7 +79,7 @@ pub(super) fn bilinear4<F: TexelRead>(l: &Level, f: F, u: Vec4, v: Vec4) -> Soa 
 #[inline(always)]
 pub(super) fn lerp4(a: &Soa, b: &Soa, d: Vec4) -> Soa {
     let one_d = Vec4::ONE - d;
-    std::array::from_fn(|c| a[c] * one_d + b[c] * d)
+    lanes(|c| a[c] * one_d + b[c] * d)
 }
 
 /// The four lookups as colours (SoA to AoS).
