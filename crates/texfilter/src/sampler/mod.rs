@@ -502,6 +502,27 @@ fn sample_anisotropic<F: TexelRead>(
     let probes = anisotropic_probes(texture, sampler, footprint);
     // Every probe reads the same levels: choose them once.
     let levels = LevelChoice::new(texture, sampler, probes.lambda);
+    if levels.filter == FilterMode::Linear && simd::applies(texture, sampler) {
+        // The common case: the levels' geometry once, then bare bilinear lookups.
+        let hi = simd::RepeatLevel::new(texture.level(levels.hi));
+        let mut color = Vec4::ZERO;
+        if levels.blends() {
+            let lo = simd::RepeatLevel::new(texture.level(levels.lo));
+            for &uv in probes.positions() {
+                color += hi.bilinear(f, uv).lerp(lo.bilinear(f, uv), levels.delta);
+            }
+        } else {
+            for &uv in probes.positions() {
+                color += hi.bilinear(f, uv);
+            }
+        }
+        let per_probe = if levels.blends() { 8 } else { 4 };
+        return Sample {
+            color: color / probes.count as f32,
+            texels: per_probe * probes.count as u32,
+            lod: levels.lod,
+        };
+    }
     let mut color = Vec4::ZERO;
     let mut texels = 0;
     for &uv in probes.positions() {

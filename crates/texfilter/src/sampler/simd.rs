@@ -38,6 +38,62 @@ pub(super) fn applies_to_level(l: &Level, sampler: &SamplerDescriptor) -> bool {
         && l.height().is_power_of_two()
 }
 
+/// One power-of-two level under `Repeat`, its geometry worked out once for many bilinear
+/// lookups (an anisotropic lookup's probes): no address-mode or size checks per lookup.
+#[derive(Clone, Copy)]
+pub(super) struct RepeatLevel<'a> {
+    level: &'a Level,
+    width: f32,
+    height: f32,
+    x_mask: i32,
+    y_mask: i32,
+    shift: u32,
+}
+
+impl<'a> RepeatLevel<'a> {
+    /// The level's geometry (the caller checked [`applies`]).
+    #[inline(always)]
+    pub(super) fn new(level: &'a Level) -> Self {
+        let (w, h) = (level.width(), level.height());
+        debug_assert!(w.is_power_of_two() && h.is_power_of_two());
+        RepeatLevel {
+            level,
+            width: w as f32,
+            height: h as f32,
+            x_mask: w as i32 - 1,
+            y_mask: h as i32 - 1,
+            shift: w.trailing_zeros(),
+        }
+    }
+
+    /// Bilinear at `uv`, raw units: the scalar path's arithmetic (`level::filter` with
+    /// `FilterMode::Linear`), operation for operation.
+    #[inline(always)]
+    pub(super) fn bilinear<F: TexelRead>(&self, f: F, uv: glam::Vec2) -> Vec4 {
+        let x = uv.x * self.width - 0.5;
+        let y = uv.y * self.height - 0.5;
+        let (x0, y0) = (x.floor(), y.floor());
+        let (s, t) = (x - x0, y - y0);
+        let (ix, iy) = (to_i32(x0), to_i32(y0));
+        let (xa, xb) = (ix & self.x_mask, ix.wrapping_add(1) & self.x_mask);
+        let (ra, rb) = (
+            (iy & self.y_mask) << self.shift,
+            (iy.wrapping_add(1) & self.y_mask) << self.shift,
+        );
+        let l = self.level;
+        // SAFETY: masked coordinates lie in the level.
+        let (f00, f10, f01, f11) = unsafe {
+            (
+                f.load(l, (ra | xa) as usize),
+                f.load(l, (ra | xb) as usize),
+                f.load(l, (rb | xa) as usize),
+                f.load(l, (rb | xb) as usize),
+            )
+        };
+        f00.lerp(f10, s).lerp(f01.lerp(f11, s), t)
+    }
+}
+
 /// Bilinear lookups at (u[i], v[i]), i = 0..4, in level `l` (power-of-two, `Repeat`); raw
 /// units, SoA.
 #[inline(always)]
@@ -97,6 +153,12 @@ pub(super) fn colors(soa: &Soa) -> [Vec4; 4] {
 unsafe fn load4<F: TexelRead>(l: &Level, f: F, idx: [u32; 4]) -> Soa {
     // SAFETY: the caller's contract.
     unsafe { f.load4(l, idx) }
+}
+
+/// A floor-ed value to i32: NaN and out of range to i32::MIN (as `level::to_i32`).
+#[inline(always)]
+fn to_i32(x: f32) -> i32 {
+    to_i32x4(Vec4::splat(x))[0]
 }
 
 /// floor-ed values to i32 as `level::to_i32` does: NaN and out of range to i32::MIN.

@@ -808,3 +808,73 @@ fn eight_bit_textures_filter_like_their_float_decoding() {
         }
     }
 }
+
+#[test]
+fn repeat_fast_paths_equal_the_general_path_inside_the_texture() {
+    // Power-of-two textures under Repeat take dedicated paths (masked addresses, probes and
+    // quads side by side, EWA rows by mask); ClampToEdge takes the general one. Footprints
+    // whose texels all lie inside the image read the same texels under both modes, so the
+    // results must be the same bits, lookup by lookup and quad by quad.
+    let pixels: Vec<[u8; 4]> = (0..64 * 64u32)
+        .map(|i| i.wrapping_mul(2246822519).to_le_bytes())
+        .collect();
+    let textures = [
+        Texture::from_level(
+            Level::from_rgba8(64, 64, pixels.clone(), ColorSpace::Srgb).unwrap(),
+            ColorSpace::Srgb,
+            DownsampleFilter::Box,
+        ),
+        Texture::from_level(
+            Level::from_rgba8(64, 64, pixels, ColorSpace::Linear).unwrap(),
+            ColorSpace::Linear,
+            DownsampleFilter::Box,
+        ),
+        texture_from_fn(64, 32, |x, y| ((x * 5 + y * 3) % 17) as f32 / 17.0),
+    ];
+    let mut compared = 0;
+    for tex in &textures {
+        for filter in [
+            Filter::Bilinear,
+            Filter::Trilinear,
+            Filter::Anisotropic(16),
+            Filter::Ewa(16),
+        ] {
+            let repeat = filter.sampler();
+            let clamp = SamplerDescriptor {
+                address_mode_u: AddressMode::ClampToEdge,
+                address_mode_v: AddressMode::ClampToEdge,
+                ..repeat
+            };
+            for q in 0..200u32 {
+                // Centres in the middle of the texture, footprints up to 1/16 of it, so
+                // every texel read (all probes, the EWA ellipse at the chosen levels)
+                // stays inside: clamping never engages.
+                let fps: [Footprint; 4] = std::array::from_fn(|l| {
+                    let mut fp = random_footprint(4 * q + l as u32);
+                    fp.uv = Vec2::splat(0.4) + fp.uv.fract() * 0.2;
+                    let cap = |d: Vec2| d.clamp_length_max(1.0 / 16.0);
+                    fp.duv_dx = cap(fp.duv_dx);
+                    fp.duv_dy = cap(fp.duv_dy);
+                    fp
+                });
+                let bits = |s: Sample| (s.color.to_array().map(f32::to_bits), s.texels);
+                let (qa, qb) = (
+                    sample_quad(tex, &repeat, &fps, 0b1111),
+                    sample_quad(tex, &clamp, &fps, 0b1111),
+                );
+                for l in 0..4 {
+                    let (a, b) = (sample(tex, &repeat, &fps[l]), sample(tex, &clamp, &fps[l]));
+                    assert_eq!(bits(a), bits(b), "{filter:?} lookup {:?}", fps[l]);
+                    assert_eq!(
+                        bits(qa[l]),
+                        bits(qb[l]),
+                        "{filter:?} quad lane {l} {:?}",
+                        fps[l]
+                    );
+                    compared += 1;
+                }
+            }
+        }
+    }
+    assert_eq!(compared, 3 * 4 * 200 * 4);
+}
