@@ -585,9 +585,8 @@ pub fn anisotropic_probes(
     let n = anisotropic_probe_count(p_max, p_min, sampler.anisotropy_clamp.min(16)) as usize;
     let max_ratio = sampler.anisotropy_clamp.clamp(1, 16) as f32;
     let mut uv = [footprint.uv; 16];
-    for (i, p) in uv.iter_mut().enumerate().take(n) {
-        let t = (i + 1) as f32 / (n + 1) as f32 - 0.5;
-        *p = footprint.uv + major * t;
+    for (p, t) in uv.iter_mut().zip(&PROBE_OFFSETS[n]).take(n) {
+        *p = footprint.uv + major * *t;
     }
     AnisotropicProbes {
         uv,
@@ -596,6 +595,22 @@ pub fn anisotropic_probes(
         lambda: level_of_detail(p_max / (p_max / p_min).clamp(1.0, max_ratio), sampler),
     }
 }
+
+/// `PROBE_OFFSETS[n][i]` = (i + 1)/(n + 1) - 1/2: where probe i of n lies along the major
+/// axis, divided out once at compile time instead of once per probe.
+const PROBE_OFFSETS: [[f32; 16]; 17] = {
+    let mut table = [[0.0f32; 16]; 17];
+    let mut n = 1;
+    while n <= 16 {
+        let mut i = 0;
+        while i < n {
+            table[n][i] = (i + 1) as f32 / (n + 1) as f32 - 0.5;
+            i += 1;
+        }
+        n += 1;
+    }
+    table
+};
 
 /// N of EXT_texture_filter_anisotropic: min(ceil(Pmax/Pmin), max_anisotropy), at least 1.
 #[inline]
