@@ -28,10 +28,9 @@ use crate::{Error, Result};
 /// Most varyings (floats) a vertex stage may pass to the fragment stage.
 pub const MAX_VARYINGS: usize = 16;
 
-/// Side of a screen tile in pixels.
 /// Screen tiles: width x height in pixels, and how many across and down.
 ///
-/// The shape depends on the pixel filter's margin. With no margin (one sample, box) tiles
+/// The shape depends on the pixel filter's margin. With no margin (the box filter) tiles
 /// are 64x16: the image is row-major, so a tile's rows are separate 4 KiB-apart runs of
 /// the output, and each run costs cache-set and TLB pressure when it is first written;
 /// wide short tiles write a quarter as many runs (measured: trilinear 1024x1024, one
@@ -196,10 +195,14 @@ impl Fragment<'_> {
     }
 }
 
-/// The fragments of one 2x2 quad that passed coverage and the depth test, shaded together
-/// (lane l is pixel (l & 1, l >> 1) of the quad).
+/// One 2x2 quad handed to the fragment stage (lane l is pixel (l & 1, l >> 1) of the
+/// quad). `mask` holds the lanes that passed coverage and the depth test: only they are
+/// shaded and written. With quad derivatives every lane's varyings are interpolated (the
+/// others are a GPU's helper lanes, there for the differences); with analytic derivatives
+/// only the masked lanes' values are set, so read only those.
 pub struct QuadFragment<'a> {
-    /// Lanes to shade: bit l set for lane l.
+    /// Lanes to shade: bit l set for lane l (read by the renderer before the call:
+    /// changing it does not change which lanes are written).
     pub mask: u8,
     /// Window position of each lane's sample.
     pub positions: [Vec2; 4],
@@ -233,7 +236,8 @@ impl QuadFragment<'_> {
         }
     }
 
-    /// Varyings i and i+1 of lane `l` with their derivatives.
+    /// Varyings i and i+1 of lane `l` with their derivatives (i + 1 below
+    /// [`MAX_VARYINGS`]; past the program's varying count they read 0).
     #[inline]
     pub fn grad2(&self, l: usize, i: usize) -> Grad2 {
         Grad2 {
@@ -761,8 +765,10 @@ impl PassBuffer {
 ///
 /// Per quad, the three edge functions are evaluated once at lane 0; their extremes over
 /// the four lanes (lane offsets are whole pixels) decide "all outside" and "all inside"
-/// with one compare per edge, so only quads on an edge test lanes one by one. Barycentrics,
-/// depth and the varyings are then computed for the four lanes as vectors.
+/// with one compare per edge, so only quads on an edge test lanes one by one (coverage
+/// stays exact: integer edge values). Barycentrics, depth and the varyings are then
+/// computed for the four lanes as vectors: lane 0's barycentrics from its exact edge
+/// values, the other lanes' by adding whole-pixel steps, within an ulp or so of their own.
 fn rasterize_into(
     pass: &mut PassBuffer,
     tri: &SetupTriangle,

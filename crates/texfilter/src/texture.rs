@@ -194,8 +194,18 @@ fn check_texel_count(width: u32, height: u32, len: usize) -> Result<()> {
             width as usize * height as usize
         )));
     }
+    // The samplers index a level with 32-bit arithmetic in places; 2^31 texels is 8 GiB of
+    // RGBA8, far above the default 16384x16384 limit of files.
+    if len > MAX_LEVEL_TEXELS {
+        return Err(Error::invalid(format!(
+            "texture of {width}x{height} has more than 2^31 texels"
+        )));
+    }
     Ok(())
 }
+
+/// Most texels one level may hold.
+const MAX_LEVEL_TEXELS: usize = i32::MAX as usize;
 
 /// How each mip level is made from the one above it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
@@ -254,10 +264,18 @@ pub struct Texture {
 
 impl Texture {
     /// Builds the pyramid of `base` with `filter`; every level is stored in `base`'s
-    /// format. Each level is averaged from the exact f32 values of the one above, so
+    /// format. For an 8-bit `base` the colour space is the format's (`color_space` is then
+    /// ignored); for a float `base` it is `color_space`. Each level is averaged from the exact f32 values of the one above, so
     /// 8-bit levels are rounded once, not once per level.
     pub fn from_level(base: Level, color_space: ColorSpace, filter: DownsampleFilter) -> Self {
         let format = base.format;
+        // An 8-bit level's format says how its values decode; the colour space follows it
+        // (for float levels, which hold linear values, it only names the output encoding).
+        let color_space = match format {
+            TexelFormat::Rgba8Unorm => ColorSpace::Linear,
+            TexelFormat::Rgba8UnormSrgb => ColorSpace::Srgb,
+            TexelFormat::Rgba32Float => color_space,
+        };
         let mut exact = FloatImage {
             width: base.width,
             height: base.height,
@@ -376,7 +394,8 @@ impl Texture {
         self.levels[0].height
     }
 
-    /// How the texture's 8-bit source values were decoded.
+    /// The colour space of the texture's values: for 8-bit formats how they decode (sRGB
+    /// or linear, as the format says); for float textures the space their source was in.
     pub fn color_space(&self) -> ColorSpace {
         self.color_space
     }
@@ -581,6 +600,37 @@ mod tests {
                             m[c],
                             base[c]
                         );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn eight_bit_levels_are_the_exact_pyramid_rounded_once() {
+        // Each 8-bit level is the float pyramid of the decoded level 0, encoded once: not
+        // a pyramid of rounded levels (whose errors would compound level after level).
+        for space in [ColorSpace::Srgb, ColorSpace::Linear] {
+            let pixels = (0..37 * 21u32)
+                .map(|i: u32| i.wrapping_mul(2246822519).to_le_bytes())
+                .collect();
+            let eight = Texture::from_level(
+                Level::from_rgba8(37, 21, pixels, space).unwrap(),
+                space,
+                DownsampleFilter::Box,
+            );
+            let exact = Texture::from_level(
+                Level::new(37, 21, eight.level(0).texels()).unwrap(),
+                space,
+                DownsampleFilter::Box,
+            );
+            assert_eq!(eight.level_count(), exact.level_count());
+            for i in 1..eight.level_count() {
+                let (a, b) = (eight.level(i), exact.level(i));
+                for y in 0..a.height() {
+                    for x in 0..a.width() {
+                        let want = linear_to_rgba8(b.texel(x, y), space);
+                        assert_eq!(a.rgba8_texels()[(y * a.width() + x) as usize], want);
                     }
                 }
             }

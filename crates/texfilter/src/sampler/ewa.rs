@@ -206,7 +206,7 @@ pub(super) fn ewa_sums<F: TexelRead>(
         let (row_b, row_c) = (e.b * tt, e.c * tt * tt);
         if masked {
             // (Measured: a branch-free body, or solving each row's span, was slower.)
-            let row = ((it & (h - 1)) * w) as usize;
+            let row = (it & (h - 1)) as usize * w as usize;
             for is in s0..=s1 {
                 let ss = is as f32 - st.x;
                 let r2 = e.a * ss * ss + row_b * ss + row_c;

@@ -3,23 +3,23 @@
 //!
 //! Filters work in each format's *raw* units and convert to linear once per lookup with
 //! [`TexelRead::finish`]: every filter is a weighted sum with weights summing to one, so
-//! scaling the sum by 1/255 equals scaling each texel, and 8-bit lookups skip a division
+//! scaling the sum by 1/255 equals scaling each texel (up to rounding), and 8-bit lookups skip a division
 //! per texel. Raw units: 8-bit channels as 0..255 floats, except sRGB colour channels,
 //! which must be decoded to linear before they are averaged (the table gives 0..1).
 
 use glam::Vec4;
 
-use crate::texture::Level;
-#[allow(unused_imports)] // named in the doc links
-use crate::texture::TexelFormat;
+use crate::texture::{Level, TexelFormat};
 
 /// Reads texels of one format in raw units.
 pub(super) trait TexelRead: Copy {
     /// Texel `i` (row-major) of `level`, raw.
     ///
     /// # Safety
-    /// `i` must be below `level.width() * level.height()`. The callers index with wrapped
-    /// coordinates, in range by construction; skipping the bounds check is worth 2
+    /// `i` must be below `level.width() * level.height()`, and `level` must be stored in
+    /// this reader's format (`with_format!` picks the reader from `Texture::format`, and
+    /// every level of a texture has the format of its level 0). The callers index with
+    /// wrapped coordinates, in range by construction; skipping the bounds check is worth 2
     /// instructions of the ~25 a texel costs.
     unsafe fn load(&self, level: &Level, i: usize) -> Vec4;
     /// Four texels at once in SoA form (`[r, g, b, a]`, lane i from `idx[i]`), raw.
@@ -72,6 +72,7 @@ fn bytes_to_vec4(p: [u8; 4]) -> Vec4 {
 impl TexelRead for Unorm8 {
     #[inline(always)]
     unsafe fn load4(&self, level: &Level, idx: [u32; 4]) -> [Vec4; 4] {
+        debug_assert_eq!(level.format(), TexelFormat::Rgba8Unorm);
         let texels = level.rgba8_texels();
         debug_assert!(idx.iter().all(|&i| (i as usize) < texels.len()));
         // SAFETY: in range (the caller's contract).
@@ -89,6 +90,7 @@ impl TexelRead for Unorm8 {
     }
     #[inline(always)]
     unsafe fn load(&self, level: &Level, i: usize) -> Vec4 {
+        debug_assert_eq!(level.format(), TexelFormat::Rgba8Unorm);
         debug_assert!(i < level.rgba8_texels().len());
         // SAFETY: in range (the caller's contract).
         bytes_to_vec4(unsafe { *level.rgba8_texels().get_unchecked(i) })
@@ -106,6 +108,7 @@ impl TexelRead for Unorm8 {
 impl TexelRead for Srgb8 {
     #[inline(always)]
     unsafe fn load(&self, level: &Level, i: usize) -> Vec4 {
+        debug_assert_eq!(level.format(), TexelFormat::Rgba8UnormSrgb);
         debug_assert!(i < level.rgba8_texels().len());
         // SAFETY: in range (the caller's contract).
         let p = unsafe { *level.rgba8_texels().get_unchecked(i) };
@@ -130,6 +133,7 @@ impl TexelRead for Srgb8 {
 impl TexelRead for Float32 {
     #[inline(always)]
     unsafe fn load(&self, level: &Level, i: usize) -> Vec4 {
+        debug_assert_eq!(level.format(), TexelFormat::Rgba32Float);
         debug_assert!(i < level.float_texels().len());
         // SAFETY: in range (the caller's contract).
         unsafe { *level.float_texels().get_unchecked(i) }

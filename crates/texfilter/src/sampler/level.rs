@@ -68,15 +68,25 @@ pub(super) fn fetch_raw<F: TexelRead>(
     }
 }
 
-/// Float to integer texel coordinate: floor(x), with NaN and values beyond the i32 range
-/// mapping to i32::MIN (one `cvttss2si`: the instruction's own "integer indefinite";
-/// Rust's saturating `as` costs a compare-and-select sequence per conversion).
+/// Float to integer texel coordinate for any address mode: floor(x), clamped to +-2^30
+/// first so that huge coordinates keep their side (ClampToEdge at u = 1e10 reads the last
+/// texel); NaN maps to i32::MIN.
 #[inline(always)]
 fn floor_i32(x: f32) -> i32 {
-    to_i32(x.floor())
+    to_i32(clamp_coordinate(x.floor()))
 }
 
-/// `x` (already integral) to i32, out of range and NaN to i32::MIN.
+/// +-2^30: far beyond any texture (sides are at most 2^31 texels / 1) and inside i32 with
+/// room for the +1 of a bilinear footprint. NaN stays NaN.
+#[inline(always)]
+fn clamp_coordinate(x: f32) -> f32 {
+    const LIMIT: f32 = (1u32 << 30) as f32;
+    x.clamp(-LIMIT, LIMIT)
+}
+
+/// `x` (already integral) to i32, out of range and NaN to i32::MIN (one `cvttss2si`, the
+/// instruction's own "integer indefinite"; Rust's saturating `as` costs a compare-and-select
+/// sequence per conversion).
 #[inline(always)]
 fn to_i32(x: f32) -> i32 {
     #[cfg(target_arch = "x86_64")]
@@ -152,6 +162,8 @@ pub(super) fn bilinear<F: TexelRead>(
         };
         return f00.lerp(f10, s).lerp(f01.lerp(f11, s), t);
     }
+    // Any other mode: huge coordinates keep their side (see `floor_i32`).
+    let (ix, iy) = (to_i32(clamp_coordinate(x0)), to_i32(clamp_coordinate(y0)));
     // Wrap each coordinate once, not once per texel.
     let xs = [
         wrap_coordinate(ix, w, mu),

@@ -53,9 +53,10 @@ pub fn level_of_detail(rho: f32, sampler: &SamplerDescriptor) -> f32 {
     bias_and_clamp(log2(rho), sampler)
 }
 
-/// log2(x) inlined, within 3e-7 plus one ulp of the result of the exact value over every
-/// positive normal float, and exact at powers of two (a lambda of exactly 3 reads one level); zero, subnormal,
-/// infinite and NaN inputs take `f32::log2` (-inf, inf, NaN as it gives them).
+/// log2(x), inlined. For every positive normal float it is within 3e-7 (plus one ulp of
+/// the result) of the exact value, and exact at powers of two, so a lambda of exactly 3
+/// reads one level. Zero, subnormal, infinite and NaN inputs take `f32::log2` (-inf, inf,
+/// NaN as it gives them).
 ///
 /// Why not `f32::log2`: it is a call into libm, and it was 9 % of a trilinear frame.
 ///
@@ -176,13 +177,16 @@ pub fn nearest_level(lambda: f32, last: usize) -> usize {
 /// Linear mip mode: the finer level floor(lambda), the coarser one above it, and the blend
 /// weight of the coarser; all clamped to the pyramid.
 pub fn linear_levels(lambda: f32, last: usize) -> (usize, usize, f32) {
+    // A pyramid of u32-sided levels has at most 32; the clamp keeps the unchecked
+    // conversion below sound for any argument.
+    let last = last.min(64);
     let lambda = lambda.max(0.0);
     if lambda >= last as f32 {
         return (last, last, 0.0);
     }
     let hi = lambda.floor();
-    // SAFETY: hi is an integer in [0, last), last < 32 levels: in i32 range (no saturating
-    // conversion sequence needed).
+    // SAFETY: hi is an integer in [0, last) with last <= 64 (NaN became 0 above, infinity
+    // returned): in i32 range, so no saturating conversion sequence is needed.
     let level = unsafe { hi.to_int_unchecked::<i32>() } as usize;
     (level, level + 1, lambda - hi)
 }
@@ -205,7 +209,7 @@ mod tests {
                 (std::f32::consts::SQRT_2.to_bits() as i32 + k) as u32,
             ));
         }
-        for x in xs {
+        for &x in &xs {
             let exact = (x as f64).log2();
             let got = log2(x) as f64;
             let ulp = (exact as f32).abs().max(f32::MIN_POSITIVE) as f64 * f32::EPSILON as f64;
@@ -218,10 +222,12 @@ mod tests {
             assert_eq!(log2(2f32.powi(e)), e as f32);
         }
         // The four-lane form gives the same bits, special values included.
-        let lanes = [3.7f32, 0.0, 1e-40, f32::INFINITY];
-        let four = super::log2_lanes(lanes);
-        for (x, y) in lanes.into_iter().zip(four) {
-            assert_eq!(log2(x).to_bits(), y.to_bits(), "log2_lanes({x})");
+        xs.extend([0.0, -0.0, 1e-40, f32::INFINITY, f32::NAN, -2.0]);
+        for chunk in xs.chunks_exact(4) {
+            let four = super::log2_lanes([chunk[0], chunk[1], chunk[2], chunk[3]]);
+            for (&x, y) in chunk.iter().zip(four) {
+                assert_eq!(log2(x).to_bits(), y.to_bits(), "log2_lanes({x:e})");
+            }
         }
     }
 

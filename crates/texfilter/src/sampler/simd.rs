@@ -75,19 +75,24 @@ impl<'a> RepeatLevel<'a> {
         let (x0, y0) = (x.floor(), y.floor());
         let (s, t) = (x - x0, y - y0);
         let (ix, iy) = (to_i32(x0), to_i32(y0));
-        let (xa, xb) = (ix & self.x_mask, ix.wrapping_add(1) & self.x_mask);
+        // Masked coordinates, then indices in usize (no i32 overflow on big levels).
+        let (xa, xb) = (
+            (ix & self.x_mask) as usize,
+            (ix.wrapping_add(1) & self.x_mask) as usize,
+        );
         let (ra, rb) = (
-            (iy & self.y_mask) << self.shift,
-            (iy.wrapping_add(1) & self.y_mask) << self.shift,
+            ((iy & self.y_mask) as usize) << self.shift,
+            ((iy.wrapping_add(1) & self.y_mask) as usize) << self.shift,
         );
         let l = self.level;
-        // SAFETY: masked coordinates lie in the level.
+        // SAFETY: masked coordinates lie in the level (xa, xb < width; ra, rb are row
+        // starts of rows < height).
         let (f00, f10, f01, f11) = unsafe {
             (
-                f.load(l, (ra | xa) as usize),
-                f.load(l, (ra | xb) as usize),
-                f.load(l, (rb | xa) as usize),
-                f.load(l, (rb | xb) as usize),
+                f.load(l, ra | xa),
+                f.load(l, ra | xb),
+                f.load(l, rb | xa),
+                f.load(l, rb | xb),
             )
         };
         f00.lerp(f10, s).lerp(f01.lerp(f11, s), t)
@@ -109,9 +114,10 @@ pub(super) fn bilinear4<F: TexelRead>(l: &Level, f: F, u: Vec4, v: Vec4) -> Soa 
     let shift = w.trailing_zeros();
     let corner = |dx: i32, dy: i32| -> [u32; 4] {
         lanes(|i| {
-            let cx = ix[i].wrapping_add(dx) & (w - 1);
-            let cy = iy[i].wrapping_add(dy) & (h - 1);
-            ((cy << shift) | cx) as u32
+            let cx = (ix[i].wrapping_add(dx) & (w - 1)) as u32;
+            let cy = (iy[i].wrapping_add(dy) & (h - 1)) as u32;
+            // Below 2^31 (levels hold fewer texels: `texture::check_texel_count`).
+            (cy << shift) | cx
         })
     };
     // SAFETY: masked coordinates lie in [0, w) x [0, h), so every index is in the level.

@@ -619,7 +619,23 @@ fn filter_names_round_trip() {
 fn wild_footprints_never_panic() {
     // Tests build with overflow checks: NaN, infinite and huge coordinates and derivatives
     // must give some colour (possibly NaN) without panicking, under every filter and mode.
-    let t = texture_from_fn(5, 3, |x, y| (x + y) as f32);
+    let pixels: Vec<[u8; 4]> = (0..16 * 8u32)
+        .map(|i| i.wrapping_mul(2654435761).to_le_bytes())
+        .collect();
+    let textures = [
+        texture_from_fn(5, 3, |x, y| (x + y) as f32),
+        // Power-of-two 8-bit textures take the unchecked fast paths.
+        Texture::from_level(
+            Level::from_rgba8(16, 8, pixels.clone(), ColorSpace::Srgb).unwrap(),
+            ColorSpace::Srgb,
+            DownsampleFilter::Box,
+        ),
+        Texture::from_level(
+            Level::from_rgba8(16, 8, pixels, ColorSpace::Linear).unwrap(),
+            ColorSpace::Linear,
+            DownsampleFilter::Box,
+        ),
+    ];
     let values = [
         0.0f32,
         1e-30,
@@ -652,13 +668,20 @@ fn wild_footprints_never_panic() {
                     duv_dx: Vec2::new(d, 0.1),
                     duv_dy: Vec2::new(0.01, d),
                 };
-                let _ = sample(&t, &s, &fp);
-                let _ = sample_level(&t, &s, fp.uv, d);
-                n += 1;
+                for t in &textures {
+                    let _ = sample(t, &s, &fp);
+                    let _ = sample_level(t, &s, fp.uv, d);
+                    let other = Footprint {
+                        uv: Vec2::new(-u, d),
+                        ..fp
+                    };
+                    let _ = sample_quad(t, &s, &[fp, other, fp, other], 0b1011);
+                    n += 1;
+                }
             }
         }
     }
-    assert_eq!(n, Filter::ALL.len() * 4 * values.len());
+    assert_eq!(n, Filter::ALL.len() * 4 * values.len() * textures.len());
 }
 
 /// A pseudo-random footprint: uv anywhere (also outside [0, 1]), derivatives from 1/64 to
@@ -877,4 +900,80 @@ fn repeat_fast_paths_equal_the_general_path_inside_the_texture() {
         }
     }
     assert_eq!(compared, 3 * 4 * 200 * 4);
+}
+
+#[test]
+fn clamp_to_edge_keeps_huge_coordinates_on_their_side() {
+    // Coordinates far outside the texture (and infinities) read the edge they lie beyond,
+    // like coordinates just outside it.
+    let t = ramp4();
+    for (filter, far_values) in [
+        (
+            FilterMode::Nearest,
+            &[2.0f32, 1e6, 1e10, f32::MAX, f32::INFINITY][..],
+        ),
+        // (Bilinear's fraction of an infinite coordinate is NaN: finite ones only.)
+        (FilterMode::Linear, &[2.0f32, 1e6, 1e10, 1e30][..]),
+    ] {
+        let s = sampler_with(AddressMode::ClampToEdge, filter);
+        for &far in far_values {
+            assert_eq!(red(&t, &s, far), 3.0, "{filter:?} u = {far}");
+            assert_eq!(red(&t, &s, -far), 0.0, "{filter:?} u = -{far}");
+        }
+    }
+}
+
+/// The footprints of a real 2x2 quad: lane l at uv + dx * (l & 1) + dy * (l >> 1), all four
+/// sharing the derivatives, so their levels of detail are close and often share a level.
+fn quad_footprints(i: u32) -> [Footprint; 4] {
+    let base = random_footprint(i);
+    std::array::from_fn(|l| Footprint {
+        uv: base.uv + base.duv_dx * (l & 1) as f32 + base.duv_dy * (l >> 1) as f32,
+        ..base
+    })
+}
+
+#[test]
+fn quads_of_neighbouring_pixels_equal_single_lookups_bit_for_bit() {
+    // As `quad_lookups_equal_single_lookups_bit_for_bit`, with the footprints a quad really
+    // has (same derivatives, uv one pixel apart), so the side-by-side paths run with lanes
+    // blending at different weights; plus lanes with NaN and infinite coordinates.
+    let pixels: Vec<[u8; 4]> = (0..64 * 64u32)
+        .map(|i| i.wrapping_mul(2246822519).to_le_bytes())
+        .collect();
+    let tex = Texture::from_level(
+        Level::from_rgba8(64, 64, pixels, ColorSpace::Srgb).unwrap(),
+        ColorSpace::Srgb,
+        DownsampleFilter::Box,
+    );
+    let bits = |s: Sample| {
+        (
+            s.color.to_array().map(f32::to_bits),
+            s.texels,
+            s.lod.to_bits(),
+        )
+    };
+    for filter in [
+        Filter::Bilinear,
+        Filter::BilinearMipNearest,
+        Filter::Trilinear,
+        Filter::Anisotropic(8),
+    ] {
+        let s = filter.sampler();
+        for q in 0..500u32 {
+            let mut fps = quad_footprints(q);
+            if q % 50 == 7 {
+                fps[1].uv = Vec2::new(f32::NAN, 0.5);
+                fps[2].uv = Vec2::new(f32::INFINITY, f32::NEG_INFINITY);
+            }
+            let quad = sample_quad(&tex, &s, &fps, 0b1111);
+            for l in 0..4 {
+                assert_eq!(
+                    bits(quad[l]),
+                    bits(sample(&tex, &s, &fps[l])),
+                    "{filter:?} quad {q} lane {l}"
+                );
+            }
+        }
+    }
 }

@@ -380,3 +380,82 @@ impl Scene {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampler::Filter;
+
+    /// The scenes' program shaded fragment by fragment: the trait's default
+    /// `fragment_quad`, which calls `fragment` per lane.
+    struct PerFragment(TexturedProgram);
+
+    impl Program for PerFragment {
+        fn varying_count(&self) -> usize {
+            self.0.varying_count()
+        }
+        fn vertex(&self, input: &VertexInput<'_>, varyings: &mut [f32]) -> Vec4 {
+            self.0.vertex(input, varyings)
+        }
+        fn fragment(&self, fragment: &mut Fragment<'_>) -> Vec4 {
+            self.0.fragment(fragment)
+        }
+    }
+
+    #[test]
+    fn quad_shading_equals_fragment_by_fragment_shading() {
+        // `TexturedProgram::fragment_quad` (four lookups together) must give exactly the
+        // image and the texel counts of its own `fragment` run lane by lane.
+        let scene = builtin::builtin("tunnel", ColorSpace::Srgb).unwrap();
+        for derivatives in [Derivatives::Quad, Derivatives::Analytic] {
+            for (filter, view) in [
+                (Filter::Trilinear, View::Color),
+                (Filter::Bilinear, View::Color),
+                (Filter::Anisotropic(16), View::Color),
+                (Filter::Ewa(16), View::Color),
+                (Filter::Trilinear, View::MipLevelContinuous),
+            ] {
+                let opts = RenderOptions {
+                    derivatives,
+                    view,
+                    ..RenderOptions::new(67, 45, filter.sampler())
+                };
+                let quads = scene.frame(&opts).unwrap().render();
+                // The same frame as `Scene::frame` builds, with the per-fragment program.
+                let transform = match scene.projection {
+                    Projection::Camera(c) => c.view_projection(67.0 / 45.0),
+                    Projection::Clip => Mat4::IDENTITY,
+                };
+                let program = TexturedProgram {
+                    transform,
+                    texture: scene.texture.clone(),
+                    sampler: SamplerDescriptor {
+                        address_mode_u: scene.address_modes.0,
+                        address_mode_v: scene.address_modes.1,
+                        ..opts.sampler
+                    },
+                    view,
+                };
+                let mut frame = Frame::new(RenderSettings {
+                    derivatives,
+                    ..RenderSettings::new(67, 45)
+                })
+                .unwrap();
+                frame.clear(scene.clear_color_linear());
+                let state = DrawState {
+                    depth_test: true,
+                    ..DrawState::default()
+                };
+                frame
+                    .draw(scene.mesh.clone(), Arc::new(PerFragment(program)), state)
+                    .unwrap();
+                let lanes = frame.render();
+                assert!(
+                    quads == lanes,
+                    "{filter:?} {view:?} {derivatives:?}: quad shading differs"
+                );
+                assert!(quads.texels.iter().any(|&t| t > 0));
+            }
+        }
+    }
+}
