@@ -29,7 +29,7 @@ impl std::str::FromStr for ColorSpace {
     }
 }
 
-/// sRGB electro-optical transfer function: encoded value in [0,1] to linear light.
+/// sRGB electro-optical transfer function: encoded value in `[0, 1]` to linear light.
 pub fn srgb_to_linear(c: f32) -> f32 {
     if c <= 0.04045 {
         c / 12.92
@@ -38,7 +38,7 @@ pub fn srgb_to_linear(c: f32) -> f32 {
     }
 }
 
-/// Inverse of [`srgb_to_linear`]; input is clamped to [0,1].
+/// Inverse of [`srgb_to_linear`]; input is clamped to `[0, 1]`.
 pub fn linear_to_srgb(c: f32) -> f32 {
     let c = c.clamp(0.0, 1.0);
     if c <= 0.0031308 {

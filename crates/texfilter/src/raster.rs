@@ -22,7 +22,7 @@ pub const MAX_WINDOW_COORD: f32 = 131072.0;
 /// positive, edge function coefficients, and per-vertex attributes for interpolation.
 #[derive(Clone, Debug)]
 pub struct SetupTriangle {
-    /// Edge i (opposite vertex i): w_i(P) = a[i] * P.x + b[i] * P.y + c[i], P in fixed point.
+    /// Edge i (opposite vertex i): `w_i(P) = a[i] * P.x + b[i] * P.y + c[i]`, P in fixed point.
     pub a: [i64; 3],
     /// See `a`.
     pub b: [i64; 3],

@@ -49,7 +49,7 @@ pub enum MipmapFilter {
     Linear,
 }
 
-/// What happens to texture coordinates outside [0,1] (wgpu's `AddressMode`).
+/// What happens to texture coordinates outside `[0, 1]` (wgpu's `AddressMode`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum AddressMode {
