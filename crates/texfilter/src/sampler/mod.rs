@@ -3,9 +3,9 @@
 //!
 //! The lookup reads like the math (pbrt-v4's `MIPMap::Filter` is the model):
 //! footprint -> scale factors -> level of detail -> dispatch to the filter. The per-level
-//! helpers (texel with address modes, bilinear, EWA) live in [`level`] and [`ewa`].
+//! helpers (texel with address modes, bilinear, EWA) live in its private modules `level` and `ewa`.
 //!
-//! Conventions (DESIGN.md): uv in [0,1] maps to the image, (0,0) at the top-left texel's
+//! Conventions (DESIGN.md): uv in `[0, 1]` maps to the image, (0,0) at the top-left texel's
 //! corner; the LOD rules follow the Vulkan "Texel Filtering" section; anisotropic filtering
 //! follows EXT_texture_filter_anisotropic; EWA follows Heckbert as pbrt does it.
 
