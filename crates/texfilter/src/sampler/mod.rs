@@ -246,6 +246,9 @@ fn sample_quad_raw<F: TexelRead>(
         let fixed = LevelChoice::single(0, FilterMode::Linear, 0.0);
         return sample_quad_levels(texture, f, sampler, footprints, mask, [fixed; 4]);
     }
+    if anisotropic && !sampler.ewa {
+        return sample_quad_anisotropic(texture, f, sampler, footprints, mask);
+    }
     let isotropic = !sampler.ewa
         && sampler.lod_formula == LodFormula::Length
         && !anisotropic
@@ -500,6 +503,17 @@ fn sample_anisotropic<F: TexelRead>(
     footprint: &Footprint,
 ) -> Sample {
     let probes = anisotropic_probes(texture, sampler, footprint);
+    sample_probes(texture, f, sampler, &probes)
+}
+
+/// The probes' lookups, equally weighted.
+#[inline(always)]
+fn sample_probes<F: TexelRead>(
+    texture: &Texture,
+    f: F,
+    sampler: &SamplerDescriptor,
+    probes: &AnisotropicProbes,
+) -> Sample {
     // Every probe reads the same levels: choose them once.
     let levels = LevelChoice::new(texture, sampler, probes.lambda);
     if levels.filter == FilterMode::Linear && simd::applies(texture, sampler) {
@@ -577,6 +591,22 @@ pub fn anisotropic_probes(
         (footprint.duv_dx * size).length(),
         (footprint.duv_dy * size).length(),
     );
+    let (probes, rho) = probes_from_lengths(sampler, footprint, px, py);
+    AnisotropicProbes {
+        lambda: level_of_detail(rho, sampler),
+        ..probes
+    }
+}
+
+/// The probes from the derivative vectors' lengths `px`, `py` in texels, and the scale
+/// factor rho whose log2 is lambda (before bias and clamps); `lambda` is left at 0.
+#[inline(always)]
+fn probes_from_lengths(
+    sampler: &SamplerDescriptor,
+    footprint: &Footprint,
+    px: f32,
+    py: f32,
+) -> (AnisotropicProbes, f32) {
     let (p_max, p_min, major) = if px >= py {
         (px, py, footprint.duv_dx)
     } else {
@@ -588,12 +618,61 @@ pub fn anisotropic_probes(
     for (p, t) in uv.iter_mut().zip(&PROBE_OFFSETS[n]).take(n) {
         *p = footprint.uv + major * *t;
     }
-    AnisotropicProbes {
+    let probes = AnisotropicProbes {
         uv,
         count: n,
-        // max(Pmin, Pmax / max_anisotropy): each probe filters at least the minor axis.
-        lambda: level_of_detail(p_max / (p_max / p_min).clamp(1.0, max_ratio), sampler),
+        lambda: 0.0,
+    };
+    // max(Pmin, Pmax / max_anisotropy): each probe filters at least the minor axis.
+    (probes, p_max / (p_max / p_min).clamp(1.0, max_ratio))
+}
+
+/// [`sample_anisotropic`] for the lanes of a quad: the derivative lengths (square roots)
+/// and the levels of detail (log2) of the four lanes computed together, then each lane's
+/// probes. The same operations lane by lane, so the same bits.
+#[inline(always)]
+fn sample_quad_anisotropic<F: TexelRead>(
+    texture: &Texture,
+    f: F,
+    sampler: &SamplerDescriptor,
+    footprints: &[Footprint; 4],
+    mask: u8,
+) -> [Sample; 4] {
+    let size = Vec2::new(texture.width() as f32, texture.height() as f32);
+    // |d * size| = sqrt(x * x + y * y), as `Vec2::length`, four lanes per vector.
+    let length = |d: [Vec2; 4]| {
+        let (x, y) = (
+            Vec4::from_array(d.map(|v| v.x * size.x)),
+            Vec4::from_array(d.map(|v| v.y * size.y)),
+        );
+        (x * x + y * y).sqrt().to_array()
+    };
+    let px = length(footprints.map(|fp| fp.duv_dx));
+    let py = length(footprints.map(|fp| fp.duv_dy));
+    let setups = lanes(|l| probes_from_lengths(sampler, &footprints[l], px[l], py[l]));
+    // Unused lanes' rho is replaced by 1, off log2's slow path.
+    let rho = lanes(|l| {
+        if mask & (1 << l) != 0 {
+            setups[l].1
+        } else {
+            1.0
+        }
+    });
+    let log_rho = lod::log2_lanes(rho);
+    let none = Sample {
+        color: Vec4::ZERO,
+        texels: 0,
+        lod: 0.0,
+    };
+    let mut out = [none; 4];
+    for l in (0..4).filter(|l| mask & (1 << l) != 0) {
+        let probes = AnisotropicProbes {
+            lambda: lod::bias_and_clamp(log_rho[l], sampler),
+            ..setups[l].0
+        };
+        out[l] = sample_probes(texture, f, sampler, &probes);
     }
+    out
 }
 
 /// `PROBE_OFFSETS[n][i]` = (i + 1)/(n + 1) - 1/2: where probe i of n lies along the major
