@@ -257,6 +257,7 @@ impl Program for TexturedProgram {
 
 impl TexturedProgram {
     /// What the view shows for a lookup's result.
+    #[inline(always)]
     fn view_color(&self, s: &Sample) -> Vec4 {
         match self.view {
             View::Color | View::Cost => s.color,
