@@ -28,8 +28,8 @@ pub(super) trait TexelRead: Copy {
     /// As [`TexelRead::load`], for every index.
     #[inline(always)]
     unsafe fn load4(&self, level: &Level, idx: [u32; 4]) -> [Vec4; 4] {
-        // SAFETY: the caller's contract.
-        let t = idx.map(|i| unsafe { self.load(level, i as usize) });
+        // SAFETY: the caller's contract. (Written out: `idx.map` stayed out of line.)
+        let t = super::lanes(|k| unsafe { self.load(level, idx[k] as usize) });
         let m = glam::Mat4::from_cols(t[0], t[1], t[2], t[3]).transpose();
         [m.x_axis, m.y_axis, m.z_axis, m.w_axis]
     }
