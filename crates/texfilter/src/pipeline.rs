@@ -218,8 +218,7 @@ pub struct QuadFragment<'a> {
 impl QuadFragment<'_> {
     /// The lanes to shade, in order.
     pub fn lanes(&self) -> impl Iterator<Item = usize> {
-        let mask = self.mask;
-        (0..4).filter(move |l| mask & (1 << l) != 0)
+        crate::sampler::lanes_in(self.mask)
     }
 
     /// Lane `l` as a single [`Fragment`] (its texel count starts at 0; add it back with

@@ -194,47 +194,68 @@ pub(super) fn ewa_sums<F: TexelRead>(
     let t0 = (st.y - e.half_height).ceil() as i32;
     let t1 = (st.y + e.half_height).floor() as i32;
     let table: &[f32; WEIGHT_TABLE_SIZE] = &WEIGHTS;
-    let mut sum = Vec4::ZERO;
-    let mut weight_sum = 0.0;
-    let mut texels = 0;
+    let mut sums = EwaSums {
+        weighted: Vec4::ZERO,
+        weight_sum: 0.0,
+        texels: 0,
+    };
     let (w, h) = (l.width() as i32, l.height() as i32);
     // Power-of-two repeat (the common case) wraps with masks; other modes per texel.
+    // (Measured: a branch-free body, or solving each row's span, was slower.)
     let masked = super::simd::applies_to_level(l, sampler);
     for it in t0..=t1 {
         let tt = it as f32 - st.y;
-        // r2 = A ss^2 + (B tt) ss + C tt^2, the row's terms once.
-        let (row_b, row_c) = (e.b * tt, e.c * tt * tt);
+        let row = RowTerms {
+            s0,
+            s1,
+            st_x: st.x,
+            b: e.b * tt,
+            c: e.c * tt * tt,
+        };
         if masked {
-            // (Measured: a branch-free body, or solving each row's span, was slower.)
-            let row = (it & (h - 1)) as usize * w as usize;
-            for is in s0..=s1 {
-                let ss = is as f32 - st.x;
-                let r2 = e.a * ss * ss + row_b * ss + row_c;
-                if r2 < 1.0 {
-                    let wt = weight(table, r2);
-                    // SAFETY: masked coordinates lie in the level.
-                    let t = unsafe { f.load(l, row + (is & (w - 1)) as usize) };
-                    sum += t * wt;
-                    weight_sum += wt;
-                    texels += 1;
-                }
-            }
+            let start = (it & (h - 1)) as usize * w as usize;
+            // SAFETY: masked coordinates lie in the level.
+            row.add(&mut sums, &e, table, |is| unsafe {
+                f.load(l, start + (is & (w - 1)) as usize)
+            });
         } else {
-            for is in s0..=s1 {
-                let ss = is as f32 - st.x;
-                let r2 = e.a * ss * ss + row_b * ss + row_c;
-                if r2 < 1.0 {
-                    let wt = weight(table, r2);
-                    sum += level::fetch_raw(l, f, sampler, is, it) * wt;
-                    weight_sum += wt;
-                    texels += 1;
-                }
-            }
+            row.add(&mut sums, &e, table, |is| {
+                level::fetch_raw(l, f, sampler, is, it)
+            });
         }
     }
-    EwaSums {
-        weighted: sum,
-        weight_sum,
-        texels,
+    sums
+}
+
+/// One row of the ellipse's bounding box: texel columns `s0..=s1`, and the row's terms of
+/// r2 = A ss^2 + (B tt) ss + C tt^2 worked out once.
+struct RowTerms {
+    s0: i32,
+    s1: i32,
+    st_x: f32,
+    b: f32,
+    c: f32,
+}
+
+impl RowTerms {
+    /// Adds the row's texels inside the ellipse, fetched by `texel(column)`, to `sums`.
+    #[inline(always)]
+    fn add(
+        &self,
+        sums: &mut EwaSums,
+        e: &Ellipse,
+        table: &[f32; WEIGHT_TABLE_SIZE],
+        texel: impl Fn(i32) -> Vec4,
+    ) {
+        for is in self.s0..=self.s1 {
+            let ss = is as f32 - self.st_x;
+            let r2 = e.a * ss * ss + self.b * ss + self.c;
+            if r2 < 1.0 {
+                let wt = weight(table, r2);
+                sums.weighted += texel(is) * wt;
+                sums.weight_sum += wt;
+                sums.texels += 1;
+            }
+        }
     }
 }

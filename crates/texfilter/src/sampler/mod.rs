@@ -230,13 +230,7 @@ fn sample_quad_raw<F: TexelRead>(
     footprints: &[Footprint; 4],
     mask: u8,
 ) -> [Sample; 4] {
-    let none = Sample {
-        color: Vec4::ZERO,
-        texels: 0,
-        lod: 0.0,
-    };
-    let mut out = [none; 4];
-    let covered = (0..4).filter(|l| mask & (1 << l) != 0);
+    let mut out = [NO_SAMPLE; 4];
     let anisotropic = sampler.anisotropy_clamp > 1 && sampler.mipmap_filter != MipmapFilter::None;
     let no_level_choice =
         sampler.mipmap_filter == MipmapFilter::None && sampler.mag_filter == sampler.min_filter;
@@ -254,7 +248,7 @@ fn sample_quad_raw<F: TexelRead>(
         && !anisotropic
         && !no_level_choice;
     if !isotropic {
-        for l in covered {
+        for l in lanes_in(mask) {
             out[l] = sample_raw(texture, f, sampler, &footprints[l]);
         }
         return out;
@@ -276,7 +270,7 @@ fn sample_quad_raw<F: TexelRead>(
     if vector {
         return sample_quad_levels(texture, f, sampler, footprints, mask, choices);
     }
-    for l in covered {
+    for l in lanes_in(mask) {
         out[l] = choices[l].sample(texture, f, sampler, footprints[l].uv);
     }
     out
@@ -294,19 +288,14 @@ fn sample_quad_levels<F: TexelRead>(
     mask: u8,
     choices: [LevelChoice; 4],
 ) -> [Sample; 4] {
-    let none = Sample {
-        color: Vec4::ZERO,
-        texels: 0,
-        lod: 0.0,
-    };
-    let mut out = [none; 4];
-    let first = (0..4).find(|l| mask & (1 << l) != 0).unwrap_or(0);
+    let mut out = [NO_SAMPLE; 4];
+    let first = lanes_in(mask).next().unwrap_or(0);
     let hi = choices[first].hi;
     let uniform = (0..4).all(|l| {
         mask & (1 << l) == 0 || (choices[l].hi == hi && choices[l].filter == FilterMode::Linear)
     });
     if !uniform {
-        for l in (0..4).filter(|l| mask & (1 << l) != 0) {
+        for l in lanes_in(mask) {
             out[l] = choices[l].sample(texture, f, sampler, footprints[l].uv);
         }
         return out;
@@ -328,7 +317,7 @@ fn sample_quad_levels<F: TexelRead>(
     } else {
         simd::colors(&c_hi)
     };
-    for l in (0..4).filter(|l| mask & (1 << l) != 0) {
+    for l in lanes_in(mask) {
         out[l] = Sample {
             color: colors[l],
             texels: if blends(l) { 8 } else { 4 },
@@ -336,6 +325,19 @@ fn sample_quad_levels<F: TexelRead>(
         };
     }
     out
+}
+
+/// What a lane outside a quad's mask returns.
+const NO_SAMPLE: Sample = Sample {
+    color: Vec4::ZERO,
+    texels: 0,
+    lod: 0.0,
+};
+
+/// The lanes whose bit is set in `mask`, in order.
+#[inline(always)]
+pub(crate) fn lanes_in(mask: u8) -> impl Iterator<Item = usize> {
+    (0..4).filter(move |l| mask & (1 << l) != 0)
 }
 
 /// `[f(0), f(1), f(2), f(3)]`, written out: `std::array::from_fn` in the per-quad paths
@@ -659,13 +661,8 @@ fn sample_quad_anisotropic<F: TexelRead>(
         }
     });
     let log_rho = lod::log2_lanes(rho);
-    let none = Sample {
-        color: Vec4::ZERO,
-        texels: 0,
-        lod: 0.0,
-    };
-    let mut out = [none; 4];
-    for l in (0..4).filter(|l| mask & (1 << l) != 0) {
+    let mut out = [NO_SAMPLE; 4];
+    for l in lanes_in(mask) {
         let probes = AnisotropicProbes {
             lambda: lod::bias_and_clamp(log_rho[l], sampler),
             ..setups[l].0

@@ -20,6 +20,22 @@ fn texture_from_fn(w: u32, h: u32, f: impl Fn(u32, u32) -> f32) -> Texture {
     )
 }
 
+/// An 8-bit texture in `space` from RGBA8 pixels, box pyramid.
+fn rgba8_texture(w: u32, h: u32, pixels: Vec<[u8; 4]>, space: ColorSpace) -> Texture {
+    Texture::from_level(
+        Level::from_rgba8(w, h, pixels, space).unwrap(),
+        space,
+        DownsampleFilter::Box,
+    )
+}
+
+/// `n` pseudo-random RGBA8 pixels: pixel i holds the bytes of i * `multiplier`.
+fn hashed_pixels(n: u32, multiplier: u32) -> Vec<[u8; 4]> {
+    (0..n)
+        .map(|i| i.wrapping_mul(multiplier).to_le_bytes())
+        .collect()
+}
+
 /// Texels 0, 1, 2, 3 along one row: values are the texel index.
 fn ramp4() -> Texture {
     texture_from_fn(4, 1, |x, _| x as f32)
@@ -619,22 +635,12 @@ fn filter_names_round_trip() {
 fn wild_footprints_never_panic() {
     // Tests build with overflow checks: NaN, infinite and huge coordinates and derivatives
     // must give some colour (possibly NaN) without panicking, under every filter and mode.
-    let pixels: Vec<[u8; 4]> = (0..16 * 8u32)
-        .map(|i| i.wrapping_mul(2654435761).to_le_bytes())
-        .collect();
+    let pixels = hashed_pixels(16 * 8, 2654435761);
     let textures = [
         texture_from_fn(5, 3, |x, y| (x + y) as f32),
         // Power-of-two 8-bit textures take the unchecked fast paths.
-        Texture::from_level(
-            Level::from_rgba8(16, 8, pixels.clone(), ColorSpace::Srgb).unwrap(),
-            ColorSpace::Srgb,
-            DownsampleFilter::Box,
-        ),
-        Texture::from_level(
-            Level::from_rgba8(16, 8, pixels, ColorSpace::Linear).unwrap(),
-            ColorSpace::Linear,
-            DownsampleFilter::Box,
-        ),
+        rgba8_texture(16, 8, pixels.clone(), ColorSpace::Srgb),
+        rgba8_texture(16, 8, pixels, ColorSpace::Linear),
     ];
     let values = [
         0.0f32,
@@ -724,16 +730,8 @@ fn quad_lookups_equal_single_lookups_bit_for_bit() {
         })
         .collect();
     let textures = [
-        Texture::from_level(
-            Level::from_rgba8(64, 64, pixels.clone(), ColorSpace::Srgb).unwrap(),
-            ColorSpace::Srgb,
-            DownsampleFilter::Box,
-        ),
-        Texture::from_level(
-            Level::from_rgba8(64, 64, pixels.clone(), ColorSpace::Linear).unwrap(),
-            ColorSpace::Linear,
-            DownsampleFilter::Box,
-        ),
+        rgba8_texture(64, 64, pixels.clone(), ColorSpace::Srgb),
+        rgba8_texture(64, 64, pixels.clone(), ColorSpace::Linear),
         texture_from_fn(64, 64, |x, y| ((x * 7 + y * 13) % 64) as f32 / 64.0),
         texture_from_fn(48, 40, |x, y| ((x * 3 + y * 5) % 11) as f32 / 11.0),
     ];
@@ -794,17 +792,7 @@ fn eight_bit_textures_filter_like_their_float_decoding() {
     // to: level 0 holds the same numbers, so magnified and level-0 lookups agree to
     // float rounding; smaller levels differ by the 8-bit rounding of each level only.
     for space in [ColorSpace::Srgb, ColorSpace::Linear] {
-        let pixels: Vec<[u8; 4]> = (0..32 * 32u32)
-            .map(|i| {
-                let v = i.wrapping_mul(2246822519).to_le_bytes();
-                [v[0], v[1], v[2], v[3]]
-            })
-            .collect();
-        let eight = Texture::from_level(
-            Level::from_rgba8(32, 32, pixels.clone(), space).unwrap(),
-            space,
-            DownsampleFilter::Box,
-        );
+        let eight = rgba8_texture(32, 32, hashed_pixels(32 * 32, 2246822519), space);
         let float = Texture::from_level(
             Level::new(32, 32, eight.level(0).texels()).unwrap(),
             space,
@@ -838,20 +826,10 @@ fn repeat_fast_paths_equal_the_general_path_inside_the_texture() {
     // quads side by side, EWA rows by mask); ClampToEdge takes the general one. Footprints
     // whose texels all lie inside the image read the same texels under both modes, so the
     // results must be the same bits, lookup by lookup and quad by quad.
-    let pixels: Vec<[u8; 4]> = (0..64 * 64u32)
-        .map(|i| i.wrapping_mul(2246822519).to_le_bytes())
-        .collect();
+    let pixels = hashed_pixels(64 * 64, 2246822519);
     let textures = [
-        Texture::from_level(
-            Level::from_rgba8(64, 64, pixels.clone(), ColorSpace::Srgb).unwrap(),
-            ColorSpace::Srgb,
-            DownsampleFilter::Box,
-        ),
-        Texture::from_level(
-            Level::from_rgba8(64, 64, pixels, ColorSpace::Linear).unwrap(),
-            ColorSpace::Linear,
-            DownsampleFilter::Box,
-        ),
+        rgba8_texture(64, 64, pixels.clone(), ColorSpace::Srgb),
+        rgba8_texture(64, 64, pixels, ColorSpace::Linear),
         texture_from_fn(64, 32, |x, y| ((x * 5 + y * 3) % 17) as f32 / 17.0),
     ];
     let mut compared = 0;
@@ -938,14 +916,7 @@ fn quads_of_neighbouring_pixels_equal_single_lookups_bit_for_bit() {
     // As `quad_lookups_equal_single_lookups_bit_for_bit`, with the footprints a quad really
     // has (same derivatives, uv one pixel apart), so the side-by-side paths run with lanes
     // blending at different weights; plus lanes with NaN and infinite coordinates.
-    let pixels: Vec<[u8; 4]> = (0..64 * 64u32)
-        .map(|i| i.wrapping_mul(2246822519).to_le_bytes())
-        .collect();
-    let tex = Texture::from_level(
-        Level::from_rgba8(64, 64, pixels, ColorSpace::Srgb).unwrap(),
-        ColorSpace::Srgb,
-        DownsampleFilter::Box,
-    );
+    let tex = rgba8_texture(64, 64, hashed_pixels(64 * 64, 2246822519), ColorSpace::Srgb);
     let bits = |s: Sample| {
         (
             s.color.to_array().map(f32::to_bits),

@@ -308,6 +308,16 @@ impl RenderOptions {
 impl Scene {
     /// The frame that renders this scene with `opts` (not yet rendered).
     pub fn frame(&self, opts: &RenderOptions) -> Result<Frame> {
+        self.frame_with(opts, |program| Arc::new(program))
+    }
+
+    /// [`Scene::frame`] with the scenes' program handed to `wrap` (tests shade it other
+    /// ways).
+    fn frame_with(
+        &self,
+        opts: &RenderOptions,
+        wrap: impl FnOnce(TexturedProgram) -> Arc<dyn Program>,
+    ) -> Result<Frame> {
         opts.sampler.validate()?;
         let settings = RenderSettings {
             width: opts.width,
@@ -340,7 +350,7 @@ impl Scene {
             depth_test: true,
             ..DrawState::default()
         };
-        frame.draw(self.mesh.clone(), Arc::new(program), state)?;
+        frame.draw(self.mesh.clone(), wrap(program), state)?;
         Ok(frame)
     }
 
@@ -422,35 +432,10 @@ mod tests {
                     ..RenderOptions::new(67, 45, filter.sampler())
                 };
                 let quads = scene.frame(&opts).unwrap().render();
-                // The same frame as `Scene::frame` builds, with the per-fragment program.
-                let transform = match scene.projection {
-                    Projection::Camera(c) => c.view_projection(67.0 / 45.0),
-                    Projection::Clip => Mat4::IDENTITY,
-                };
-                let program = TexturedProgram {
-                    transform,
-                    texture: scene.texture.clone(),
-                    sampler: SamplerDescriptor {
-                        address_mode_u: scene.address_modes.0,
-                        address_mode_v: scene.address_modes.1,
-                        ..opts.sampler
-                    },
-                    view,
-                };
-                let mut frame = Frame::new(RenderSettings {
-                    derivatives,
-                    ..RenderSettings::new(67, 45)
-                })
-                .unwrap();
-                frame.clear(scene.clear_color_linear());
-                let state = DrawState {
-                    depth_test: true,
-                    ..DrawState::default()
-                };
-                frame
-                    .draw(scene.mesh.clone(), Arc::new(PerFragment(program)), state)
-                    .unwrap();
-                let lanes = frame.render();
+                let lanes = scene
+                    .frame_with(&opts, |program| Arc::new(PerFragment(program)))
+                    .unwrap()
+                    .render();
                 assert!(
                     quads == lanes,
                     "{filter:?} {view:?} {derivatives:?}: quad shading differs"
