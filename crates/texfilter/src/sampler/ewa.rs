@@ -10,6 +10,7 @@
 use std::sync::LazyLock;
 
 use glam::{Vec2, Vec4};
+use wide::{f32x8, i32x8, CmpGt, CmpLt};
 
 use super::format::TexelRead;
 use super::{level, FilterMode, Footprint, Sample, SamplerDescriptor};
@@ -28,16 +29,6 @@ static WEIGHTS: LazyLock<[f32; WEIGHT_TABLE_SIZE]> = LazyLock::new(|| {
         (-ALPHA * r2).exp() - (-ALPHA).exp()
     })
 });
-
-/// The Gaussian weight at squared ellipse radius `r2` (r2 < 1 inside), from `table`
-/// (pass `&WEIGHTS` once per loop: each access of the lazy static checks its state).
-#[inline(always)]
-fn weight(table: &[f32; WEIGHT_TABLE_SIZE], r2: f32) -> f32 {
-    // r2 is in [0, 1) up to rounding: the clamp keeps the index in the table.
-    let i = ((r2 * WEIGHT_TABLE_SIZE as f32) as i32).clamp(0, WEIGHT_TABLE_SIZE as i32 - 1);
-    // SAFETY: clamped to the table.
-    unsafe { *table.get_unchecked(i as usize) }
-}
 
 /// EWA lookup; magnification (the major axis within one texel) falls back to the sampler's
 /// magnification filter.
@@ -116,8 +107,7 @@ pub(super) struct Ellipse {
     pub a: f32,
     pub b: f32,
     pub c: f32,
-    /// Half extents of the bounding box, in texels.
-    pub half_width: f32,
+    /// Half the height of the bounding box, in texels.
     pub half_height: f32,
 }
 
@@ -133,7 +123,6 @@ pub(super) fn ellipse(axis0: Vec2, axis1: Vec2) -> Ellipse {
         a,
         b,
         c,
-        half_width: 2.0 * (c / det).sqrt(),
         half_height: 2.0 * (a / det).sqrt(),
     }
 }
@@ -189,73 +178,171 @@ pub(super) fn ewa_sums<F: TexelRead>(
         axis1 *= cap / longest;
     }
     let e = ellipse(axis0, axis1);
-    let s0 = (st.x - e.half_width).ceil() as i32;
-    let s1 = (st.x + e.half_width).floor() as i32;
-    let t0 = (st.y - e.half_height).ceil() as i32;
-    let t1 = (st.y + e.half_height).floor() as i32;
+    let walk = Walk::new(&e, st);
     let table: &[f32; WEIGHT_TABLE_SIZE] = &WEIGHTS;
-    let mut sums = EwaSums {
-        weighted: Vec4::ZERO,
-        weight_sum: 0.0,
-        texels: 0,
-    };
-    let (w, h) = (l.width() as i32, l.height() as i32);
     // Power-of-two repeat (the common case) wraps with masks; other modes per texel.
-    // (Measured: a branch-free body, or solving each row's span, was slower.)
-    let masked = super::simd::applies_to_level(l, sampler);
-    for it in t0..=t1 {
-        let tt = it as f32 - st.y;
-        let row = RowTerms {
-            s0,
-            s1,
-            st_x: st.x,
-            b: e.b * tt,
-            c: e.c * tt * tt,
-        };
-        if masked {
-            let start = (it & (h - 1)) as usize * w as usize;
+    if super::simd::applies_to_level(l, sampler) {
+        let (x_mask, y_mask) = (
+            i32x8::splat(l.width() as i32 - 1),
+            i32x8::splat(l.height() as i32 - 1),
+        );
+        let shift = l.width().trailing_zeros() as i32;
+        walk.sums(&e, st, table, |s, t, inside| {
+            let idx = ((t & y_mask) << shift) | (s & x_mask);
             // SAFETY: masked coordinates lie in the level.
-            row.add(&mut sums, &e, table, |is| unsafe {
-                f.load(l, start + (is & (w - 1)) as usize)
-            });
-        } else {
-            row.add(&mut sums, &e, table, |is| {
-                level::fetch_raw(l, f, sampler, is, it)
-            });
+            let texels = unsafe { f.load8(l, idx.to_array().map(|i| i as u32)) };
+            texels.map(|c| inside.blend(c, f32x8::ZERO))
+        })
+    } else {
+        walk.sums(&e, st, table, |s, t, inside| {
+            let (s, t, inside) = (s.to_array(), t.to_array(), inside.move_mask());
+            let mut texels = [[0.0f32; 8]; 4];
+            for k in (0..8).filter(|k| inside & (1 << k) != 0) {
+                let texel = level::fetch_raw(l, f, sampler, s[k], t[k]);
+                for (c, channel) in texels.iter_mut().enumerate() {
+                    channel[k] = texel[c];
+                }
+            }
+            texels.map(f32x8::from)
+        })
+    }
+}
+
+/// The texels the ellipse may cover, walked eight at a time: the rows of its bounding box,
+/// and in each row the columns of the widest chord, centred on the row's chord (a box
+/// sheared along the ellipse, so a tilted ellipse wastes few lanes).
+///
+/// Why eight lanes: one texel at a time spent most of its time on the unpredictable
+/// "inside the ellipse?" branch (two mispredictions a row) and on one long chain of
+/// additions; eight lanes with the outside ones weighted zero have neither.
+struct Walk {
+    /// First row, and the number of rows and of columns per row.
+    t0: i32,
+    rows: i32,
+    columns: i32,
+    /// Row `t`'s first column is `ceil(st.x - shear * (t - st.y) - half_chord)`.
+    shear: f32,
+    half_chord: f32,
+}
+
+impl Walk {
+    fn new(e: &Ellipse, st: Vec2) -> Walk {
+        // Row tt's chord: A (ss + B tt / 2A)^2 < 1 - (C - B^2 / 4A) tt^2, so its centre is
+        // at ss = -(B / 2A) tt and its half length at most 1 / sqrt(A).
+        // (Widened by a hair so that rounding in the start column cannot drop a texel.)
+        let half_chord = 1.0 / e.a.sqrt() + 1e-3;
+        let t0 = (st.y - e.half_height).ceil() as i32;
+        let t1 = (st.y + e.half_height).floor() as i32;
+        Walk {
+            t0,
+            rows: (t1 as i64 - t0 as i64 + 1).clamp(0, i32::MAX as i64) as i32,
+            // An interval of length 2h holds at most floor(2h) + 1 integers.
+            columns: (2.0 * half_chord) as i32 + 1,
+            shear: e.b / (2.0 * e.a),
+            half_chord,
         }
     }
-    sums
-}
 
-/// One row of the ellipse's bounding box: texel columns `s0..=s1`, and the row's terms of
-/// r2 = A ss^2 + (B tt) ss + C tt^2 worked out once.
-struct RowTerms {
-    s0: i32,
-    s1: i32,
-    st_x: f32,
-    b: f32,
-    c: f32,
-}
-
-impl RowTerms {
-    /// Adds the row's texels inside the ellipse, fetched by `texel(column)`, to `sums`.
+    /// The weighted sums over the texels inside the ellipse; `texels(s, t, inside)` fetches
+    /// eight texels (raw, SoA), zero in the lanes outside.
     #[inline(always)]
-    fn add(
+    fn sums(
         &self,
-        sums: &mut EwaSums,
         e: &Ellipse,
+        st: Vec2,
         table: &[f32; WEIGHT_TABLE_SIZE],
-        texel: impl Fn(i32) -> Vec4,
-    ) {
-        for is in self.s0..=self.s1 {
-            let ss = is as f32 - self.st_x;
-            let r2 = e.a * ss * ss + self.b * ss + self.c;
-            if r2 < 1.0 {
-                let wt = weight(table, r2);
-                sums.weighted += texel(is) * wt;
-                sums.weight_sum += wt;
-                sums.texels += 1;
+        texels: impl Fn(i32x8, i32x8, f32x8) -> [f32x8; 4],
+    ) -> EwaSums {
+        // Lane k starts at texel k of the walk (row-major) and steps by 8 texels.
+        let (mut row, mut column) = ([0i32; 8], [0i32; 8]);
+        let (mut r, mut c) = (0, 0);
+        for k in 0..8 {
+            (row[k], column[k]) = (r, c);
+            c += 1;
+            if c == self.columns {
+                (r, c) = (r + 1, 0);
             }
         }
+        let (step_row, step_column) = (i32x8::splat(r), i32x8::splat(c));
+        let (mut row, mut column) = (i32x8::from(row), i32x8::from(column));
+        let columns = i32x8::splat(self.columns);
+        let last_column = i32x8::splat(self.columns - 1);
+        let rows = f32x8::splat(self.rows as f32);
+        let (a, b, c) = (f32x8::splat(e.a), f32x8::splat(e.b), f32x8::splat(e.c));
+        let (st_x, st_y) = (f32x8::splat(st.x), f32x8::splat(st.y));
+        let shear = f32x8::splat(self.shear);
+        let left = f32x8::splat(st.x - self.half_chord);
+        let mut weighted = [f32x8::ZERO; 4];
+        let mut weight_sum = f32x8::ZERO;
+        let mut count = 0;
+        let total = self.rows as i64 * self.columns as i64;
+        for _ in 0..(total + 7) / 8 {
+            let t = i32x8::splat(self.t0) + row;
+            let tt = f32x8::from_i32x8(t) - st_y;
+            // Clamped so that the conversion is defined for any input (NaN included).
+            let first = (left - shear * tt)
+                .ceil()
+                .fast_max(f32x8::splat(-LIMIT))
+                .fast_min(f32x8::splat(LIMIT));
+            let s = first.fast_trunc_int() + column;
+            let ss = f32x8::from_i32x8(s) - st_x;
+            let r2 = a * ss * ss + b * tt * ss + c * tt * tt;
+            let inside = r2.cmp_lt(f32x8::ONE) & f32x8::from_i32x8(row).cmp_lt(rows);
+            let lanes_in = inside.move_mask();
+            if lanes_in != 0 {
+                let w = inside.blend(weights(table, r2), f32x8::ZERO);
+                let texel = texels(s, t, inside);
+                for (sum, channel) in weighted.iter_mut().zip(texel) {
+                    *sum += w * channel;
+                }
+                weight_sum += w;
+                count += lanes_in.count_ones();
+            }
+            // Step 8 texels on: the column wraps into the next row at most once.
+            column += step_column;
+            row += step_row;
+            let wrapped = column.cmp_gt(last_column);
+            column -= columns & wrapped;
+            row -= wrapped; // true lanes are -1
+        }
+        EwaSums {
+            weighted: Vec4::from_array(weighted.map(sum_lanes)),
+            weight_sum: sum_lanes(weight_sum),
+            texels: count,
+        }
     }
+}
+
+/// Column limit for the float-to-int conversion: far beyond any level, inside i32.
+const LIMIT: f32 = (1 << 30) as f32;
+
+/// The table's weights at eight squared radii (any value in lanes outside the ellipse).
+#[inline(always)]
+fn weights(table: &[f32; WEIGHT_TABLE_SIZE], r2: f32x8) -> f32x8 {
+    // Inside, r2 is in [0, 1) up to rounding; the clamp keeps every lane in the table.
+    let i = (r2 * f32x8::splat(WEIGHT_TABLE_SIZE as f32))
+        .fast_trunc_int()
+        .max(i32x8::ZERO)
+        .min(i32x8::splat(WEIGHT_TABLE_SIZE as i32 - 1));
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    // SAFETY: AVX2 is enabled at compile time; the lanes are clamped to the table, and the
+    // wide and arch vector types have the same size.
+    unsafe {
+        use std::arch::x86_64::{__m256i, _mm256_i32gather_ps};
+        let i: __m256i = std::mem::transmute(i);
+        std::mem::transmute(_mm256_i32gather_ps::<4>(table.as_ptr(), i))
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
+    // SAFETY: clamped to the table.
+    f32x8::from(
+        i.to_array()
+            .map(|i| unsafe { *table.get_unchecked(i as usize) }),
+    )
+}
+
+/// The eight lanes' sum, in a fixed order (the same on every target).
+#[inline(always)]
+fn sum_lanes(v: f32x8) -> f32 {
+    let l = v.to_array();
+    ((l[0] + l[1]) + (l[2] + l[3])) + ((l[4] + l[5]) + (l[6] + l[7]))
 }

@@ -8,6 +8,7 @@
 //! which must be decoded to linear before they are averaged (the table gives 0..1).
 
 use glam::Vec4;
+use wide::{f32x8, i32x8};
 
 use crate::texture::{Level, TexelFormat};
 
@@ -32,6 +33,17 @@ pub(super) trait TexelRead: Copy {
         let t = super::lanes(|k| unsafe { self.load(level, idx[k] as usize) });
         let m = glam::Mat4::from_cols(t[0], t[1], t[2], t[3]).transpose();
         [m.x_axis, m.y_axis, m.z_axis, m.w_axis]
+    }
+    /// Eight texels at once in SoA form (`[r, g, b, a]`, lane i from `idx[i]`), raw: the
+    /// EWA walk's eight lanes.
+    ///
+    /// # Safety
+    /// As [`TexelRead::load`], for every index.
+    #[inline(always)]
+    unsafe fn load8(&self, level: &Level, idx: [u32; 8]) -> [f32x8; 4] {
+        // SAFETY: the caller's contract.
+        let t: [Vec4; 8] = std::array::from_fn(|k| unsafe { self.load(level, idx[k] as usize) });
+        super::lanes(|c| f32x8::from(std::array::from_fn::<f32, 8, _>(|k| t[k][c])))
     }
     /// Raw units to linear (applied to a finished weighted sum).
     fn finish(&self, raw: Vec4) -> Vec4;
@@ -69,7 +81,52 @@ fn bytes_to_vec4(p: [u8; 4]) -> Vec4 {
     }
 }
 
+/// Eight RGBA8 words (`r` in the low byte) to four channels of 0..255 floats.
+#[inline(always)]
+fn words_to_soa(words: [u32; 8]) -> [f32x8; 4] {
+    let w = i32x8::from(words.map(|p| p as i32));
+    let byte = i32x8::splat(255);
+    [
+        f32x8::from_i32x8(w & byte),
+        f32x8::from_i32x8((w >> 8) & byte),
+        f32x8::from_i32x8((w >> 16) & byte),
+        f32x8::from_i32x8((w >> 24) & byte),
+    ]
+}
+
+/// The RGBA8 words at `idx` of an 8-bit level.
+///
+/// # Safety
+/// Every index below the level's texel count.
+#[inline(always)]
+unsafe fn load_words8(level: &Level, idx: [u32; 8]) -> [u32; 8] {
+    let texels = level.rgba8_texels();
+    debug_assert!(idx.iter().all(|&i| (i as usize) < texels.len()));
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    {
+        use std::arch::x86_64::{__m256i, _mm256_i32gather_epi32};
+        // SAFETY: AVX2 is enabled at compile time; in range (the caller's contract), and
+        // [u32; 8] and __m256i have the same size.
+        unsafe {
+            let v: __m256i = std::mem::transmute(idx);
+            std::mem::transmute(_mm256_i32gather_epi32::<4>(
+                texels.as_ptr() as *const i32,
+                v,
+            ))
+        }
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
+    // SAFETY: in range (the caller's contract).
+    idx.map(|i| u32::from_le_bytes(unsafe { *texels.get_unchecked(i as usize) }))
+}
+
 impl TexelRead for Unorm8 {
+    #[inline(always)]
+    unsafe fn load8(&self, level: &Level, idx: [u32; 8]) -> [f32x8; 4] {
+        debug_assert_eq!(level.format(), TexelFormat::Rgba8Unorm);
+        // SAFETY: the caller's contract.
+        words_to_soa(unsafe { load_words8(level, idx) })
+    }
     #[inline(always)]
     unsafe fn load4(&self, level: &Level, idx: [u32; 4]) -> [Vec4; 4] {
         debug_assert_eq!(level.format(), TexelFormat::Rgba8Unorm);

@@ -543,6 +543,76 @@ fn ewa_weights_integrate_to_the_gaussian_over_the_ellipse() {
 }
 
 #[test]
+fn ewa_walk_visits_every_texel_inside_the_ellipse() {
+    // Brute force over a box wider than any ellipse here: every texel centre with
+    // r2 < 1 weighted by the table rule (exp(-2 r2) - exp(-2) at r2 rounded down to a
+    // multiple of 1/128, the table built at i/127). The walk must find the same texels,
+    // and the same sums up to the order of the additions.
+    let (w, h) = (64u32, 64u32);
+    let t = rgba8_texture(
+        w,
+        h,
+        hashed_pixels(w * h, 2_654_435_761),
+        ColorSpace::Linear,
+    );
+    let s = Filter::Ewa(16).sampler();
+    let l = t.level(0);
+    let table_weight = |r2: f32| {
+        let i = ((r2 * 128.0) as i32).clamp(0, 127) as f32;
+        (-2.0 * i / 127.0).exp() - (-2.0f32).exp()
+    };
+    for i in 0..400u32 {
+        let k = i as f32;
+        let uv = Vec2::new((k * 0.618_034).fract(), (k * 0.414_214).fract());
+        let angle = k * 0.37;
+        let (major_len, minor_len) = (
+            1.0 + (k * 0.29).fract() * 20.0,
+            0.2 + (k * 0.71).fract() * 3.0,
+        );
+        let major = Vec2::new(angle.cos(), angle.sin()) * major_len;
+        let minor = Vec2::new(-angle.sin(), angle.cos()) * minor_len;
+        let got = ewa::ewa_sums(
+            l,
+            format::Unorm8,
+            &s,
+            uv,
+            major / w as f32,
+            minor / h as f32,
+        );
+        let e = ewa::ellipse(major, minor);
+        let st = uv * Vec2::new(w as f32, h as f32) - Vec2::splat(0.5);
+        let (mut weighted, mut weight_sum, mut texels) = (Vec4::ZERO, 0.0f32, 0u32);
+        let (cx, cy) = (st.x.floor() as i32, st.y.floor() as i32);
+        for y in cy - 40..=cy + 40 {
+            for x in cx - 40..=cx + 40 {
+                let (ss, tt) = (x as f32 - st.x, y as f32 - st.y);
+                let r2 = e.a * ss * ss + e.b * tt * ss + e.c * tt * tt;
+                if r2 < 1.0 {
+                    let p = l.rgba8_texels()[(y.rem_euclid(h as i32) as u32 * w
+                        + x.rem_euclid(w as i32) as u32)
+                        as usize];
+                    let texel = Vec4::from_array(p.map(|c| c as f32));
+                    let wt = table_weight(r2);
+                    weighted += texel * wt;
+                    weight_sum += wt;
+                    texels += 1;
+                }
+            }
+        }
+        assert_eq!(got.texels, texels, "case {i}: {e:?}");
+        assert!(
+            (got.weight_sum - weight_sum).abs() <= 1e-4 * weight_sum,
+            "case {i}"
+        );
+        assert!(
+            (got.weighted - weighted).abs().max_element() <= 1e-4 * weighted.max_element(),
+            "case {i}: {} vs {weighted}",
+            got.weighted
+        );
+    }
+}
+
+#[test]
 fn ewa_eccentricity_clamp_bounds_the_texels_fetched() {
     let t = Texture::checker_default_in(ColorSpace::Linear);
     let s = Filter::Ewa(16).sampler();
