@@ -190,8 +190,7 @@ pub(super) fn ewa_sums<F: TexelRead>(
         walk.sums(&e, st, table, |s, t, inside| {
             let idx = ((t & y_mask) << shift) | (s & x_mask);
             // SAFETY: masked coordinates lie in the level.
-            let texels = unsafe { f.load8(l, idx.to_array().map(|i| i as u32)) };
-            texels.map(|c| inside.blend(c, f32x8::ZERO))
+            unsafe { f.load8(l, idx.to_array().map(|i| i as u32), inside) }
         })
     } else {
         walk.sums(&e, st, table, |s, t, inside| {
@@ -253,21 +252,20 @@ impl Walk {
         table: &[f32; WEIGHT_TABLE_SIZE],
         texels: impl Fn(i32x8, i32x8, f32x8) -> [f32x8; 4],
     ) -> EwaSums {
-        // Lane k starts at texel k of the walk (row-major) and steps by 8 texels.
-        let (mut row, mut column) = ([0i32; 8], [0i32; 8]);
-        let (mut r, mut c) = (0, 0);
-        for k in 0..8 {
-            (row[k], column[k]) = (r, c);
-            c += 1;
-            if c == self.columns {
-                (r, c) = (r + 1, 0);
-            }
-        }
-        let (step_row, step_column) = (i32x8::splat(r), i32x8::splat(c));
-        let (mut row, mut column) = (i32x8::from(row), i32x8::from(column));
+        // Lane k starts at texel k of the walk (row-major): row k / columns, column
+        // k % columns (in floats: exact for these small integers), and steps 8 texels on.
+        let columns_f = self.columns as f32;
+        let k = f32x8::from([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
+        let row_f = ((k + f32x8::splat(0.5)) / f32x8::splat(columns_f)).floor();
+        let mut row = row_f.fast_trunc_int();
+        let mut column = (k - row_f * f32x8::splat(columns_f)).fast_trunc_int();
+        let step_row = (8.5 / columns_f).floor() as i32;
+        let (step_row, step_column) = (
+            i32x8::splat(step_row),
+            i32x8::splat(8 - step_row * self.columns),
+        );
         let columns = i32x8::splat(self.columns);
         let last_column = i32x8::splat(self.columns - 1);
-        let rows = f32x8::splat(self.rows as f32);
         let (a, b, c) = (f32x8::splat(e.a), f32x8::splat(e.b), f32x8::splat(e.c));
         let (st_x, st_y) = (f32x8::splat(st.x), f32x8::splat(st.y));
         let shear = f32x8::splat(self.shear);
@@ -287,10 +285,12 @@ impl Walk {
             let s = first.fast_trunc_int() + column;
             let ss = f32x8::from_i32x8(s) - st_x;
             let r2 = a * ss * ss + b * tt * ss + c * tt * tt;
-            let inside = r2.cmp_lt(f32x8::ONE) & f32x8::from_i32x8(row).cmp_lt(rows);
+            // (Lanes past the last row are beyond the box, outside the ellipse up to
+            // rounding: tested like the others, and counted if found inside.)
+            let inside = r2.cmp_lt(f32x8::ONE);
             let lanes_in = inside.move_mask();
             if lanes_in != 0 {
-                let w = inside.blend(weights(table, r2), f32x8::ZERO);
+                let w = weights(table, r2, inside);
                 let texel = texels(s, t, inside);
                 for (sum, channel) in weighted.iter_mut().zip(texel) {
                     *sum += w * channel;
@@ -306,8 +306,8 @@ impl Walk {
             row -= wrapped; // true lanes are -1
         }
         EwaSums {
-            weighted: Vec4::from_array(weighted.map(sum_lanes)),
-            weight_sum: sum_lanes(weight_sum),
+            weighted: super::simd::sum_lanes4(weighted),
+            weight_sum: super::simd::sum_lanes(weight_sum),
             texels: count,
         }
     }
@@ -316,33 +316,35 @@ impl Walk {
 /// Column limit for the float-to-int conversion: far beyond any level, inside i32.
 const LIMIT: f32 = (1 << 30) as f32;
 
-/// The table's weights at eight squared radii (any value in lanes outside the ellipse).
+/// The table's weights at eight squared radii, in the lanes set in `inside`
+/// (r2 < 1 there); zero in the others.
 #[inline(always)]
-fn weights(table: &[f32; WEIGHT_TABLE_SIZE], r2: f32x8) -> f32x8 {
-    // Inside, r2 is in [0, 1) up to rounding; the clamp keeps every lane in the table.
-    let i = (r2 * f32x8::splat(WEIGHT_TABLE_SIZE as f32))
-        .fast_trunc_int()
-        .max(i32x8::ZERO)
-        .min(i32x8::splat(WEIGHT_TABLE_SIZE as i32 - 1));
+fn weights(table: &[f32; WEIGHT_TABLE_SIZE], r2: f32x8, inside: f32x8) -> f32x8 {
+    // Inside, r2 is in [0, 1) up to rounding (a tiny negative truncates to 0).
+    let i = (r2 * f32x8::splat(WEIGHT_TABLE_SIZE as f32)).fast_trunc_int();
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
-    // SAFETY: AVX2 is enabled at compile time; the lanes are clamped to the table, and the
-    // wide and arch vector types have the same size.
+    // SAFETY: AVX2 is enabled at compile time; only the lanes inside are read, and those
+    // index the table; the wide and arch vector types have the same size.
     unsafe {
-        use std::arch::x86_64::{__m256i, _mm256_i32gather_ps};
-        let i: __m256i = std::mem::transmute(i);
-        std::mem::transmute(_mm256_i32gather_ps::<4>(table.as_ptr(), i))
+        use std::arch::x86_64::{__m256, __m256i, _mm256_mask_i32gather_ps, _mm256_setzero_ps};
+        let (i, mask): (__m256i, __m256) = (std::mem::transmute(i), std::mem::transmute(inside));
+        std::mem::transmute(_mm256_mask_i32gather_ps::<4>(
+            _mm256_setzero_ps(),
+            table.as_ptr(),
+            i,
+            mask,
+        ))
     }
     #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
-    // SAFETY: clamped to the table.
-    f32x8::from(
-        i.to_array()
-            .map(|i| unsafe { *table.get_unchecked(i as usize) }),
-    )
-}
-
-/// The eight lanes' sum, in a fixed order (the same on every target).
-#[inline(always)]
-fn sum_lanes(v: f32x8) -> f32 {
-    let l = v.to_array();
-    ((l[0] + l[1]) + (l[2] + l[3])) + ((l[4] + l[5]) + (l[6] + l[7]))
+    {
+        let i = i
+            .max(i32x8::ZERO)
+            .min(i32x8::splat(WEIGHT_TABLE_SIZE as i32 - 1));
+        // SAFETY: clamped to the table.
+        let w = f32x8::from(
+            i.to_array()
+                .map(|i| unsafe { *table.get_unchecked(i as usize) }),
+        );
+        inside.blend(w, f32x8::ZERO)
+    }
 }

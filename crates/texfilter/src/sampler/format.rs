@@ -34,16 +34,23 @@ pub(super) trait TexelRead: Copy {
         let m = glam::Mat4::from_cols(t[0], t[1], t[2], t[3]).transpose();
         [m.x_axis, m.y_axis, m.z_axis, m.w_axis]
     }
-    /// Eight texels at once in SoA form (`[r, g, b, a]`, lane i from `idx[i]`), raw: the
-    /// EWA walk's eight lanes.
+    /// Eight texels at once in SoA form (`[r, g, b, a]`, lane i from `idx[i]`), raw, for
+    /// the lanes set in `inside` (all bits set); zero in the others: the EWA walk's lanes.
     ///
     /// # Safety
-    /// As [`TexelRead::load`], for every index.
+    /// As [`TexelRead::load`], for every index of a lane in `inside`.
     #[inline(always)]
-    unsafe fn load8(&self, level: &Level, idx: [u32; 8]) -> [f32x8; 4] {
-        // SAFETY: the caller's contract.
-        let t: [Vec4; 8] = std::array::from_fn(|k| unsafe { self.load(level, idx[k] as usize) });
-        super::lanes(|c| f32x8::from(std::array::from_fn::<f32, 8, _>(|k| t[k][c])))
+    unsafe fn load8(&self, level: &Level, idx: [u32; 8], inside: f32x8) -> [f32x8; 4] {
+        let bits = inside.move_mask();
+        let mut soa = [[0.0f32; 8]; 4];
+        for k in (0..8).filter(|k| bits & (1 << k) != 0) {
+            // SAFETY: the caller's contract.
+            let texel = unsafe { self.load(level, idx[k] as usize) };
+            for (c, channel) in soa.iter_mut().enumerate() {
+                channel[k] = texel[c];
+            }
+        }
+        soa.map(f32x8::from)
     }
     /// Raw units to linear (applied to a finished weighted sum).
     fn finish(&self, raw: Vec4) -> Vec4;
@@ -94,38 +101,51 @@ fn words_to_soa(words: [u32; 8]) -> [f32x8; 4] {
     ]
 }
 
-/// The RGBA8 words at `idx` of an 8-bit level.
+/// The RGBA8 words at `idx` of an 8-bit level, for the lanes set in `inside`; zero in
+/// the others.
 ///
 /// # Safety
-/// Every index below the level's texel count.
+/// Every index of a lane in `inside` below the level's texel count.
 #[inline(always)]
-unsafe fn load_words8(level: &Level, idx: [u32; 8]) -> [u32; 8] {
+unsafe fn load_words8(level: &Level, idx: [u32; 8], inside: f32x8) -> [u32; 8] {
     let texels = level.rgba8_texels();
-    debug_assert!(idx.iter().all(|&i| (i as usize) < texels.len()));
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
     {
-        use std::arch::x86_64::{__m256i, _mm256_i32gather_epi32};
-        // SAFETY: AVX2 is enabled at compile time; in range (the caller's contract), and
-        // [u32; 8] and __m256i have the same size.
+        use std::arch::x86_64::{__m256i, _mm256_mask_i32gather_epi32, _mm256_setzero_si256};
+        // SAFETY: AVX2 is enabled at compile time; the lanes read are in range (the
+        // caller's contract); the wide, array and arch vector types have the same size.
         unsafe {
-            let v: __m256i = std::mem::transmute(idx);
-            std::mem::transmute(_mm256_i32gather_epi32::<4>(
-                texels.as_ptr() as *const i32,
+            let (v, mask): (__m256i, __m256i) =
+                (std::mem::transmute(idx), std::mem::transmute(inside));
+            let base = texels.as_ptr() as *const i32;
+            std::mem::transmute(_mm256_mask_i32gather_epi32::<4>(
+                _mm256_setzero_si256(),
+                base,
                 v,
+                mask,
             ))
         }
     }
     #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
-    // SAFETY: in range (the caller's contract).
-    idx.map(|i| u32::from_le_bytes(unsafe { *texels.get_unchecked(i as usize) }))
+    {
+        let bits = inside.move_mask();
+        std::array::from_fn(|k| {
+            if bits & (1 << k) == 0 {
+                return 0;
+            }
+            debug_assert!((idx[k] as usize) < texels.len());
+            // SAFETY: in range (the caller's contract).
+            u32::from_le_bytes(unsafe { *texels.get_unchecked(idx[k] as usize) })
+        })
+    }
 }
 
 impl TexelRead for Unorm8 {
     #[inline(always)]
-    unsafe fn load8(&self, level: &Level, idx: [u32; 8]) -> [f32x8; 4] {
+    unsafe fn load8(&self, level: &Level, idx: [u32; 8], inside: f32x8) -> [f32x8; 4] {
         debug_assert_eq!(level.format(), TexelFormat::Rgba8Unorm);
         // SAFETY: the caller's contract.
-        words_to_soa(unsafe { load_words8(level, idx) })
+        words_to_soa(unsafe { load_words8(level, idx, inside) })
     }
     #[inline(always)]
     unsafe fn load4(&self, level: &Level, idx: [u32; 4]) -> [Vec4; 4] {

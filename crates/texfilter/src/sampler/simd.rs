@@ -9,6 +9,7 @@
 //! bit-identical to it (tested in `sampler::tests`).
 
 use glam::{Mat4, Vec4};
+use wide::f32x8;
 
 use super::format::TexelRead;
 use super::lanes;
@@ -96,6 +97,36 @@ impl<'a> RepeatLevel<'a> {
             )
         };
         f00.lerp(f10, s).lerp(f01.lerp(f11, s), t)
+    }
+}
+
+/// The eight lanes' sum, in a fixed order (the same on every target).
+#[inline(always)]
+pub(super) fn sum_lanes(v: f32x8) -> f32 {
+    let l = v.to_array();
+    ((l[0] + l[1]) + (l[2] + l[3])) + ((l[4] + l[5]) + (l[6] + l[7]))
+}
+
+/// Four channels' lane sums as one colour: [`sum_lanes`] of each, in three horizontal
+/// adds where AVX is available (whose pairings are exactly `sum_lanes`'s).
+#[inline(always)]
+pub(super) fn sum_lanes4(v: [f32x8; 4]) -> Vec4 {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+    // SAFETY: AVX is enabled at compile time; the wide and arch vector types have the same
+    // size.
+    unsafe {
+        use std::arch::x86_64::{
+            __m256, _mm256_castps256_ps128, _mm256_extractf128_ps, _mm256_hadd_ps, _mm_add_ps,
+        };
+        let [r, g, b, a]: [__m256; 4] = std::mem::transmute(v);
+        // [r01, r23, g01, g23 | r45, r67, g45, g67], then [r0123, g0123, b0123, a0123 | r4567..].
+        let sums = _mm256_hadd_ps(_mm256_hadd_ps(r, g), _mm256_hadd_ps(b, a));
+        let low = _mm256_castps256_ps128(sums);
+        Vec4::from(_mm_add_ps(low, _mm256_extractf128_ps::<1>(sums)))
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
+    {
+        Vec4::from_array(v.map(sum_lanes))
     }
 }
 

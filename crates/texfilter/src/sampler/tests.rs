@@ -1018,3 +1018,25 @@ fn quads_of_neighbouring_pixels_equal_single_lookups_bit_for_bit() {
         }
     }
 }
+
+#[test]
+fn four_channel_lane_sums_equal_lane_sums_bit_for_bit() {
+    // The horizontal-add version must pair the lanes exactly as `sum_lanes` does; values
+    // of mixed magnitudes make any other order round differently.
+    for i in 0..200u32 {
+        let v: [wide::f32x8; 4] = std::array::from_fn(|c| {
+            wide::f32x8::from(std::array::from_fn::<f32, 8, _>(|k| {
+                let h = (i * 97 + c as u32 * 31 + k as u32 * 7).wrapping_mul(2_654_435_761);
+                (h >> 8) as f32 * 10f32.powi((h % 9) as i32 - 4)
+            }))
+        });
+        let got = simd::sum_lanes4(v);
+        for c in 0..4 {
+            assert_eq!(
+                got[c].to_bits(),
+                simd::sum_lanes(v[c]).to_bits(),
+                "case {i}, channel {c}"
+            );
+        }
+    }
+}
