@@ -327,8 +327,9 @@ fn weights(table: &[f32; WEIGHT_TABLE_SIZE], r2: f32x8, inside: f32x8) -> f32x8 
     // index the table; the wide and arch vector types have the same size.
     unsafe {
         use std::arch::x86_64::{__m256, __m256i, _mm256_mask_i32gather_ps, _mm256_setzero_ps};
-        let (i, mask): (__m256i, __m256) = (std::mem::transmute(i), std::mem::transmute(inside));
-        std::mem::transmute(_mm256_mask_i32gather_ps::<4>(
+        let i = std::mem::transmute::<i32x8, __m256i>(i);
+        let mask = std::mem::transmute::<f32x8, __m256>(inside);
+        std::mem::transmute::<__m256, f32x8>(_mm256_mask_i32gather_ps::<4>(
             _mm256_setzero_ps(),
             table.as_ptr(),
             i,

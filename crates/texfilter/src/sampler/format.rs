@@ -115,10 +115,10 @@ unsafe fn load_words8(level: &Level, idx: [u32; 8], inside: f32x8) -> [u32; 8] {
         // SAFETY: AVX2 is enabled at compile time; the lanes read are in range (the
         // caller's contract); the wide, array and arch vector types have the same size.
         unsafe {
-            let (v, mask): (__m256i, __m256i) =
-                (std::mem::transmute(idx), std::mem::transmute(inside));
+            let v = std::mem::transmute::<[u32; 8], __m256i>(idx);
+            let mask = std::mem::transmute::<f32x8, __m256i>(inside);
             let base = texels.as_ptr() as *const i32;
-            std::mem::transmute(_mm256_mask_i32gather_epi32::<4>(
+            std::mem::transmute::<__m256i, [u32; 8]>(_mm256_mask_i32gather_epi32::<4>(
                 _mm256_setzero_si256(),
                 base,
                 v,
