@@ -10,7 +10,7 @@
 use std::sync::LazyLock;
 
 use glam::{Vec2, Vec4};
-use wide::{f32x8, i32x8, CmpGt, CmpLt};
+use wide::{f32x8, i32x8, CmpGe, CmpLt};
 
 use super::format::TexelRead;
 use super::{level, FilterMode, Footprint, Sample, SamplerDescriptor};
@@ -253,37 +253,31 @@ impl Walk {
         texels: impl Fn(i32x8, i32x8, f32x8) -> [f32x8; 4],
     ) -> EwaSums {
         // Lane k starts at texel k of the walk (row-major): row k / columns, column
-        // k % columns (in floats: exact for these small integers), and steps 8 texels on.
-        let columns_f = self.columns as f32;
+        // k % columns, and steps 8 texels on. Rows and columns are kept in floats (exact
+        // for these small integers) so that the path to r2 has no conversions.
+        let columns = f32x8::splat(self.columns as f32);
         let k = f32x8::from([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
-        let row_f = ((k + f32x8::splat(0.5)) / f32x8::splat(columns_f)).floor();
-        let mut row = row_f.fast_trunc_int();
-        let mut column = (k - row_f * f32x8::splat(columns_f)).fast_trunc_int();
-        let step_row = (8.5 / columns_f).floor() as i32;
+        let mut row = ((k + f32x8::splat(0.5)) / columns).floor();
+        let mut column = k - row * columns;
+        let step_row = (8.5 / self.columns as f32).floor();
         let (step_row, step_column) = (
-            i32x8::splat(step_row),
-            i32x8::splat(8 - step_row * self.columns),
+            f32x8::splat(step_row),
+            f32x8::splat(8.0 - step_row * self.columns as f32),
         );
-        let columns = i32x8::splat(self.columns);
-        let last_column = i32x8::splat(self.columns - 1);
         let (a, b, c) = (f32x8::splat(e.a), f32x8::splat(e.b), f32x8::splat(e.c));
         let (st_x, st_y) = (f32x8::splat(st.x), f32x8::splat(st.y));
         let shear = f32x8::splat(self.shear);
         let left = f32x8::splat(st.x - self.half_chord);
+        let top = f32x8::splat(self.t0 as f32);
         let mut weighted = [f32x8::ZERO; 4];
         let mut weight_sum = f32x8::ZERO;
         let mut count = 0;
         let total = self.rows as i64 * self.columns as i64;
         for _ in 0..(total + 7) / 8 {
-            let t = i32x8::splat(self.t0) + row;
-            let tt = f32x8::from_i32x8(t) - st_y;
-            // Clamped so that the conversion is defined for any input (NaN included).
-            let first = (left - shear * tt)
-                .ceil()
-                .fast_max(f32x8::splat(-LIMIT))
-                .fast_min(f32x8::splat(LIMIT));
-            let s = first.fast_trunc_int() + column;
-            let ss = f32x8::from_i32x8(s) - st_x;
+            let t = top + row;
+            let tt = t - st_y;
+            let s = (left - shear * tt).ceil() + column;
+            let ss = s - st_x;
             let r2 = a * ss * ss + b * tt * ss + c * tt * tt;
             // (Lanes past the last row are beyond the box, outside the ellipse up to
             // rounding: tested like the others, and counted if found inside.)
@@ -291,7 +285,7 @@ impl Walk {
             let lanes_in = inside.move_mask();
             if lanes_in != 0 {
                 let w = weights(table, r2, inside);
-                let texel = texels(s, t, inside);
+                let texel = texels(to_column(s), to_column(t), inside);
                 for (sum, channel) in weighted.iter_mut().zip(texel) {
                     *sum += w * channel;
                 }
@@ -301,9 +295,9 @@ impl Walk {
             // Step 8 texels on: the column wraps into the next row at most once.
             column += step_column;
             row += step_row;
-            let wrapped = column.cmp_gt(last_column);
+            let wrapped = column.cmp_ge(columns);
             column -= columns & wrapped;
-            row -= wrapped; // true lanes are -1
+            row += f32x8::ONE & wrapped;
         }
         EwaSums {
             weighted: super::simd::sum_lanes4(weighted),
@@ -313,8 +307,15 @@ impl Walk {
     }
 }
 
-/// Column limit for the float-to-int conversion: far beyond any level, inside i32.
-const LIMIT: f32 = (1 << 30) as f32;
+/// Integer-valued texel coordinates to i32, clamped to +-2^30 (far beyond any level, inside
+/// i32) so that the conversion is defined for any input, NaN included.
+#[inline(always)]
+fn to_column(x: f32x8) -> i32x8 {
+    const LIMIT: f32 = (1 << 30) as f32;
+    x.fast_max(f32x8::splat(-LIMIT))
+        .fast_min(f32x8::splat(LIMIT))
+        .fast_trunc_int()
+}
 
 /// The table's weights at eight squared radii, in the lanes set in `inside`
 /// (r2 < 1 there); zero in the others.
