@@ -17,6 +17,7 @@ mod lod;
 mod simd;
 
 use glam::{Vec2, Vec4};
+use wide::f32x8;
 
 use crate::texture::Texture;
 use format::{with_format, TexelRead};
@@ -520,16 +521,30 @@ fn sample_probes<F: TexelRead>(
     let levels = LevelChoice::new(texture, sampler, probes.lambda);
     if levels.filter == FilterMode::Linear && simd::applies(texture, sampler) {
         // The common case: the levels' geometry once, then bare bilinear lookups.
+        // The probes' coordinates eight at a time, then each probe's texels and lerps
+        // (in probe order, as the general path below adds them).
         let hi = simd::RepeatLevel::new(texture.level(levels.hi));
+        let lo = simd::RepeatLevel::new(texture.level(levels.lo));
         let mut color = Vec4::ZERO;
-        if levels.blends() {
-            let lo = simd::RepeatLevel::new(texture.level(levels.lo));
-            for &uv in probes.positions() {
-                color += hi.bilinear(f, uv).lerp(lo.bilinear(f, uv), levels.delta);
-            }
-        } else {
-            for &uv in probes.positions() {
-                color += hi.bilinear(f, uv);
+        let positions = probes.positions();
+        for chunk in positions.chunks(8) {
+            let coordinate = |axis: usize| {
+                f32x8::from(std::array::from_fn::<f32, 8, _>(|k| {
+                    chunk.get(k).map_or(0.0, |uv| uv[axis])
+                }))
+            };
+            let (u, v) = (coordinate(0), coordinate(1));
+            let c_hi = hi.corners8(u, v);
+            if levels.blends() {
+                let c_lo = lo.corners8(u, v);
+                for k in 0..chunk.len() {
+                    let (a, b) = (hi.bilinear_at(f, &c_hi, k), lo.bilinear_at(f, &c_lo, k));
+                    color += a.lerp(b, levels.delta);
+                }
+            } else {
+                for k in 0..chunk.len() {
+                    color += hi.bilinear_at(f, &c_hi, k);
+                }
             }
         }
         let per_probe = if levels.blends() { 8 } else { 4 };

@@ -9,7 +9,7 @@
 //! bit-identical to it (tested in `sampler::tests`).
 
 use glam::{Mat4, Vec4};
-use wide::f32x8;
+use wide::{f32x8, i32x8};
 
 use super::format::TexelRead;
 use super::lanes;
@@ -66,38 +66,6 @@ impl<'a> RepeatLevel<'a> {
             shift: w.trailing_zeros(),
         }
     }
-
-    /// Bilinear at `uv`, raw units: the scalar path's arithmetic (`level::filter` with
-    /// `FilterMode::Linear`), operation for operation.
-    #[inline(always)]
-    pub(super) fn bilinear<F: TexelRead>(&self, f: F, uv: glam::Vec2) -> Vec4 {
-        let x = uv.x * self.width - 0.5;
-        let y = uv.y * self.height - 0.5;
-        let (x0, y0) = (x.floor(), y.floor());
-        let (s, t) = (x - x0, y - y0);
-        let (ix, iy) = (to_i32(x0), to_i32(y0));
-        // Masked coordinates, then indices in usize (no i32 overflow on big levels).
-        let (xa, xb) = (
-            (ix & self.x_mask) as usize,
-            (ix.wrapping_add(1) & self.x_mask) as usize,
-        );
-        let (ra, rb) = (
-            ((iy & self.y_mask) as usize) << self.shift,
-            ((iy.wrapping_add(1) & self.y_mask) as usize) << self.shift,
-        );
-        let l = self.level;
-        // SAFETY: masked coordinates lie in the level (xa, xb < width; ra, rb are row
-        // starts of rows < height).
-        let (f00, f10, f01, f11) = unsafe {
-            (
-                f.load(l, ra | xa),
-                f.load(l, ra | xb),
-                f.load(l, rb | xa),
-                f.load(l, rb | xb),
-            )
-        };
-        f00.lerp(f10, s).lerp(f01.lerp(f11, s), t)
-    }
 }
 
 /// The eight lanes' sum, in a fixed order (the same on every target).
@@ -127,6 +95,72 @@ pub(super) fn sum_lanes4(v: [f32x8; 4]) -> Vec4 {
     #[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
     {
         Vec4::from_array(v.map(sum_lanes))
+    }
+}
+
+/// Eight bilinear lookups' geometry in one level, worked out side by side: lookup k reads
+/// texels `index[c][k]` (corners 00, 10, 01, 11) with weights `s[k]`, `t[k]`.
+pub(super) struct Corners8 {
+    pub index: [[u32; 8]; 4],
+    pub s: [f32; 8],
+    pub t: [f32; 8],
+}
+
+impl RepeatLevel<'_> {
+    /// [`Corners8`] at (u[k], v[k]): the scalar path's coordinate arithmetic
+    /// (`level::filter` with `FilterMode::Linear`), lane by lane: the same texels and
+    /// weights.
+    #[inline(always)]
+    pub(super) fn corners8(&self, u: f32x8, v: f32x8) -> Corners8 {
+        let x = u * f32x8::splat(self.width) - f32x8::splat(0.5);
+        let y = v * f32x8::splat(self.height) - f32x8::splat(0.5);
+        let (x0, y0) = (x.floor(), y.floor());
+        let (ix, iy) = (to_i32x8(x0), to_i32x8(y0));
+        let (x_mask, y_mask) = (i32x8::splat(self.x_mask), i32x8::splat(self.y_mask));
+        let one = i32x8::splat(1);
+        let (xa, xb) = (ix & x_mask, (ix + one) & x_mask);
+        let shift = self.shift as i32;
+        let (ra, rb) = ((iy & y_mask) << shift, ((iy + one) & y_mask) << shift);
+        // Below 2^31 (levels hold fewer texels: `texture::check_texel_count`).
+        let index = |row: i32x8, column: i32x8| (row | column).to_array().map(|i| i as u32);
+        Corners8 {
+            index: [index(ra, xa), index(ra, xb), index(rb, xa), index(rb, xb)],
+            s: (x - x0).to_array(),
+            t: (y - y0).to_array(),
+        }
+    }
+
+    /// Lookup `k` of `corners`, raw units: the scalar path's texels and lerps, operation
+    /// for operation (`a * (1 - s) + b * s`, no fused multiply-adds).
+    #[inline(always)]
+    pub(super) fn bilinear_at<F: TexelRead>(&self, f: F, corners: &Corners8, k: usize) -> Vec4 {
+        let [i00, i10, i01, i11] = corners.index.map(|c| c[k] as usize);
+        let (s, t) = (corners.s[k], corners.t[k]);
+        let l = self.level;
+        // SAFETY: masked coordinates lie in the level.
+        let (f00, f10, f01, f11) = unsafe {
+            (
+                f.load(l, i00),
+                f.load(l, i10),
+                f.load(l, i01),
+                f.load(l, i11),
+            )
+        };
+        f00.lerp(f10, s).lerp(f01.lerp(f11, s), t)
+    }
+}
+
+/// floor-ed values to i32 as `level::to_i32` does: NaN and out of range to i32::MIN.
+#[inline(always)]
+fn to_i32x8(x: f32x8) -> i32x8 {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+    {
+        // vcvttps2dq: NaN and out of range give i32::MIN.
+        x.fast_trunc_int()
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
+    {
+        i32x8::from(x.to_array().map(|v| to_i32x4(Vec4::splat(v))[0]))
     }
 }
 
@@ -190,12 +224,6 @@ pub(super) fn colors(soa: &Soa) -> [Vec4; 4] {
 unsafe fn load4<F: TexelRead>(l: &Level, f: F, idx: [u32; 4]) -> Soa {
     // SAFETY: the caller's contract.
     unsafe { f.load4(l, idx) }
-}
-
-/// A floor-ed value to i32: NaN and out of range to i32::MIN (as `level::to_i32`).
-#[inline(always)]
-fn to_i32(x: f32) -> i32 {
-    to_i32x4(Vec4::splat(x))[0]
 }
 
 /// floor-ed values to i32 as `level::to_i32` does: NaN and out of range to i32::MIN.
