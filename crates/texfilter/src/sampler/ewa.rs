@@ -188,13 +188,16 @@ pub(super) fn ewa_sums<F: TexelRead>(
         );
         let shift = l.width().trailing_zeros() as i32;
         walk.sums(&e, st, table, |s, t, inside| {
+            // Any integer masks into the level, so no clamp (NaN or huge: i32::MIN).
+            let (s, t) = (s.fast_trunc_int(), t.fast_trunc_int());
             let idx = ((t & y_mask) << shift) | (s & x_mask);
             // SAFETY: masked coordinates lie in the level.
             unsafe { f.load8(l, idx.to_array().map(|i| i as u32), inside) }
         })
     } else {
         walk.sums(&e, st, table, |s, t, inside| {
-            let (s, t, inside) = (s.to_array(), t.to_array(), inside.move_mask());
+            let (s, t) = (to_column(s).to_array(), to_column(t).to_array());
+            let inside = inside.move_mask();
             let mut texels = [[0.0f32; 8]; 4];
             for k in (0..8).filter(|k| inside & (1 << k) != 0) {
                 let texel = level::fetch_raw(l, f, sampler, s[k], t[k]);
@@ -243,14 +246,15 @@ impl Walk {
     }
 
     /// The weighted sums over the texels inside the ellipse; `texels(s, t, inside)` fetches
-    /// eight texels (raw, SoA), zero in the lanes outside.
+    /// the eight texels at columns `s`, rows `t` (integer-valued floats), raw and SoA, zero
+    /// in the lanes outside.
     #[inline(always)]
     fn sums(
         &self,
         e: &Ellipse,
         st: Vec2,
         table: &[f32; WEIGHT_TABLE_SIZE],
-        texels: impl Fn(i32x8, i32x8, f32x8) -> [f32x8; 4],
+        texels: impl Fn(f32x8, f32x8, f32x8) -> [f32x8; 4],
     ) -> EwaSums {
         // Lane k starts at texel k of the walk (row-major): row k / columns, column
         // k % columns, and steps 8 texels on. Rows and columns are kept in floats (exact
@@ -271,7 +275,7 @@ impl Walk {
         let top = f32x8::splat(self.t0 as f32);
         let mut weighted = [f32x8::ZERO; 4];
         let mut weight_sum = f32x8::ZERO;
-        let mut count = 0;
+        let mut count = f32x8::ZERO;
         let total = self.rows as i64 * self.columns as i64;
         for _ in 0..(total + 7) / 8 {
             let t = top + row;
@@ -282,16 +286,13 @@ impl Walk {
             // (Lanes past the last row are beyond the box, outside the ellipse up to
             // rounding: tested like the others, and counted if found inside.)
             let inside = r2.cmp_lt(f32x8::ONE);
-            let lanes_in = inside.move_mask();
-            if lanes_in != 0 {
-                let w = weights(table, r2, inside);
-                let texel = texels(to_column(s), to_column(t), inside);
-                for (sum, channel) in weighted.iter_mut().zip(texel) {
-                    *sum += w * channel;
-                }
-                weight_sum += w;
-                count += lanes_in.count_ones();
+            let w = weights(table, r2, inside);
+            let texel = texels(s, t, inside);
+            for (sum, channel) in weighted.iter_mut().zip(texel) {
+                *sum += w * channel;
             }
+            weight_sum += w;
+            count += f32x8::ONE & inside;
             // Step 8 texels on: the column wraps into the next row at most once.
             column += step_column;
             row += step_row;
@@ -302,7 +303,8 @@ impl Walk {
         EwaSums {
             weighted: super::simd::sum_lanes4(weighted),
             weight_sum: super::simd::sum_lanes(weight_sum),
-            texels: count,
+            // (Exact: at most 2^24 texels a lane.)
+            texels: super::simd::sum_lanes(count) as u32,
         }
     }
 }

@@ -526,23 +526,23 @@ fn sample_probes<F: TexelRead>(
         let hi = simd::RepeatLevel::new(texture.level(levels.hi));
         let lo = simd::RepeatLevel::new(texture.level(levels.lo));
         let mut color = Vec4::ZERO;
-        let positions = probes.positions();
-        for chunk in positions.chunks(8) {
-            let coordinate = |axis: usize| {
-                f32x8::from(std::array::from_fn::<f32, 8, _>(|k| {
-                    chunk.get(k).map_or(0.0, |uv| uv[axis])
-                }))
-            };
-            let (u, v) = (coordinate(0), coordinate(1));
+        let offsets = &PROBE_OFFSETS[probes.count];
+        for chunk in 0..probes.count.div_ceil(8) {
+            // Probe i at center + major * offset i, as `AnisotropicProbes::position`.
+            let offset =
+                f32x8::from(<[f32; 8]>::try_from(&offsets[8 * chunk..8 * chunk + 8]).expect("8"));
+            let u = f32x8::splat(probes.center.x) + f32x8::splat(probes.major.x) * offset;
+            let v = f32x8::splat(probes.center.y) + f32x8::splat(probes.major.y) * offset;
             let c_hi = hi.corners8(u, v);
+            let n = (probes.count - 8 * chunk).min(8);
             if levels.blends() {
                 let c_lo = lo.corners8(u, v);
-                for k in 0..chunk.len() {
+                for k in 0..n {
                     let (a, b) = (hi.bilinear_at(f, &c_hi, k), lo.bilinear_at(f, &c_lo, k));
                     color += a.lerp(b, levels.delta);
                 }
             } else {
-                for k in 0..chunk.len() {
+                for k in 0..n {
                     color += hi.bilinear_at(f, &c_hi, k);
                 }
             }
@@ -556,7 +556,7 @@ fn sample_probes<F: TexelRead>(
     }
     let mut color = Vec4::ZERO;
     let mut texels = 0;
-    for &uv in probes.positions() {
+    for uv in probes.positions() {
         let s = levels.sample(texture, f, sampler, uv);
         color += s.color;
         texels += s.texels;
@@ -571,16 +571,29 @@ fn sample_probes<F: TexelRead>(
 /// Where the anisotropic filter looks, and at which level of detail.
 #[derive(Clone, Copy, Debug)]
 pub struct AnisotropicProbes {
-    uv: [Vec2; 16],
+    /// The footprint's centre and the major axis the probes lie on.
+    center: Vec2,
+    major: Vec2,
     count: usize,
     /// lambda = log2(max(Pmin, Pmax / anisotropy_clamp)), biased and clamped.
     pub lambda: f32,
 }
 
 impl AnisotropicProbes {
-    /// The probe positions in uv.
-    pub fn positions(&self) -> &[Vec2] {
-        &self.uv[..self.count]
+    /// How many probes there are.
+    pub fn count(&self) -> usize {
+        self.count
+    }
+
+    /// Probe `i`'s position in uv: `center + major * ((i + 1) / (count + 1) - 1/2)`.
+    #[inline(always)]
+    pub fn position(&self, i: usize) -> Vec2 {
+        self.center + self.major * PROBE_OFFSETS[self.count][i]
+    }
+
+    /// The probe positions in uv, in order.
+    pub fn positions(&self) -> impl ExactSizeIterator<Item = Vec2> + '_ {
+        (0..self.count).map(|i| self.position(i))
     }
 }
 
@@ -631,12 +644,9 @@ fn probes_from_lengths(
     };
     let n = anisotropic_probe_count(p_max, p_min, sampler.anisotropy_clamp.min(16)) as usize;
     let max_ratio = sampler.anisotropy_clamp.clamp(1, 16) as f32;
-    let mut uv = [footprint.uv; 16];
-    for (p, t) in uv.iter_mut().zip(&PROBE_OFFSETS[n]).take(n) {
-        *p = footprint.uv + major * *t;
-    }
     let probes = AnisotropicProbes {
-        uv,
+        center: footprint.uv,
+        major,
         count: n,
         lambda: 0.0,
     };

@@ -456,8 +456,8 @@ fn anisotropic_probes_lie_on_the_major_axis_at_any_angle() {
             );
             let dir = major_vec.normalize();
             let mut mean = Vec2::ZERO;
-            for (i, p) in probes.positions().iter().enumerate() {
-                let d = *p - fp.uv;
+            for (i, p) in probes.positions().enumerate() {
+                let d = p - fp.uv;
                 assert!(d.perp_dot(dir).abs() < 1e-6, "probe {i} off the major axis");
                 // Spacing: major * (i/(N+1) - 1/2).
                 let expect = (i + 1) as f32 / (n + 1) as f32 - 0.5;
