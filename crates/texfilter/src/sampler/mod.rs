@@ -537,9 +537,11 @@ fn sample_probes<F: TexelRead>(
             let n = (probes.count - 8 * chunk).min(8);
             if levels.blends() {
                 let c_lo = lo.corners8(u, v);
+                // Vec4::lerp's arithmetic, its 1 - delta worked out once.
+                let (delta, one_delta) = (levels.delta, 1.0 - levels.delta);
                 for k in 0..n {
                     let (a, b) = (hi.bilinear_at(f, &c_hi, k), lo.bilinear_at(f, &c_lo, k));
-                    color += a.lerp(b, levels.delta);
+                    color += a * one_delta + b * delta;
                 }
             } else {
                 for k in 0..n {

@@ -99,11 +99,14 @@ pub(super) fn sum_lanes4(v: [f32x8; 4]) -> Vec4 {
 }
 
 /// Eight bilinear lookups' geometry in one level, worked out side by side: lookup k reads
-/// texels `index[c][k]` (corners 00, 10, 01, 11) with weights `s[k]`, `t[k]`.
+/// texels `index[c][k]` (corners 00, 10, 01, 11) with weights `s[k]`, `t[k]` (and their
+/// complements `1 - s`, `1 - t`).
 pub(super) struct Corners8 {
     pub index: [[u32; 8]; 4],
     pub s: [f32; 8],
     pub t: [f32; 8],
+    pub one_s: [f32; 8],
+    pub one_t: [f32; 8],
 }
 
 impl RepeatLevel<'_> {
@@ -123,30 +126,37 @@ impl RepeatLevel<'_> {
         let (ra, rb) = ((iy & y_mask) << shift, ((iy + one) & y_mask) << shift);
         // Below 2^31 (levels hold fewer texels: `texture::check_texel_count`).
         let index = |row: i32x8, column: i32x8| (row | column).to_array().map(|i| i as u32);
+        let (s, t) = (x - x0, y - y0);
         Corners8 {
             index: [index(ra, xa), index(ra, xb), index(rb, xa), index(rb, xb)],
-            s: (x - x0).to_array(),
-            t: (y - y0).to_array(),
+            s: s.to_array(),
+            t: t.to_array(),
+            one_s: (f32x8::ONE - s).to_array(),
+            one_t: (f32x8::ONE - t).to_array(),
         }
     }
 
-    /// Lookup `k` of `corners`, raw units: the scalar path's texels and lerps, operation
-    /// for operation (`a * (1 - s) + b * s`, no fused multiply-adds).
+    /// Lookup `k` (below 8) of `corners`, raw units: the scalar path's texels and lerps,
+    /// operation for operation (`Vec4::lerp`'s `a * (1 - s) + b * s`, no fused
+    /// multiply-adds).
     #[inline(always)]
     pub(super) fn bilinear_at<F: TexelRead>(&self, f: F, corners: &Corners8, k: usize) -> Vec4 {
-        let [i00, i10, i01, i11] = corners.index.map(|c| c[k] as usize);
-        let (s, t) = (corners.s[k], corners.t[k]);
+        let k = k & 7;
+        let i = &corners.index;
         let l = self.level;
         // SAFETY: masked coordinates lie in the level.
         let (f00, f10, f01, f11) = unsafe {
             (
-                f.load(l, i00),
-                f.load(l, i10),
-                f.load(l, i01),
-                f.load(l, i11),
+                f.load(l, i[0][k] as usize),
+                f.load(l, i[1][k] as usize),
+                f.load(l, i[2][k] as usize),
+                f.load(l, i[3][k] as usize),
             )
         };
-        f00.lerp(f10, s).lerp(f01.lerp(f11, s), t)
+        let (s, one_s) = (corners.s[k], corners.one_s[k]);
+        let top = f00 * one_s + f10 * s;
+        let bottom = f01 * one_s + f11 * s;
+        top * corners.one_t[k] + bottom * corners.t[k]
     }
 }
 
