@@ -184,6 +184,62 @@ impl TexelRead for Unorm8 {
 
 impl TexelRead for Srgb8 {
     #[inline(always)]
+    unsafe fn load8(&self, level: &Level, idx: [u32; 8], inside: f32x8) -> [f32x8; 4] {
+        debug_assert_eq!(level.format(), TexelFormat::Rgba8UnormSrgb);
+        // SAFETY: the caller's contract.
+        let words = i32x8::from(unsafe { load_words8(level, idx, inside) }.map(|p| p as i32));
+        let byte = i32x8::splat(255);
+        // The colour channels through the decode table (byte values index it: in range);
+        // zero words (the lanes outside) decode to 0.
+        let decode = |c: i32x8| -> f32x8 {
+            #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+            // SAFETY: AVX2 is enabled at compile time; every lane is a byte, below the
+            // table's 256 entries; the wide and arch vector types have the same size.
+            unsafe {
+                use std::arch::x86_64::{__m256, __m256i, _mm256_i32gather_ps};
+                let c = std::mem::transmute::<i32x8, __m256i>(c);
+                std::mem::transmute::<__m256, f32x8>(_mm256_i32gather_ps::<4>(self.0.as_ptr(), c))
+            }
+            #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
+            f32x8::from(c.to_array().map(|b| self.0[b as usize]))
+        };
+        [
+            decode(words & byte),
+            decode((words >> 8) & byte),
+            decode((words >> 16) & byte),
+            f32x8::from_i32x8((words >> 24) & byte),
+        ]
+    }
+    #[inline(always)]
+    unsafe fn load4(&self, level: &Level, idx: [u32; 4]) -> [Vec4; 4] {
+        debug_assert_eq!(level.format(), TexelFormat::Rgba8UnormSrgb);
+        let texels = level.rgba8_texels();
+        debug_assert!(idx.iter().all(|&i| (i as usize) < texels.len()));
+        // SAFETY: in range (the caller's contract).
+        let p = idx.map(|i| unsafe { *texels.get_unchecked(i as usize) });
+        // Channel c of the four texels: the colour channels decoded, alpha as is.
+        let t = self.0;
+        let decoded = |c: usize| {
+            Vec4::new(
+                t[p[0][c] as usize],
+                t[p[1][c] as usize],
+                t[p[2][c] as usize],
+                t[p[3][c] as usize],
+            )
+        };
+        [
+            decoded(0),
+            decoded(1),
+            decoded(2),
+            Vec4::new(
+                p[0][3] as f32,
+                p[1][3] as f32,
+                p[2][3] as f32,
+                p[3][3] as f32,
+            ),
+        ]
+    }
+    #[inline(always)]
     unsafe fn load(&self, level: &Level, i: usize) -> Vec4 {
         debug_assert_eq!(level.format(), TexelFormat::Rgba8UnormSrgb);
         debug_assert!(i < level.rgba8_texels().len());
