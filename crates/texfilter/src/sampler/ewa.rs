@@ -70,29 +70,22 @@ pub(super) fn sample_ewa<F: TexelRead>(
     let lod = super::lod::bias_and_clamp(minor_len.log2(), sampler).max(0.0);
     let last = texture.level_count() - 1;
     let (hi, lo, delta) = super::lod::linear_levels(lod, last);
-    let (c_hi, n_hi) = ewa_level(
-        texture.level(hi),
-        f,
-        sampler,
-        fp.uv,
-        major / size,
-        minor / size,
-    );
-    if delta == 0.0 || hi == lo {
+    // Both levels' geometry first: two independent chains of divisions and square roots
+    // the core can overlap, rather than one exposed before each level's walk.
+    let (major_uv, minor_uv) = (major / size, minor / size);
+    let blends = !(delta == 0.0 || hi == lo);
+    let walk_hi = LevelWalk::new(texture.level(hi), sampler, fp.uv, major_uv, minor_uv);
+    let walk_lo =
+        blends.then(|| LevelWalk::new(texture.level(lo), sampler, fp.uv, major_uv, minor_uv));
+    let (c_hi, n_hi) = walk_hi.color(texture.level(hi), f, sampler, fp.uv);
+    let Some(walk_lo) = walk_lo else {
         return Sample {
             color: c_hi,
             texels: n_hi,
             lod: lod.min(last as f32),
         };
-    }
-    let (c_lo, n_lo) = ewa_level(
-        texture.level(lo),
-        f,
-        sampler,
-        fp.uv,
-        major / size,
-        minor / size,
-    );
+    };
+    let (c_lo, n_lo) = walk_lo.color(texture.level(lo), f, sampler, fp.uv);
     Sample {
         color: c_hi.lerp(c_lo, delta),
         texels: n_hi + n_lo,
@@ -101,7 +94,8 @@ pub(super) fn sample_ewa<F: TexelRead>(
 }
 
 /// The implicit ellipse A s^2 + B s t + C t^2 < 1 in texel units of one level, for the
-/// axes (given in normalized uv) plus one texel of reconstruction filter.
+/// axes (given in texels) plus one texel of reconstruction filter, and the extents the walk
+/// needs.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Ellipse {
     pub a: f32,
@@ -109,41 +103,28 @@ pub(super) struct Ellipse {
     pub c: f32,
     /// Half the height of the bounding box, in texels.
     pub half_height: f32,
+    /// Half the longest chord along a row; row tt's chord is centred at `-shear * tt`.
+    pub half_chord: f32,
+    pub shear: f32,
 }
 
 pub(super) fn ellipse(axis0: Vec2, axis1: Vec2) -> Ellipse {
     let a = axis0.y * axis0.y + axis1.y * axis1.y + 1.0;
     let b = -2.0 * (axis0.x * axis0.y + axis1.x * axis1.y);
     let c = axis0.x * axis0.x + axis1.x * axis1.x + 1.0;
-    let inv_f = 1.0 / (a * c - b * b * 0.25);
-    let (a, b, c) = (a * inv_f, b * inv_f, c * inv_f);
-    // Bounding box of A s^2 + B s t + C t^2 = 1.
-    let det = 4.0 * a * c - b * b;
+    let f = a * c - b * b * 0.25;
+    let inv_f = 1.0 / f;
+    // With A, B, C = a, b, c / f: the bounding box's half height 2 sqrt(A / (4AC - B^2)) is
+    // sqrt(a); row tt's chord, A (ss + B tt / 2A)^2 < 1 - (C - B^2 / 4A) tt^2, is centred
+    // at ss = -(b / 2a) tt, of half length at most 1 / sqrt(A) = sqrt(f / a). (Both
+    // extents widened by a hair, so that rounding cannot drop a row or a column.)
     Ellipse {
-        a,
-        b,
-        c,
-        half_height: 2.0 * (a / det).sqrt(),
-    }
-}
-
-/// EWA at one level: the normalized weighted average and the texels fetched.
-fn ewa_level<F: TexelRead>(
-    l: &Level,
-    f: F,
-    sampler: &SamplerDescriptor,
-    uv: Vec2,
-    major_uv: Vec2,
-    minor_uv: Vec2,
-) -> (Vec4, u32) {
-    let sums = ewa_sums(l, f, sampler, uv, major_uv, minor_uv);
-    if sums.weight_sum > 0.0 {
-        (sums.weighted / sums.weight_sum, sums.texels)
-    } else {
-        // Unreachable for finite input (a radius >= 1 ellipse holds a texel centre); kept
-        // so that non-finite footprints return a value instead of NaN.
-        let (c, n) = level::filter(l, f, sampler, FilterMode::Linear, uv);
-        (c, sums.texels + n)
+        a: a * inv_f,
+        b: b * inv_f,
+        c: c * inv_f,
+        half_height: a.sqrt() + 1e-3,
+        half_chord: (f / a).sqrt() + 1e-3,
+        shear: b / (2.0 * a),
     }
 }
 
@@ -155,7 +136,8 @@ pub(super) struct EwaSums {
     pub texels: u32,
 }
 
-/// Every texel centre inside the ellipse, weighted by the Gaussian table.
+/// Every texel centre inside the ellipse, weighted by the Gaussian table (for tests).
+#[cfg(test)]
 pub(super) fn ewa_sums<F: TexelRead>(
     l: &Level,
     f: F,
@@ -164,49 +146,101 @@ pub(super) fn ewa_sums<F: TexelRead>(
     major_uv: Vec2,
     minor_uv: Vec2,
 ) -> EwaSums {
-    let res = Vec2::new(l.width() as f32, l.height() as f32);
-    // Texel centres at integer coordinates.
-    let st = uv * res - Vec2::splat(0.5);
-    let (mut axis0, mut axis1) = (major_uv * res, minor_uv * res);
-    // Bound the work where the level was clamped (the top of the pyramid, lod_max_clamp):
-    // after the eccentricity clamp the major axis spans at most 2 * anisotropy_clamp
-    // texels at the level chosen from the minor axis; cap the axes just above that.
-    let cap = 2.0 * sampler.anisotropy_clamp.max(1) as f32 + 1.0;
-    let longest = axis0.length().max(axis1.length());
-    if longest > cap {
-        axis0 *= cap / longest;
-        axis1 *= cap / longest;
+    LevelWalk::new(l, sampler, uv, major_uv, minor_uv).sums(l, f, sampler)
+}
+
+/// One level's EWA: the lookup position in the level's texels, its ellipse and the walk.
+struct LevelWalk {
+    st: Vec2,
+    e: Ellipse,
+    walk: Walk,
+}
+
+impl LevelWalk {
+    /// The geometry at level `l` of a lookup at `uv` with the given axes (in uv).
+    #[inline(always)]
+    fn new(
+        l: &Level,
+        sampler: &SamplerDescriptor,
+        uv: Vec2,
+        major_uv: Vec2,
+        minor_uv: Vec2,
+    ) -> Self {
+        let res = Vec2::new(l.width() as f32, l.height() as f32);
+        // Texel centres at integer coordinates.
+        let st = uv * res - Vec2::splat(0.5);
+        let (mut axis0, mut axis1) = (major_uv * res, minor_uv * res);
+        // Bound the work where the level was clamped (the top of the pyramid,
+        // lod_max_clamp): after the eccentricity clamp the major axis spans at most
+        // 2 * anisotropy_clamp texels at the level chosen from the minor axis; cap the axes
+        // just above that.
+        let cap = 2.0 * sampler.anisotropy_clamp.max(1) as f32 + 1.0;
+        let longest = axis0.length().max(axis1.length());
+        if longest > cap {
+            axis0 *= cap / longest;
+            axis1 *= cap / longest;
+        }
+        let e = ellipse(axis0, axis1);
+        LevelWalk {
+            st,
+            e,
+            walk: Walk::new(&e, st),
+        }
     }
-    let e = ellipse(axis0, axis1);
-    let walk = Walk::new(&e, st);
-    let table: &[f32; WEIGHT_TABLE_SIZE] = &WEIGHTS;
-    // Power-of-two repeat (the common case) wraps with masks; other modes per texel.
-    if super::simd::applies_to_level(l, sampler) {
-        let (x_mask, y_mask) = (
-            i32x8::splat(l.width() as i32 - 1),
-            i32x8::splat(l.height() as i32 - 1),
-        );
-        let shift = l.width().trailing_zeros() as i32;
-        walk.sums(&e, st, table, |s, t, inside| {
-            // Any integer masks into the level, so no clamp (NaN or huge: i32::MIN).
-            let (s, t) = (s.fast_trunc_int(), t.fast_trunc_int());
-            let idx = ((t & y_mask) << shift) | (s & x_mask);
-            // SAFETY: masked coordinates lie in the level.
-            unsafe { f.load8(l, idx.to_array().map(|i| i as u32), inside) }
-        })
-    } else {
-        walk.sums(&e, st, table, |s, t, inside| {
-            let (s, t) = (to_column(s).to_array(), to_column(t).to_array());
-            let inside = inside.move_mask();
-            let mut texels = [[0.0f32; 8]; 4];
-            for k in (0..8).filter(|k| inside & (1 << k) != 0) {
-                let texel = level::fetch_raw(l, f, sampler, s[k], t[k]);
-                for (c, channel) in texels.iter_mut().enumerate() {
-                    channel[k] = texel[c];
+
+    /// The normalized weighted average and the texels fetched.
+    #[inline(always)]
+    fn color<F: TexelRead>(
+        &self,
+        l: &Level,
+        f: F,
+        sampler: &SamplerDescriptor,
+        uv: Vec2,
+    ) -> (Vec4, u32) {
+        let sums = self.sums(l, f, sampler);
+        if sums.weight_sum > 0.0 {
+            (sums.weighted / sums.weight_sum, sums.texels)
+        } else {
+            // Unreachable for finite input (a radius >= 1 ellipse holds a texel centre);
+            // kept so that non-finite footprints return a value instead of NaN.
+            let (c, n) = level::filter(l, f, sampler, FilterMode::Linear, uv);
+            (c, sums.texels + n)
+        }
+    }
+
+    /// The walk's sums.
+    #[inline(always)]
+    fn sums<F: TexelRead>(&self, l: &Level, f: F, sampler: &SamplerDescriptor) -> EwaSums {
+        let (e, st, walk) = (&self.e, self.st, &self.walk);
+        let table: &[f32; WEIGHT_TABLE_SIZE] = &WEIGHTS;
+        // Power-of-two repeat (the common case) wraps with masks; other modes per texel.
+        if super::simd::applies_to_level(l, sampler) {
+            let (x_mask, y_mask) = (
+                i32x8::splat(l.width() as i32 - 1),
+                i32x8::splat(l.height() as i32 - 1),
+            );
+            let shift = l.width().trailing_zeros() as i32;
+            walk.sums(e, st, table, |s, t, inside| {
+                // Any integer masks into the level, so no clamp (NaN or huge: i32::MIN).
+                let (s, t) = (s.fast_trunc_int(), t.fast_trunc_int());
+                let idx = ((t & y_mask) << shift) | (s & x_mask);
+                // SAFETY: masked coordinates lie in the level.
+                unsafe { f.load8(l, idx.to_array().map(|i| i as u32), inside) }
+            })
+        } else {
+            walk.sums(e, st, table, |s, t, inside| {
+                let (s, t) = (to_column(s).to_array(), to_column(t).to_array());
+                let inside = inside.move_mask();
+                let mut texels = [[0.0f32; 8]; 4];
+                for k in (0..8).filter(|k| inside & (1 << k) != 0) {
+                    let texel = level::fetch_raw(l, f, sampler, s[k], t[k]);
+                    for (c, channel) in texels.iter_mut().enumerate() {
+                        channel[k] = texel[c];
+                    }
                 }
-            }
-            texels.map(f32x8::from)
-        })
+                texels.map(f32x8::from)
+            })
+        }
     }
 }
 
@@ -229,19 +263,15 @@ struct Walk {
 
 impl Walk {
     fn new(e: &Ellipse, st: Vec2) -> Walk {
-        // Row tt's chord: A (ss + B tt / 2A)^2 < 1 - (C - B^2 / 4A) tt^2, so its centre is
-        // at ss = -(B / 2A) tt and its half length at most 1 / sqrt(A).
-        // (Widened by a hair so that rounding in the start column cannot drop a texel.)
-        let half_chord = 1.0 / e.a.sqrt() + 1e-3;
         let t0 = (st.y - e.half_height).ceil() as i32;
         let t1 = (st.y + e.half_height).floor() as i32;
         Walk {
             t0,
             rows: (t1 as i64 - t0 as i64 + 1).clamp(0, i32::MAX as i64) as i32,
             // An interval of length 2h holds at most floor(2h) + 1 integers.
-            columns: (2.0 * half_chord) as i32 + 1,
-            shear: e.b / (2.0 * e.a),
-            half_chord,
+            columns: (2.0 * e.half_chord) as i32 + 1,
+            shear: e.shear,
+            half_chord: e.half_chord,
         }
     }
 
