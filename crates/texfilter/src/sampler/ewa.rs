@@ -38,6 +38,46 @@ pub(super) fn sample_ewa<F: TexelRead>(
     sampler: &SamplerDescriptor,
     fp: &Footprint,
 ) -> Sample {
+    prepare(texture, sampler, fp).sample(texture, f, sampler, fp.uv)
+}
+
+/// [`sample_ewa`] for the lanes of a quad set in `mask` (the others return a zero sample),
+/// bit for bit: every lane's level geometry is worked out before any walk, so that the
+/// chains of divisions and square roots of the (up to) eight walks overlap.
+pub(super) fn sample_quad_ewa<F: TexelRead>(
+    texture: &Texture,
+    f: F,
+    sampler: &SamplerDescriptor,
+    footprints: &[Footprint; 4],
+    mask: u8,
+) -> [Sample; 4] {
+    let prepared =
+        super::lanes(|l| (mask & (1 << l) != 0).then(|| prepare(texture, sampler, &footprints[l])));
+    let mut out = [super::NO_SAMPLE; 4];
+    for (l, p) in prepared.iter().enumerate() {
+        if let Some(p) = p {
+            out[l] = p.sample(texture, f, sampler, footprints[l].uv);
+        }
+    }
+    out
+}
+
+/// An EWA lookup before its texel walks.
+enum Prepared {
+    /// The major axis within one texel: the magnification filter.
+    Magnify,
+    /// The finer level's walk, and the coarser one's if it is blended in.
+    Walks {
+        hi: (usize, LevelWalk),
+        lo: Option<(usize, LevelWalk)>,
+        delta: f32,
+        lod: f32,
+    },
+}
+
+/// The axes, levels and level geometry of an EWA lookup.
+#[inline(always)]
+fn prepare(texture: &Texture, sampler: &SamplerDescriptor, fp: &Footprint) -> Prepared {
     let size = Vec2::new(texture.width() as f32, texture.height() as f32);
     // Compute the ellipse axes in level-0 texels, major first.
     let (mut major, mut minor) = (fp.duv_dx * size, fp.duv_dy * size);
@@ -47,13 +87,7 @@ pub(super) fn sample_ewa<F: TexelRead>(
     let major_len = major.length();
     let mut minor_len = minor.length();
     if major_len.is_nan() || major_len <= 1.0 || major_len.is_infinite() {
-        let (color, texels) =
-            level::filter(texture.level(0), f, sampler, sampler.mag_filter, fp.uv);
-        return Sample {
-            color,
-            texels,
-            lod: 0.0,
-        };
+        return Prepared::Magnify;
     }
     // Clamp the eccentricity: enlarge the minor axis (a zero minor axis becomes major/max).
     let max_aniso = sampler.anisotropy_clamp.max(1) as f32;
@@ -73,23 +107,52 @@ pub(super) fn sample_ewa<F: TexelRead>(
     // Both levels' geometry first: two independent chains of divisions and square roots
     // the core can overlap, rather than one exposed before each level's walk.
     let (major_uv, minor_uv) = (major / size, minor / size);
-    let blends = !(delta == 0.0 || hi == lo);
-    let walk_hi = LevelWalk::new(texture.level(hi), sampler, fp.uv, major_uv, minor_uv);
-    let walk_lo =
-        blends.then(|| LevelWalk::new(texture.level(lo), sampler, fp.uv, major_uv, minor_uv));
-    let (c_hi, n_hi) = walk_hi.color(texture.level(hi), f, sampler, fp.uv);
-    let Some(walk_lo) = walk_lo else {
-        return Sample {
-            color: c_hi,
-            texels: n_hi,
-            lod: lod.min(last as f32),
-        };
+    let walk = |level: usize| {
+        let w = LevelWalk::new(texture.level(level), sampler, fp.uv, major_uv, minor_uv);
+        (level, w)
     };
-    let (c_lo, n_lo) = walk_lo.color(texture.level(lo), f, sampler, fp.uv);
-    Sample {
-        color: c_hi.lerp(c_lo, delta),
-        texels: n_hi + n_lo,
-        lod,
+    let blends = !(delta == 0.0 || hi == lo);
+    Prepared::Walks {
+        hi: walk(hi),
+        lo: blends.then(|| walk(lo)),
+        delta,
+        lod: if blends { lod } else { lod.min(last as f32) },
+    }
+}
+
+impl Prepared {
+    /// The lookup at `uv`: the walks, normalized and blended.
+    #[inline(always)]
+    fn sample<F: TexelRead>(
+        &self,
+        texture: &Texture,
+        f: F,
+        sampler: &SamplerDescriptor,
+        uv: Vec2,
+    ) -> Sample {
+        let Prepared::Walks { hi, lo, delta, lod } = self else {
+            let (color, texels) =
+                level::filter(texture.level(0), f, sampler, sampler.mag_filter, uv);
+            return Sample {
+                color,
+                texels,
+                lod: 0.0,
+            };
+        };
+        let (c_hi, n_hi) = hi.1.color(texture.level(hi.0), f, sampler, uv);
+        let Some((lo, walk_lo)) = lo else {
+            return Sample {
+                color: c_hi,
+                texels: n_hi,
+                lod: *lod,
+            };
+        };
+        let (c_lo, n_lo) = walk_lo.color(texture.level(*lo), f, sampler, uv);
+        Sample {
+            color: c_hi.lerp(c_lo, *delta),
+            texels: n_hi + n_lo,
+            lod: *lod,
+        }
     }
 }
 

@@ -231,6 +231,9 @@ fn sample_quad_raw<F: TexelRead>(
     footprints: &[Footprint; 4],
     mask: u8,
 ) -> [Sample; 4] {
+    if sampler.ewa {
+        return ewa::sample_quad_ewa(texture, f, sampler, footprints, mask);
+    }
     let mut out = [NO_SAMPLE; 4];
     let anisotropic = sampler.anisotropy_clamp > 1 && sampler.mipmap_filter != MipmapFilter::None;
     let no_level_choice =
