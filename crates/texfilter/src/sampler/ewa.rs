@@ -6,6 +6,9 @@
 //! minor axis (blur rather than alias, and bounded work); choose the level from the minor
 //! axis; filter two levels and blend. Within a level the ellipse gets +1 texel of
 //! reconstruction filter on both axes, so it never falls between texel centres.
+//!
+//! The texel loop ([`Walk`]) tests eight texels per instruction (`wide::f32x8`) over a box
+//! sheared along the ellipse; both levels' geometry is worked out before either walk.
 
 use std::sync::LazyLock;
 

@@ -893,7 +893,7 @@ fn eight_bit_textures_filter_like_their_float_decoding() {
 #[test]
 fn repeat_fast_paths_equal_the_general_path_inside_the_texture() {
     // Power-of-two textures under Repeat take dedicated paths (masked addresses, probes and
-    // quads side by side, EWA rows by mask); ClampToEdge takes the general one. Footprints
+    // quads side by side, the EWA walk by mask); ClampToEdge takes the general one. Footprints
     // whose texels all lie inside the image read the same texels under both modes, so the
     // results must be the same bits, lookup by lookup and quad by quad.
     let pixels = hashed_pixels(64 * 64, 2246822519);
