@@ -418,12 +418,17 @@ fn to_column(x: f32x8) -> i32x8 {
 /// The table's weights at eight squared radii, in the lanes set in `inside`
 /// (r2 < 1 there); zero in the others.
 #[inline(always)]
-fn weights(table: &[f32; WEIGHT_TABLE_SIZE], r2: f32x8, inside: f32x8) -> f32x8 {
-    // Inside, r2 is in [0, 1) up to rounding (a tiny negative truncates to 0).
-    let i = (r2 * f32x8::splat(WEIGHT_TABLE_SIZE as f32)).fast_trunc_int();
+pub(super) fn weights(table: &[f32; WEIGHT_TABLE_SIZE], r2: f32x8, inside: f32x8) -> f32x8 {
+    // Inside, r2 is in [0, 1) up to rounding. The clamp is not redundant: a sampler that
+    // skipped `validate` (anisotropy_clamp in the thousands) leaves axes of 10^4 texels,
+    // whose quadric's rounding gives r2 down to about -2 inside.
+    let i = (r2 * f32x8::splat(WEIGHT_TABLE_SIZE as f32))
+        .fast_trunc_int()
+        .max(i32x8::ZERO)
+        .min(i32x8::splat(WEIGHT_TABLE_SIZE as i32 - 1));
     #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
-    // SAFETY: AVX2 is enabled at compile time; only the lanes inside are read, and those
-    // index the table; the wide and arch vector types have the same size.
+    // SAFETY: AVX2 is enabled at compile time; every lane is clamped to the table (and
+    // only the lanes inside are read); the wide and arch vector types have the same size.
     unsafe {
         use std::arch::x86_64::{__m256, __m256i, _mm256_mask_i32gather_ps, _mm256_setzero_ps};
         let i = std::mem::transmute::<i32x8, __m256i>(i);
@@ -437,9 +442,6 @@ fn weights(table: &[f32; WEIGHT_TABLE_SIZE], r2: f32x8, inside: f32x8) -> f32x8 
     }
     #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
     {
-        let i = i
-            .max(i32x8::ZERO)
-            .min(i32x8::splat(WEIGHT_TABLE_SIZE as i32 - 1));
         // SAFETY: clamped to the table.
         let w = f32x8::from(
             i.to_array()
@@ -447,4 +449,10 @@ fn weights(table: &[f32; WEIGHT_TABLE_SIZE], r2: f32x8, inside: f32x8) -> f32x8 
         );
         inside.blend(w, f32x8::ZERO)
     }
+}
+
+/// The weight table (for tests).
+#[cfg(test)]
+pub(super) fn weight_table() -> &'static [f32; WEIGHT_TABLE_SIZE] {
+    &WEIGHTS
 }

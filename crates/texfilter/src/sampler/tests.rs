@@ -1040,3 +1040,37 @@ fn four_channel_lane_sums_equal_lane_sums_bit_for_bit() {
         }
     }
 }
+
+#[test]
+fn ewa_weights_clamp_every_lane_to_the_table() {
+    // Lanes inside the ellipse with r2 rounded below zero (an unvalidated sampler with a
+    // huge anisotropy clamp gets down to about -2) must read the table's first entry, not
+    // memory before it; lanes outside weigh zero.
+    use wide::{f32x8, CmpLt};
+    let table = ewa::weight_table();
+    let r2 = f32x8::from([-2.0, -1.0, -0.01, 0.0, 0.5, 0.999_999, 5.0, f32::NAN]);
+    let inside = r2.cmp_lt(f32x8::ONE);
+    let w = ewa::weights(table, r2, inside).to_array();
+    let expect = [
+        table[0], table[0], table[0], table[0], table[64], table[127], 0.0, 0.0,
+    ];
+    assert_eq!(w.map(f32::to_bits), expect.map(f32::to_bits));
+    // And a lookup through such a sampler stays finite and in range.
+    let t = Texture::checker_default_in(ColorSpace::Linear);
+    let s = SamplerDescriptor {
+        ewa: true,
+        anisotropy_clamp: u16::MAX,
+        lod_max_clamp: 0.0,
+        ..SamplerDescriptor::default()
+    };
+    let fp = Footprint {
+        uv: Vec2::splat(0.3),
+        duv_dx: Vec2::new(9679.692, 3704.847) / 512.0,
+        duv_dy: Vec2::new(6193.030, 2370.349) / 512.0,
+    };
+    let c = sample(&t, &s, &fp).color;
+    assert!(
+        c.is_finite() && c.min_element() >= 0.0 && c.max_element() <= 1.0 + 1e-6,
+        "{c}"
+    );
+}
