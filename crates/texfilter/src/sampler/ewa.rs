@@ -296,15 +296,7 @@ impl LevelWalk {
         } else {
             walk.sums(e, st, table, |s, t, inside| {
                 let (s, t) = (to_column(s).to_array(), to_column(t).to_array());
-                let inside = inside.move_mask();
-                let mut texels = [[0.0f32; 8]; 4];
-                for k in (0..8).filter(|k| inside & (1 << k) != 0) {
-                    let texel = level::fetch_raw(l, f, sampler, s[k], t[k]);
-                    for (c, channel) in texels.iter_mut().enumerate() {
-                        channel[k] = texel[c];
-                    }
-                }
-                texels.map(f32x8::from)
+                super::format::soa8(inside, |k| level::fetch_raw(l, f, sampler, s[k], t[k]))
             })
         }
     }
@@ -321,10 +313,8 @@ struct Walk {
     /// First row, and the number of rows and of columns per row.
     t0: i32,
     rows: i32,
+    /// (Row `t`'s first column is `ceil(st.x - e.shear * (t - st.y) - e.half_chord)`.)
     columns: i32,
-    /// Row `t`'s first column is `ceil(st.x - shear * (t - st.y) - half_chord)`.
-    shear: f32,
-    half_chord: f32,
 }
 
 impl Walk {
@@ -336,8 +326,6 @@ impl Walk {
             rows: (t1 as i64 - t0 as i64 + 1).clamp(0, i32::MAX as i64) as i32,
             // An interval of length 2h holds at most floor(2h) + 1 integers.
             columns: (2.0 * e.half_chord) as i32 + 1,
-            shear: e.shear,
-            half_chord: e.half_chord,
         }
     }
 
@@ -366,8 +354,8 @@ impl Walk {
         );
         let (a, b, c) = (f32x8::splat(e.a), f32x8::splat(e.b), f32x8::splat(e.c));
         let (st_x, st_y) = (f32x8::splat(st.x), f32x8::splat(st.y));
-        let shear = f32x8::splat(self.shear);
-        let left = f32x8::splat(st.x - self.half_chord);
+        let shear = f32x8::splat(e.shear);
+        let left = f32x8::splat(st.x - e.half_chord);
         let top = f32x8::splat(self.t0 as f32);
         let mut weighted = [f32x8::ZERO; 4];
         let mut weight_sum = f32x8::ZERO;

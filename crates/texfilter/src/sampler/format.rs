@@ -41,21 +41,28 @@ pub(super) trait TexelRead: Copy {
     /// As [`TexelRead::load`], for every index of a lane in `inside`.
     #[inline(always)]
     unsafe fn load8(&self, level: &Level, idx: [u32; 8], inside: f32x8) -> [f32x8; 4] {
-        let bits = inside.move_mask();
-        let mut soa = [[0.0f32; 8]; 4];
-        for k in (0..8).filter(|k| bits & (1 << k) != 0) {
-            // SAFETY: the caller's contract.
-            let texel = unsafe { self.load(level, idx[k] as usize) };
-            for (c, channel) in soa.iter_mut().enumerate() {
-                channel[k] = texel[c];
-            }
-        }
-        soa.map(f32x8::from)
+        // SAFETY: the caller's contract.
+        soa8(inside, |k| unsafe { self.load(level, idx[k] as usize) })
     }
     /// Raw units to linear (applied to a finished weighted sum).
     fn finish(&self, raw: Vec4) -> Vec4;
     /// Linear to raw units (the border colour enters the sums this way).
     fn raw(&self, linear: Vec4) -> Vec4;
+}
+
+/// Eight texels in SoA form (`[r, g, b, a]`): lane k is `texel(k)` for the lanes set in
+/// `inside` (all bits set), zero in the others (whose `texel` is not called).
+#[inline(always)]
+pub(super) fn soa8(inside: f32x8, mut texel: impl FnMut(usize) -> Vec4) -> [f32x8; 4] {
+    let bits = inside.move_mask();
+    let mut soa = [[0.0f32; 8]; 4];
+    for k in (0..8).filter(|k| bits & (1 << k) != 0) {
+        let t = texel(k);
+        for (c, channel) in soa.iter_mut().enumerate() {
+            channel[k] = t[c];
+        }
+    }
+    soa.map(f32x8::from)
 }
 
 /// [`TexelFormat::Rgba8Unorm`].
