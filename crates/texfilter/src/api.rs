@@ -30,7 +30,6 @@
 //! Colours in shaders and uniforms are linear light; [`Rasterizer::save_png`] encodes
 //! them to sRGB unless the output colour space is set to linear.
 
-use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -38,12 +37,12 @@ use glam::{Mat4, Vec2, Vec3, Vec4};
 
 use crate::color::ColorSpace;
 use crate::framebuffer::RenderedImage;
+use crate::lanes::lanes;
 use crate::mesh::Mesh;
-use crate::pipeline::{
-    DepthFunc, DrawState, Fragment, Frame, Program, RenderSettings, VertexInput,
-};
+use crate::pipeline::{DepthFunc, DrawState, Frame, RenderSettings};
+use crate::program::{shade_lanes, Fragment, Program, QuadFragment, VertexInput};
 use crate::raster::CullMode;
-use crate::sampler::SamplerDescriptor;
+use crate::sampler::{self, Footprint, Sample, SamplerDescriptor};
 use crate::texture::Texture;
 use crate::viz;
 use crate::{Error, Result};
@@ -88,18 +87,32 @@ impl From<(Arc<Texture>, SamplerDescriptor)> for Uniform {
 
 /// The uniforms of a program, by name. Reading an unset or mistyped uniform gives the GLSL
 /// default (zero, or the identity matrix).
+///
+/// A program has a handful of uniforms and shaders read them per fragment (the built-in
+/// texture shaders once per quad), so they are kept in a short list searched in order:
+/// comparing a few short names costs less than hashing one.
 #[derive(Clone, Debug, Default)]
-pub struct Uniforms(HashMap<String, Uniform>);
+pub struct Uniforms(Vec<(String, Uniform)>);
 
 impl Uniforms {
     /// Sets `name`.
     pub fn set(&mut self, name: &str, value: impl Into<Uniform>) {
-        self.0.insert(name.to_string(), value.into());
+        let value = value.into();
+        match self.0.iter_mut().find(|(n, _)| n == name) {
+            Some(slot) => slot.1 = value,
+            None => self.0.push((name.to_string(), value)),
+        }
+    }
+
+    /// The uniform called `name`, if set.
+    #[inline]
+    pub fn get(&self, name: &str) -> Option<&Uniform> {
+        self.0.iter().find(|(n, _)| n == name).map(|(_, u)| u)
     }
 
     /// A `float` uniform.
     pub fn float(&self, name: &str) -> f32 {
-        match self.0.get(name) {
+        match self.get(name) {
             Some(Uniform::Float(v)) => *v,
             _ => 0.0,
         }
@@ -107,7 +120,7 @@ impl Uniforms {
 
     /// A `vec4` uniform.
     pub fn vec4(&self, name: &str) -> Vec4 {
-        match self.0.get(name) {
+        match self.get(name) {
             Some(Uniform::Vec4(v)) => *v,
             Some(Uniform::Vec3(v)) => v.extend(1.0),
             _ => Vec4::ZERO,
@@ -116,7 +129,7 @@ impl Uniforms {
 
     /// A `mat4` uniform.
     pub fn mat4(&self, name: &str) -> Mat4 {
-        match self.0.get(name) {
+        match self.get(name) {
             Some(Uniform::Mat4(m)) => *m,
             _ => Mat4::IDENTITY,
         }
@@ -124,7 +137,7 @@ impl Uniforms {
 
     /// A texture uniform.
     pub fn texture(&self, name: &str) -> Option<(&Texture, &SamplerDescriptor)> {
-        match self.0.get(name) {
+        match self.get(name) {
             Some(Uniform::Texture(t, s)) => Some((t, s)),
             _ => None,
         }
@@ -133,6 +146,7 @@ impl Uniforms {
 
 type VertexFn = dyn Fn(&Uniforms, &VertexInput<'_>, &mut [f32]) -> Vec4 + Send + Sync;
 type FragmentFn = dyn Fn(&Uniforms, &mut Fragment<'_>) -> Vec4 + Send + Sync;
+type QuadFn = dyn Fn(&Uniforms, &mut QuadFragment<'_>) -> [Vec4; 4] + Send + Sync;
 
 /// A vertex shader: how many varyings it writes and the function.
 #[derive(Clone)]
@@ -154,16 +168,49 @@ impl VertexShader {
     }
 }
 
-/// A fragment shader.
+/// A fragment shader: a function of one fragment, and optionally the same function over a
+/// whole 2x2 quad.
+///
+/// The quad form is what makes the built-in shaders as fast as the scenes' own program:
+/// one call per quad instead of per fragment, and texture lookups through
+/// [`sampler::sample_quad`] (four lanes side by side). It must compute what the fragment
+/// form computes for every lane; the tests compare the two bit for bit.
 #[derive(Clone)]
 pub struct FragmentShader {
     run: Arc<FragmentFn>,
+    quad: Option<Arc<QuadFn>>,
 }
 
 impl FragmentShader {
-    /// A fragment shader from a function.
+    /// A fragment shader from a function (run once per fragment).
     pub fn new(f: impl Fn(&Uniforms, &mut Fragment<'_>) -> Vec4 + Send + Sync + 'static) -> Self {
-        FragmentShader { run: Arc::new(f) }
+        FragmentShader {
+            run: Arc::new(f),
+            quad: None,
+        }
+    }
+
+    /// Adds the quad form of the shader: `f` returns the colours of the lanes in
+    /// `quad.mask` (others are ignored) and counts their texels with
+    /// [`QuadFragment::add_texels`], exactly as the per-fragment function would.
+    pub fn with_quad(
+        mut self,
+        f: impl Fn(&Uniforms, &mut QuadFragment<'_>) -> [Vec4; 4] + Send + Sync + 'static,
+    ) -> Self {
+        self.quad = Some(Arc::new(f));
+        self
+    }
+
+    /// Whether the shader has a quad form.
+    pub fn has_quad_form(&self) -> bool {
+        self.quad.is_some()
+    }
+
+    /// This shader without its quad form (every fragment through the per-fragment
+    /// function): the slow path, for comparison.
+    pub fn per_fragment(mut self) -> Self {
+        self.quad = None;
+        self
     }
 }
 
@@ -209,14 +256,23 @@ pub fn vs_texture_transform() -> VertexShader {
     })
 }
 
+/// Magenta: what the texture shaders return when `tex` is not set.
+const NO_TEXTURE: Vec4 = Vec4::new(1.0, 0.0, 1.0, 1.0);
+
 /// Uniform `color`.
 pub fn fs_constant() -> FragmentShader {
-    FragmentShader::new(|u, _| u.vec4("color"))
+    FragmentShader::new(|u, _| u.vec4("color")).with_quad(|u, _| [u.vec4("color"); 4])
 }
 
 /// The interpolated colour (varyings 0..4).
 pub fn fs_identity() -> FragmentShader {
-    FragmentShader::new(|_, f| f.vec4(0))
+    FragmentShader::new(|_, f| f.vec4(0)).with_quad(|_, q| {
+        let mut out = [Vec4::ZERO; 4];
+        for l in q.lanes() {
+            out[l] = q.fragment(l).vec4(0);
+        }
+        out
+    })
 }
 
 /// Texture uniform `tex` sampled at varyings 0..2 with their derivatives (GLSL
@@ -224,26 +280,56 @@ pub fn fs_identity() -> FragmentShader {
 pub fn fs_texture() -> FragmentShader {
     FragmentShader::new(|u, f| match u.texture("tex") {
         Some((t, s)) => f.sample(t, s, f.grad2(0)).color,
-        None => Vec4::new(1.0, 0.0, 1.0, 1.0),
+        None => NO_TEXTURE,
     })
+    .with_quad(|u, q| sample_tex_quad(u, q, |s| s.color))
 }
 
 /// The mip level that sampling `tex` uses at each fragment, as a colour: one distinct
 /// colour per level ([`viz::level_color`]); `continuous` blends the two levels' colours
 /// by the fractional level, as trilinear filtering blends the levels.
 pub fn fs_texture_mip_level(continuous: bool) -> FragmentShader {
-    FragmentShader::new(move |u, f| match u.texture("tex") {
-        Some((t, s)) => {
-            let lod = f.sample(t, s, f.grad2(0)).lod;
-            if continuous {
-                viz::level_color_continuous(lod)
-            } else {
-                // The level a nearest-mip filter would use (halves round down).
-                viz::level_color(crate::sampler::nearest_level(lod, usize::MAX))
-            }
+    let color = move |s: &Sample| {
+        if continuous {
+            viz::level_color_continuous(s.lod)
+        } else {
+            // The level a nearest-mip filter would use (halves round down).
+            viz::level_color(crate::sampler::nearest_level(s.lod, usize::MAX))
         }
-        None => Vec4::new(1.0, 0.0, 1.0, 1.0),
+    };
+    FragmentShader::new(move |u, f| match u.texture("tex") {
+        Some((t, s)) => color(&f.sample(t, s, f.grad2(0))),
+        None => NO_TEXTURE,
     })
+    .with_quad(move |u, q| sample_tex_quad(u, q, color))
+}
+
+/// The quad form of the texture shaders: the four lanes' lookups of `tex` at varyings
+/// 0..2 together, each lane's colour `color(sample)`.
+#[inline(always)]
+fn sample_tex_quad(
+    u: &Uniforms,
+    q: &mut QuadFragment<'_>,
+    color: impl Fn(&Sample) -> Vec4,
+) -> [Vec4; 4] {
+    let Some((texture, sampler)) = u.texture("tex") else {
+        return [NO_TEXTURE; 4];
+    };
+    let footprints = lanes(|l| {
+        let uv = q.grad2(l, 0);
+        Footprint {
+            uv: uv.value,
+            duv_dx: uv.ddx,
+            duv_dy: uv.ddy,
+        }
+    });
+    let samples = sampler::sample_quad(texture, sampler, &footprints, q.mask);
+    let mut out = [Vec4::ZERO; 4];
+    for l in q.lanes() {
+        q.add_texels(l, samples[l].texels);
+        out[l] = color(&samples[l]);
+    }
+    out
 }
 
 /// A vertex shader and a fragment shader with the program's uniforms.
@@ -279,6 +365,12 @@ impl Program for ShaderProgram {
     }
     fn fragment(&self, fragment: &mut Fragment<'_>) -> Vec4 {
         (self.fragment.run)(&self.uniforms, fragment)
+    }
+    fn fragment_quad(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4] {
+        match &self.fragment.quad {
+            Some(run) => run(&self.uniforms, quad),
+            None => shade_lanes(self, quad),
+        }
     }
 }
 

@@ -8,7 +8,7 @@
 
 use glam::Vec4;
 
-use crate::pipeline::MAX_VARYINGS;
+use crate::lanes::MAX_VARYINGS;
 
 /// Half-width of the guard band in NDC units.
 pub const GUARD_BAND: f32 = 8.0;

@@ -1,95 +1,18 @@
-//! What a render produces: a linear RGBA image plus per-pixel statistics, the pixel
-//! filters that resolve samples into it, and PNG output.
+//! What a render produces: a linear RGBA image plus per-pixel statistics, PNG output, and
+//! the writer through which tiles rendered in parallel fill the image. (The pixel filters
+//! that resolve samples into it live in [`crate::resolve`]; `PixelFilter` is re-exported
+//! here, where it has always been found.)
 
 use std::path::Path;
 
 use glam::Vec4;
 
 use crate::color::{linear_to_rgba8, ColorSpace};
+pub use crate::resolve::PixelFilter;
 use crate::{Error, Result};
 
 /// Largest framebuffer side accepted.
 pub const MAX_FRAMEBUFFER_SIDE: u32 = 16384;
-
-/// How samples are weighted into pixels at resolve time.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum PixelFilter {
-    /// Every sample inside the pixel square counts equally (the lecture's supersampling).
-    #[default]
-    Box,
-    /// Separable tent of radius 1 pixel.
-    Tent,
-    /// Separable Gaussian, standard deviation 0.5 pixel, radius 1.5, shifted to reach zero
-    /// at the radius (pbrt-v4's default).
-    Gaussian,
-}
-
-impl std::str::FromStr for PixelFilter {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "box" => Ok(PixelFilter::Box),
-            "tent" | "triangle" => Ok(PixelFilter::Tent),
-            "gaussian" => Ok(PixelFilter::Gaussian),
-            other => Err(Error::invalid(format!(
-                "unknown pixel filter '{other}' (expected box, tent or gaussian)"
-            ))),
-        }
-    }
-}
-
-impl std::fmt::Display for PixelFilter {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            PixelFilter::Box => "box",
-            PixelFilter::Tent => "tent",
-            PixelFilter::Gaussian => "gaussian",
-        })
-    }
-}
-
-impl PixelFilter {
-    /// Support radius in pixels.
-    pub fn radius(self) -> f32 {
-        match self {
-            PixelFilter::Box => 0.5,
-            PixelFilter::Tent => 1.0,
-            PixelFilter::Gaussian => 1.5,
-        }
-    }
-
-    /// How many neighbouring pixels on each side can hold samples inside the support.
-    pub fn margin(self) -> i32 {
-        (self.radius() - 0.5).ceil() as i32
-    }
-
-    /// The 1D weight at distance `d` pixels from the pixel centre (separable filters).
-    ///
-    /// ```
-    /// use texfilter::framebuffer::PixelFilter;
-    /// assert_eq!(PixelFilter::Tent.weight_1d(0.5), 0.5);
-    /// assert_eq!(PixelFilter::Gaussian.weight_1d(1.5), 0.0);
-    /// assert!(PixelFilter::Gaussian.weight_1d(0.0) > PixelFilter::Gaussian.weight_1d(0.5));
-    /// ```
-    pub fn weight_1d(self, d: f32) -> f32 {
-        let d = d.abs();
-        match self {
-            PixelFilter::Box => {
-                if d <= 0.5 {
-                    1.0
-                } else {
-                    0.0
-                }
-            }
-            PixelFilter::Tent => (1.0 - d).max(0.0),
-            PixelFilter::Gaussian => {
-                let g = |x: f32| (-x * x / (2.0 * 0.25)).exp();
-                (g(d) - g(1.5)).max(0.0)
-            }
-        }
-    }
-}
 
 /// A rendered frame in linear light, with what each pixel cost and covered.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -212,4 +135,51 @@ pub fn check_size(width: u32, height: u32) -> Result<()> {
         )));
     }
     Ok(())
+}
+
+/// Write access to the output image for tiles rendered in parallel.
+///
+/// `unsafe` buys measured speed here: writing tiles in place removed a full-image copy and
+/// a per-tile allocation every frame (7.6 % of a 1024x1024 trilinear frame in the profile).
+/// It is sound because tiles are disjoint rectangles of the image, each written by exactly
+/// one task, and the image outlives the parallel loop that holds the writer.
+pub(crate) struct ImageWriter {
+    pixels: *mut Vec4,
+    texels: *mut u32,
+    coverage: *mut u32,
+    width: usize,
+    len: usize,
+}
+
+// SAFETY: see the type's documentation: concurrent writers touch disjoint elements.
+unsafe impl Sync for ImageWriter {}
+
+impl ImageWriter {
+    pub fn new(image: &mut RenderedImage) -> Self {
+        ImageWriter {
+            pixels: image.pixels.as_mut_ptr(),
+            texels: image.texels.as_mut_ptr(),
+            coverage: image.coverage.as_mut_ptr(),
+            width: image.width as usize,
+            len: image.pixels.len(),
+        }
+    }
+
+    /// The `n` pixels of row `y` from column `x0`.
+    ///
+    /// # Safety
+    /// No other live slice may overlap them (each tile asks only for its own rows).
+    #[allow(clippy::mut_from_ref)]
+    pub unsafe fn row(&self, x0: i32, y: i32, n: usize) -> (&mut [Vec4], &mut [u32], &mut [u32]) {
+        let start = y as usize * self.width + x0 as usize;
+        assert!(start + n <= self.len && x0 as usize + n <= self.width);
+        // SAFETY: in bounds (asserted) and exclusive (the caller's contract).
+        unsafe {
+            (
+                std::slice::from_raw_parts_mut(self.pixels.add(start), n),
+                std::slice::from_raw_parts_mut(self.texels.add(start), n),
+                std::slice::from_raw_parts_mut(self.coverage.add(start), n),
+            )
+        }
+    }
 }

@@ -1,18 +1,13 @@
-//! Error measures of a render against the reference (DESIGN.md "Metrics"), and the
-//! measurement of one filter: its render, its errors, its cost.
+//! Error measures of a render against the reference (docs/design.md, "Metrics"). Rendering
+//! and timing a filter to measure it is experiment code: `report::measure_filter`.
 //!
 //! Every error is computed on the 8-bit encoded images (what a viewer sees and what other
 //! tools compare), RGB channels only, over two pixel sets: the pixels the geometry covers
-//! fully (the reference's [`RenderedImage::fully_covered`]: sky and partly covered
+//! fully (the reference's [`crate::framebuffer::RenderedImage::fully_covered`]: sky and partly covered
 //! silhouette pixels measure edge antialiasing, not texture filtering) and the whole image.
-
-use std::time::Instant;
 
 use image::RgbaImage;
 
-use crate::framebuffer::RenderedImage;
-use crate::sampler::Filter;
-use crate::scene::{RenderOptions, Scene};
 use crate::{Error, Result};
 
 /// SSIM's window: Gaussian with standard deviation 1.5 pixels, 11 taps (Wang et al. 2004).
@@ -238,55 +233,4 @@ pub fn compare_images(
         flip_all: mean_over(&flip, None),
     };
     Ok((metrics, flip))
-}
-
-/// One filter measured against the reference.
-#[derive(Clone, Debug)]
-pub struct FilterMeasurement {
-    /// The filter.
-    pub filter: Filter,
-    /// Its render.
-    pub image: RenderedImage,
-    /// Its errors.
-    pub errors: ErrorMetrics,
-    /// Its FLIP map (one value in [0, 1] per pixel).
-    pub flip_map: Vec<f32>,
-    /// Mean texels fetched per fully covered pixel.
-    pub texels_per_pixel: f64,
-    /// Milliseconds per frame: the median of the timed renders.
-    pub ms_per_frame: f64,
-}
-
-/// Renders `scene` with `opts` (the filter's render options) `repeats` times (at least
-/// once), timing each, and measures the render against `reference`.
-pub fn measure_filter(
-    scene: &Scene,
-    filter: Filter,
-    opts: &RenderOptions,
-    reference: &RenderedImage,
-    repeats: u32,
-) -> Result<FilterMeasurement> {
-    let frame = scene.frame(opts)?;
-    let mut times = Vec::new();
-    let mut image = None;
-    for _ in 0..repeats.max(1) {
-        let start = Instant::now();
-        let rendered = frame.render();
-        times.push(start.elapsed().as_secs_f64() * 1e3);
-        image = Some(rendered);
-    }
-    let image = image.expect("rendered at least once");
-    times.sort_by(f64::total_cmp);
-    let covered = reference.fully_covered();
-    let cs = scene.color_space();
-    let (errors, flip_map) =
-        compare_images(&reference.to_rgba8(cs), &image.to_rgba8(cs), &covered)?;
-    Ok(FilterMeasurement {
-        filter,
-        texels_per_pixel: image.mean_texels(Some(&covered)),
-        ms_per_frame: times[times.len() / 2],
-        errors,
-        flip_map,
-        image,
-    })
 }

@@ -4,13 +4,13 @@
 
 use std::fmt::Write;
 
+use super::FilterMeasurement;
 use super::{
     cost_file, crop_file, error_file, reference_summary, render_file, table_rows, Comparison,
     FigureRef, CSV_FILE, JSON_FILE, MIP_LEVEL_CONTINUOUS_FILE, MIP_LEVEL_FILE, PLOT_FILE,
     REFERENCE_FILE,
 };
 use crate::color::linear_to_rgba8;
-use crate::metrics::FilterMeasurement;
 use crate::viz;
 
 /// Display width of every picture (CSS pixels), whatever its resolution.

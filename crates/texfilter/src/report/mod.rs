@@ -7,7 +7,10 @@
 //! [`Comparison::lecture`]) before writing.
 
 mod html;
+mod measure;
 mod plot;
+
+pub use measure::{measure_filter, FilterMeasurement};
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -16,7 +19,6 @@ use image::RgbaImage;
 
 use crate::color::ColorSpace;
 use crate::framebuffer::{write_atomic, RenderedImage};
-use crate::metrics::{self, FilterMeasurement};
 use crate::pipeline::Derivatives;
 use crate::reference::{self, ReferenceOptions};
 use crate::sampler::{Filter, LodFormula, MipmapFilter, SamplerDescriptor};
@@ -213,7 +215,7 @@ pub fn compare(scene: &Scene, opts: &CompareOptions, progress: Progress) -> Resu
     for (i, &f) in opts.filters.iter().enumerate() {
         progress("filters", i as u64, total);
         let render = opts.render_options(f, View::Color);
-        filters.push(metrics::measure_filter(
+        filters.push(measure_filter(
             scene,
             f,
             &render,

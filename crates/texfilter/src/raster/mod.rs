@@ -1,5 +1,6 @@
 //! Rasterization: triangle setup in fixed point, edge functions with the top-left fill
-//! rule, 2x2 quads, and the per-quad sample pattern.
+//! rule, the per-quad sample pattern, and (in [`quads`]) the loop that walks a triangle in
+//! 2x2 quads: coverage, depth test, interpolation, derivatives, then the fragment stage.
 //!
 //! Window coordinates are snapped to 1/4096 pixel ([`SUBPIXEL_BITS`] = 12; GPUs use 8 or
 //! more: 12 keeps the snap error of interpolated attributes below 1e-4 of a texel), and
@@ -7,7 +8,9 @@
 //! an edge see the same edge function with opposite sign, and the top-left rule gives
 //! every sample exactly on it to one of them: no gaps, no double coverage.
 
-use crate::pipeline::MAX_VARYINGS;
+pub mod quads;
+
+use crate::lanes::MAX_VARYINGS;
 
 /// Bits of sub-pixel precision of vertex and sample positions.
 pub const SUBPIXEL_BITS: u32 = 12;
@@ -30,8 +33,6 @@ pub struct SetupTriangle {
     pub c: [i64; 3],
     /// 1 for edges that are not top or left edges (samples exactly on them are outside).
     pub bias: [i64; 3],
-    /// Twice the area in fixed-point units squared (> 0).
-    pub area: i64,
     /// Pixel bounding box, clamped to the framebuffer: x0..x1, y0..y1 (exclusive ends).
     pub bbox: [i32; 4],
     /// Window depth in [0, 1] per vertex.
@@ -76,6 +77,31 @@ pub enum CullMode {
     Back,
     /// Discard counter-clockwise ones.
     Front,
+}
+
+/// Depth comparison.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DepthFunc {
+    /// Pass if nearer.
+    #[default]
+    Less,
+    /// Pass if nearer or equal.
+    LessEqual,
+    /// Always pass (depth is still written).
+    Always,
+}
+
+impl DepthFunc {
+    /// Whether a fragment at depth `z` passes against the `stored` depth.
+    #[inline(always)]
+    pub fn passes(self, z: f32, stored: f32) -> bool {
+        match self {
+            DepthFunc::Less => z < stored,
+            DepthFunc::LessEqual => z <= stored,
+            DepthFunc::Always => true,
+        }
+    }
 }
 
 fn to_fixed(v: f32) -> i64 {
@@ -153,7 +179,6 @@ impl SetupTriangle {
             b,
             c,
             bias,
-            area,
             bbox: [x0 as i32, y0 as i32, x1 as i32, y1 as i32],
             z: vo.map(|p| p.z),
             q: vo.map(|p| p.q),

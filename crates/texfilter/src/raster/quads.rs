@@ -1,0 +1,258 @@
+//! The per-quad raster loop: one triangle into one sample pass of a tile.
+//!
+//! A [`PassBuffer`] is a one-sample colour and depth buffer over a tile's region (the tile
+//! plus the pixel filter's margin). [`rasterize_into`] walks a triangle's bounding box in
+//! 2x2 quads, decides coverage with the exact integer edge functions, runs the depth test,
+//! interpolates the varyings perspective-correctly with their derivatives (quad
+//! differences or the analytic Jacobian), hands the quad to the program's fragment stage
+//! and writes the covered lanes. See `docs/design.md`, "Rasterization" and "Derivatives".
+
+use glam::{Vec2, Vec4, Vec4Swizzles};
+
+use super::{DepthFunc, SamplePattern, SetupTriangle, ONE};
+use crate::lanes::{lanes, MAX_VARYINGS};
+use crate::program::{Derivatives, Program, QuadFragment};
+
+/// A rectangle of pixels: columns `x0..x1`, rows `y0..y1`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct PixelRect {
+    pub x0: i32,
+    pub y0: i32,
+    pub x1: i32,
+    pub y1: i32,
+}
+
+/// One sample pass over a tile's region: a one-sample colour/depth buffer.
+///
+/// Pixels are stored row-major over the region `rx0..rx1` x `ry0..ry1` (whose origin is on
+/// a quad boundary), `width` per row.
+#[derive(Default)]
+pub(crate) struct PassBuffer {
+    pub rx0: i32,
+    pub ry0: i32,
+    pub rx1: i32,
+    pub ry1: i32,
+    pub width: usize,
+    pub color: Vec<Vec4>,
+    pub depth: Vec<f32>,
+    pub hit: Vec<bool>,
+    pub texels: Vec<u32>,
+    /// This pass's sample offset of every quad of the region (hashing once per quad, not
+    /// once per use).
+    pub offsets: Vec<(i64, i64)>,
+    pub quads_x: usize,
+}
+
+impl PassBuffer {
+    /// Sizes the buffers for `region` (contents are set by [`PassBuffer::reset`]); its
+    /// origin must lie on a quad boundary (even x and y).
+    pub fn resize_for(&mut self, region: PixelRect) {
+        debug_assert!(region.x0 % 2 == 0 && region.y0 % 2 == 0);
+        self.width = (region.x1 - region.x0) as usize;
+        let n = self.width * (region.y1 - region.y0) as usize;
+        (self.rx0, self.ry0, self.rx1, self.ry1) = (region.x0, region.y0, region.x1, region.y1);
+        self.color.resize(n, Vec4::ZERO);
+        self.depth.resize(n, 1.0);
+        self.hit.resize(n, false);
+        self.texels.resize(n, 0);
+    }
+
+    /// Clears the buffers and computes the sample offsets of pass `sample`.
+    pub fn reset(&mut self, clear: Vec4, pattern: &SamplePattern, sample: u32) {
+        self.color.fill(clear);
+        self.depth.fill(1.0);
+        self.hit.fill(false);
+        self.texels.fill(0);
+        self.quads_x = self.width.div_ceil(2);
+        let quads_y = ((self.ry1 - self.ry0) as usize).div_ceil(2);
+        self.offsets.clear();
+        for qy in 0..quads_y {
+            for qx in 0..self.quads_x {
+                let (x, y) = (self.rx0 + 2 * qx as i32, self.ry0 + 2 * qy as i32);
+                self.offsets.push(pattern.offset(x, y, sample));
+            }
+        }
+    }
+
+    /// The sample offset of the quad holding pixel (x, y) (inside the region).
+    #[inline(always)]
+    fn offset(&self, x: i32, y: i32) -> (i64, i64) {
+        let qx = ((x - self.rx0) >> 1) as usize;
+        let qy = ((y - self.ry0) >> 1) as usize;
+        self.offsets[qy * self.quads_x + qx]
+    }
+}
+
+/// Rasterizes one triangle into the pass buffer at sample `sample` of each pixel: quads,
+/// coverage, depth test, interpolation and derivatives, then the fragment stage.
+///
+/// Per quad, the three edge functions are evaluated once at lane 0; their extremes over
+/// the four lanes (lane offsets are whole pixels) decide "all outside" and "all inside"
+/// with one compare per edge, so only quads on an edge test lanes one by one (coverage
+/// stays exact: integer edge values). Barycentrics, depth and the varyings are then
+/// computed for the four lanes as vectors: lane 0's barycentrics from its exact edge
+/// values, the other lanes' by adding whole-pixel steps, within an ulp or so of their own.
+///
+/// `depth_test`: the comparison when depth testing (and writing) is on.
+pub(crate) fn rasterize_into(
+    pass: &mut PassBuffer,
+    tri: &SetupTriangle,
+    program: &dyn Program,
+    depth_test: Option<DepthFunc>,
+    derivatives: Derivatives,
+) {
+    let [bx0, by0, bx1, by1] = tri.bbox;
+    let x0 = bx0.max(pass.rx0) & !1;
+    let y0 = by0.max(pass.ry0) & !1;
+    let x1 = bx1.min(pass.rx1);
+    let y1 = by1.min(pass.ry1);
+    let n = tri.varying_count;
+    // Edge values relative to lane 0 and their extremes over the lanes, minus the
+    // top-left bias: lane l is inside edge i iff w00[i] + offset[l][i] - bias[i] >= 0.
+    let lane_offsets: [[i64; 3]; 4] = [
+        [0; 3],
+        tri.a.map(|a| a * ONE),
+        tri.b.map(|b| b * ONE),
+        std::array::from_fn(|i| (tri.a[i] + tri.b[i]) * ONE),
+    ];
+    let lowest: [i64; 3] =
+        std::array::from_fn(|i| lane_offsets.iter().map(|o| o[i]).min().unwrap_or(0) - tri.bias[i]);
+    let highest: [i64; 3] =
+        std::array::from_fn(|i| lane_offsets.iter().map(|o| o[i]).max().unwrap_or(0) - tri.bias[i]);
+    // Barycentric steps from lane 0 to the others (exact multiples of dbdx and dbdy).
+    let lane_dx = Vec4::new(0.0, 1.0, 0.0, 1.0);
+    let lane_dy = Vec4::new(0.0, 0.0, 1.0, 1.0);
+    let db: [Vec4; 3] = std::array::from_fn(|i| lane_dx * tri.dbdx[i] + lane_dy * tri.dbdy[i]);
+    let mut values = [[0.0f32; MAX_VARYINGS]; 4];
+    let mut ddx = [[0.0f32; MAX_VARYINGS]; 4];
+    let mut ddy = [[0.0f32; MAX_VARYINGS]; 4];
+    for qy in (y0..y1).step_by(2) {
+        // Lanes inside the bounding box and the region, by row and by column.
+        let rows = (qy >= by0) as u8 | (((qy + 1 < y1) as u8) << 2);
+        let row_mask = rows | (rows << 1);
+        for qx in (x0..x1).step_by(2) {
+            let (ox, oy) = pass.offset(qx, qy);
+            let px = qx as i64 * ONE + ox;
+            let py = qy as i64 * ONE + oy;
+            let w00 = tri.edges_at(px, py);
+            if (0..3).any(|i| w00[i] + highest[i] < 0) {
+                continue; // every lane outside one edge
+            }
+            let cols = (qx >= bx0) as u8 | (((qx + 1 < x1) as u8) << 1);
+            let bounds = row_mask & (cols | (cols << 2));
+            let mut mask = if (0..3).all(|i| w00[i] + lowest[i] >= 0) {
+                0b1111
+            } else {
+                let mut m = 0u8;
+                for (l, o) in lane_offsets.iter().enumerate() {
+                    let w: [i64; 3] = std::array::from_fn(|i| w00[i] + o[i]);
+                    m |= (tri.inside(&w) as u8) << l;
+                }
+                m
+            } & bounds;
+            if mask == 0 {
+                continue;
+            }
+            // Barycentrics of the four lanes: lane 0 exactly, the others by whole-pixel
+            // steps; b[i] holds edge i's barycentric for lanes 0..4.
+            let b0 = tri.barycentrics(&w00);
+            let b: [Vec4; 3] = [0, 1, 2].map(|i| Vec4::splat(b0[i]) + db[i]);
+            let z = (b[0] * tri.z[0] + b[1] * tri.z[1] + b[2] * tri.z[2]).to_array();
+            let inv = Vec4::ONE / (b[0] * tri.q[0] + b[1] * tri.q[1] + b[2] * tri.q[2]);
+            if derivatives == Derivatives::Quad {
+                for k in 0..n {
+                    let v = (b[0] * tri.qf[0][k] + b[1] * tri.qf[1][k] + b[2] * tri.qf[2][k]) * inv;
+                    // d/dx within each row, d/dy within each column.
+                    // (Arrays, not `Vec4` indexing: glam's `Index` is a match per access.)
+                    let v_l = v.to_array();
+                    let dx = (v.yyww() - v.xxzz()).to_array();
+                    let dy = (v.zwzw() - v.xyxy()).to_array();
+                    for l in 0..4 {
+                        values[l][k] = v_l[l];
+                        ddx[l][k] = dx[l];
+                        ddy[l][k] = dy[l];
+                    }
+                }
+            }
+            let mut index = [0usize; 4];
+            for l in 0..4 {
+                if mask & (1 << l) == 0 {
+                    continue;
+                }
+                let (x, y) = (qx + (l as i32 & 1), qy + (l as i32 >> 1));
+                let idx = (y - pass.ry0) as usize * pass.width + (x - pass.rx0) as usize;
+                if depth_test.is_some_and(|f| !f.passes(z[l], pass.depth[idx])) {
+                    mask &= !(1 << l);
+                    continue;
+                }
+                if derivatives == Derivatives::Analytic {
+                    let bl = b.map(|bi| bi.to_array()[l]);
+                    let (v, dx, dy) = (&mut values[l], &mut ddx[l], &mut ddy[l]);
+                    interpolate_analytic(tri, &bl, n, v, dx, dy);
+                }
+                index[l] = idx;
+            }
+            if mask == 0 {
+                continue;
+            }
+            let (fx, fy) = (ox as f32 / ONE as f32, oy as f32 / ONE as f32);
+            let positions = lanes(|l| {
+                Vec2::new(
+                    (qx + (l as i32 & 1)) as f32 + fx,
+                    (qy + (l as i32 >> 1)) as f32 + fy,
+                )
+            });
+            let mut quad = QuadFragment::new(mask, positions, z, n, &values, &ddx, &ddy);
+            let colors = program.fragment_quad(&mut quad);
+            let texels = quad.texels();
+            for l in 0..4 {
+                if mask & (1 << l) == 0 {
+                    continue;
+                }
+                let idx = index[l];
+                pass.color[idx] = colors[l];
+                pass.hit[idx] = true;
+                pass.texels[idx] = pass.texels[idx].saturating_add(texels[l]);
+                if depth_test.is_some() {
+                    pass.depth[idx] = z[l];
+                }
+            }
+        }
+    }
+}
+
+/// Perspective-correct interpolation: f = sum(b_i q_i f_i) / sum(b_i q_i).
+#[inline(always)]
+fn interpolate(tri: &SetupTriangle, b: &[f32; 3], n: usize, out: &mut [f32; MAX_VARYINGS]) {
+    let c = b[0] * tri.q[0] + b[1] * tri.q[1] + b[2] * tri.q[2];
+    let inv = 1.0 / c;
+    for (k, o) in out.iter_mut().enumerate().take(n) {
+        *o = (b[0] * tri.qf[0][k] + b[1] * tri.qf[1][k] + b[2] * tri.qf[2][k]) * inv;
+    }
+}
+
+/// Values and their exact screen derivatives: with a = sum(b_i q_i f_i) and c = sum(b_i q_i)
+/// both affine in (x, y), d(a/c)/dx = (da/dx - f dc/dx) / c.
+#[inline(always)]
+fn interpolate_analytic(
+    tri: &SetupTriangle,
+    b: &[f32; 3],
+    n: usize,
+    out: &mut [f32; MAX_VARYINGS],
+    ddx: &mut [f32; MAX_VARYINGS],
+    ddy: &mut [f32; MAX_VARYINGS],
+) {
+    interpolate(tri, b, n, out);
+    let c = b[0] * tri.q[0] + b[1] * tri.q[1] + b[2] * tri.q[2];
+    let inv = 1.0 / c;
+    let dcdx = tri.dbdx[0] * tri.q[0] + tri.dbdx[1] * tri.q[1] + tri.dbdx[2] * tri.q[2];
+    let dcdy = tri.dbdy[0] * tri.q[0] + tri.dbdy[1] * tri.q[1] + tri.dbdy[2] * tri.q[2];
+    for k in 0..n {
+        let dadx =
+            tri.dbdx[0] * tri.qf[0][k] + tri.dbdx[1] * tri.qf[1][k] + tri.dbdx[2] * tri.qf[2][k];
+        let dady =
+            tri.dbdy[0] * tri.qf[0][k] + tri.dbdy[1] * tri.qf[1][k] + tri.dbdy[2] * tri.qf[2][k];
+        ddx[k] = (dadx - out[k] * dcdx) * inv;
+        ddy[k] = (dady - out[k] * dcdy) * inv;
+    }
+}
