@@ -76,12 +76,15 @@ fn paths_after(line: &str, prefix: &str) -> Vec<Vec<String>> {
                     .chars()
                     .take_while(|c| c.is_alphanumeric() || *c == '_')
                     .collect();
-                if !first.is_empty() && first != "self" {
+                if first == "self" {
+                    out.push(base.clone());
+                } else if !first.is_empty() {
                     let mut p = base.clone();
                     p.push(first);
                     out.push(p);
                 }
             }
+            continue;
         }
         out.push(base);
     }
@@ -116,6 +119,16 @@ fn imports(module: &[String], file: &Path, all: &BTreeSet<Vec<String>>) -> BTree
             let mut full = module.to_vec();
             full.extend(p);
             targets.push(full);
+        }
+        // Inline paths into a child module: `html::page(...)` in `report`.
+        for child in all
+            .iter()
+            .filter(|m| m.len() == module.len() + 1 && m.starts_with(module))
+        {
+            let name = format!("{}::", child[module.len()]);
+            if paths_after(code, &name).iter().any(|_| true) {
+                targets.push(child.clone());
+            }
         }
         for t in targets {
             // The longest prefix that is a module.

@@ -4,12 +4,13 @@
 
 use std::fmt::Write;
 
-use super::FilterMeasurement;
-use super::{
-    cost_file, crop_file, error_file, reference_summary, render_file, table_rows, Comparison,
-    FigureRef, CSV_FILE, JSON_FILE, MIP_LEVEL_CONTINUOUS_FILE, MIP_LEVEL_FILE, PLOT_FILE,
-    REFERENCE_FILE,
+use super::comparison::{Comparison, FigureRef};
+use super::files::{
+    cost_file, crop_file, error_file, render_file, CSV_FILE, JSON_FILE, MIP_LEVEL_CONTINUOUS_FILE,
+    MIP_LEVEL_FILE, PLOT_FILE, REFERENCE_FILE,
 };
+use super::measure::FilterMeasurement;
+use super::tables::{cell, reference_summary, table_rows};
 use crate::color::linear_to_rgba8;
 use crate::viz;
 
@@ -170,9 +171,9 @@ fn figure_ref(c: &Comparison, f: &FigureRef) -> String {
 fn numbers(f: &FilterMeasurement) -> String {
     format!(
         "<span class=\"num\">PSNR {} dB &middot; FLIP {} &middot; {} texels/px</span>",
-        super::cell(f.errors.psnr_covered, 2),
-        super::cell(f.errors.flip_covered, 3),
-        super::cell(f.texels_per_pixel, 1)
+        cell(f.errors.psnr_covered, 2),
+        cell(f.errors.flip_covered, 3),
+        cell(f.texels_per_pixel, 1)
     )
 }
 
@@ -262,11 +263,7 @@ fn section_errors(h: &mut String, c: &Comparison) {
     *h += &legend("0 (no visible difference)", "1");
     *h += "<div class=\"grid\">\n";
     for f in &c.filters {
-        let label = format!(
-            "{}: mean {}",
-            f.filter,
-            super::cell(f.errors.flip_covered, 4)
-        );
+        let label = format!("{}: mean {}", f.filter, cell(f.errors.flip_covered, 4));
         *h += &figure(c, &error_file(f.filter), &label, "");
     }
     *h += "</div>\n";
@@ -312,11 +309,7 @@ fn section_cost(h: &mut String, c: &Comparison) {
     *h += &legend("0", &format!("{max} texels"));
     *h += "<div class=\"grid\">\n";
     for f in &c.filters {
-        let label = format!(
-            "{}: {} per pixel",
-            f.filter,
-            super::cell(f.texels_per_pixel, 1)
-        );
+        let label = format!("{}: {} per pixel", f.filter, cell(f.texels_per_pixel, 1));
         *h += &figure(c, &cost_file(f.filter), &label, "");
     }
     *h += "</div>\n";

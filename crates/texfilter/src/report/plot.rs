@@ -4,7 +4,7 @@
 
 use plotters::prelude::*;
 
-use super::Comparison;
+use super::comparison::Comparison;
 use crate::{Error, Result};
 
 const WIDTH: u32 = 1000;
@@ -22,7 +22,7 @@ fn plot_error(e: impl std::fmt::Display) -> Error {
 
 /// The plot as an SVG document.
 pub fn quality_vs_cost(c: &Comparison) -> Result<String> {
-    let points = |value: fn(&super::FilterMeasurement) -> f64| -> Vec<Point> {
+    let points = |value: fn(&super::measure::FilterMeasurement) -> f64| -> Vec<Point> {
         c.filters
             .iter()
             .map(|f| (f.texels_per_pixel, value(f), f.filter.to_string()))

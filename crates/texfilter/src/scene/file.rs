@@ -13,7 +13,9 @@ use std::sync::Arc;
 use glam::Vec3;
 use serde::Deserialize;
 
-use super::{builtin, gltf_file, obj, Projection, Scene, BUILTIN_SCENES};
+use super::builtin::{builtin, BUILTIN_SCENES};
+use super::render::{Projection, Scene};
+use super::{gltf_file, obj};
 use crate::color::ColorSpace;
 use crate::sampler::AddressMode;
 use crate::texture::{DownsampleFilter, Texture, TextureLimits};

@@ -21,7 +21,7 @@ use gltf::texture::{MagFilter, MinFilter, WrappingMode};
 use gltf::Semantic;
 
 use super::mesh_file::Geometry;
-use super::Scene;
+use super::render::Scene;
 use crate::color::ColorSpace;
 use crate::sampler::{AddressMode, FilterMode, MipmapFilter, SamplerDescriptor};
 use crate::texture::{DownsampleFilter, Texture, TextureLimits, DEFAULT_MAX_TEXTURE_SIDE};

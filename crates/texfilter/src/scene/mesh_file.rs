@@ -6,7 +6,8 @@ use std::sync::Arc;
 
 use glam::Vec3;
 
-use super::{Camera, Projection, Scene};
+use super::camera::Camera;
+use super::render::{Projection, Scene};
 use crate::mesh::Mesh;
 use crate::sampler::AddressMode;
 use crate::texture::Texture;

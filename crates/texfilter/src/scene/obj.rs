@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use super::mesh_file::Geometry;
-use super::Scene;
+use super::render::Scene;
 use crate::color::ColorSpace;
 use crate::sampler::AddressMode;
 use crate::texture::{DownsampleFilter, Texture, TextureLimits};
