@@ -85,6 +85,12 @@ impl From<(Arc<Texture>, SamplerDescriptor)> for Uniform {
     }
 }
 
+impl From<(Texture, SamplerDescriptor)> for Uniform {
+    fn from((t, s): (Texture, SamplerDescriptor)) -> Self {
+        Uniform::Texture(Arc::new(t), s)
+    }
+}
+
 /// The uniforms of a program, by name. Reading an unset or mistyped uniform gives the GLSL
 /// default (zero, or the identity matrix).
 ///

@@ -6,8 +6,12 @@
 use std::sync::LazyLock;
 
 /// How 8-bit values relate to the numbers the renderer works with.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum ColorSpace {
     /// 8-bit values are sRGB-encoded: decoded to linear before use, encoded on output.
     #[default]

@@ -315,8 +315,12 @@ where
 }
 
 /// How the fragment stage's derivatives are computed.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum Derivatives {
     /// Differences within each 2x2 quad (a GPU's fine dFdx/dFdy).
     #[default]

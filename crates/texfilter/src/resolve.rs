@@ -18,8 +18,12 @@ use crate::{Error, Result};
 const MAX_MARGIN: usize = 2;
 
 /// How samples are weighted into pixels at resolve time.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum PixelFilter {
     /// Every sample inside the pixel square counts equally (the lecture's supersampling).
     #[default]

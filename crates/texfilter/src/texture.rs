@@ -20,8 +20,12 @@ use crate::{Error, Result};
 pub const DEFAULT_MAX_TEXTURE_SIDE: u32 = 16384;
 
 /// How a level stores its texels (the names of wgpu's `TextureFormat`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum TexelFormat {
     /// 8 bits per channel holding linear values (GL_RGBA8).
     Rgba8Unorm,
@@ -208,8 +212,12 @@ fn check_texel_count(width: u32, height: u32, len: usize) -> Result<()> {
 const MAX_LEVEL_TEXELS: usize = i32::MAX as usize;
 
 /// How each mip level is made from the one above it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum DownsampleFilter {
     /// Area-weighted box: 2x2 averaging, with exact fractional weights for odd sizes.
     /// Preserves the mean of every level.
