@@ -41,7 +41,7 @@ def write_atomic(path, data):
 
 
 def checker_png(side):
-    """A side x side 8-bit grey PNG: white where ((x>>3)+(y>>3)) is even (DESIGN.md's checker)."""
+    """A side x side 8-bit grey PNG: white where ((x>>3)+(y>>3)) is even (docs/design.md's checker)."""
     rows = []
     for y in range(side):
         row = bytes(255 if ((x >> 3) + (y >> 3)) % 2 == 0 else 0 for x in range(min(side, 16)))

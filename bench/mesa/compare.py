@@ -151,7 +151,7 @@ def table(rows):
 
 
 def reference_bench(a):
-    """The supersampled reference of DESIGN.md at 256x256, 512 samples per pixel (bilinear at
+    """The supersampled reference of docs/design.md at 256x256, 512 samples per pixel (bilinear at
     level 0, Gaussian pixel filter): the issue's target is one frame under 1.5 s."""
     cmd = [a.texfilter, "bench", "--scene", "grazing-plane", "--size", "256x256", "--filters", "bilinear",
            "--spp", "512", "--pixel-filter", "gaussian", "--frames", str(a.reference_frames), "--warmup", "0",

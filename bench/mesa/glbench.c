@@ -1,5 +1,5 @@
 /*
- * glbench: the grazing-plane scene of DESIGN.md through OpenGL, headless, timed per frame.
+ * glbench: the grazing-plane scene of docs/design.md through OpenGL, headless, timed per frame.
  *
  * EGL's surfaceless platform (EGL_MESA_platform_surfaceless) gives a context with no X
  * server and no window; the render target is a framebuffer object (RGBA8 colour + 24-bit
@@ -8,12 +8,12 @@
  * timed frames of clear + draw + glFinish. Prints one JSON object on stdout; with --out,
  * saves the last frame as PNG (rows flipped: GL's row 0 is the bottom, an image's the top).
  *
- * The scene, exactly as DESIGN.md defines it:
+ * The scene, exactly as docs/design.md defines it:
  *   plane y = 0, x, z in [-50, 50], two triangles, uv = (x/2, z/2), GL_REPEAT;
  *   gluLookAt eye (0,1,0) target (0,0.5,-10) up (0,1,0); gluPerspective 60 deg, w/h, 0.1, 1000;
  *   clear colour (64,128,192,255); checker texel (x,y) white when ((x>>3)+(y>>3)) even.
  * Texture rows are uploaded first row first, so t = v with v down, as texfilter's glTF
- * convention (DESIGN.md: "Same as OpenGL when the image's first row is uploaded first").
+ * convention (docs/design.md: "Same as OpenGL when the image's first row is uploaded first").
  *
  * Build: cc -O2 -o glbench glbench.c -lEGL -lOpenGL -lpng -lm
  * Usage: glbench --mode MODE [--size WxH] [--frames N] [--warmup N] [--out FILE.png]

@@ -37,7 +37,7 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 2)]
     pub warmup: u32,
     /// Samples per pixel (512 with --filters bilinear and --pixel-filter gaussian times the
-    /// supersampled reference of DESIGN.md).
+    /// supersampled reference of docs/design.md).
     #[arg(long, default_value_t = 1)]
     pub spp: u32,
     /// Pixel filter for the resolve: box, tent or gaussian.

@@ -177,7 +177,7 @@ fn notes(
     let gauss_tri = psnr_against(scene, c, tri, &c.reference)?;
     let gauss_aniso = psnr_against(scene, c, aniso, &c.reference)?;
     Ok(vec![
-        "The grazing plane of DESIGN.md: a 512x512 checkerboard repeated every 2 units on a \
+        "The grazing plane of docs/design.md: a 512x512 checkerboard repeated every 2 units on a \
          plane seen at a grazing angle, so the texture is minified more and more, and more \
          along the view direction than across it, towards the horizon. Point sampling \
          aliases into moire; mipmapping removes it by reading prefiltered levels but blurs \

@@ -68,7 +68,7 @@ fn json_has_one_entry_per_filter_with_every_key() {
             "{e}"
         );
     }
-    // The default checker is 512x512 (DESIGN.md), 8-bit: every level 512 >> i square at 4
+    // The default checker is 512x512 (docs/design.md), 8-bit: every level 512 >> i square at 4
     // bytes a texel, 10 levels: just under 4/3 of level 0.
     let e = &entries[0];
     assert_eq!(

@@ -18,7 +18,7 @@ use glam::{Vec2, Vec4};
 use texfilter::sampler::{sample, Filter, Footprint};
 use texfilter::texture::Texture;
 
-/// Side of the default checker, in texels (DESIGN.md).
+/// Side of the default checker, in texels (docs/design.md).
 const SIDE: f32 = 512.0;
 
 /// A small deterministic generator (64-bit LCG, Knuth's constants): the same footprints on

@@ -1,6 +1,6 @@
 //! Colour encodings: the sRGB transfer function and 8-bit conversions.
 //!
-//! All filtering, mip generation and resolve happen in linear light (DESIGN.md); these
+//! All filtering, mip generation and resolve happen in linear light (docs/design.md); these
 //! functions are the only places where values cross between encoded and linear.
 
 use std::sync::LazyLock;

@@ -1,4 +1,4 @@
-//! The ground truth of DESIGN.md: the scene rendered through the pipeline's own stratified
+//! The ground truth of docs/design.md: the scene rendered through the pipeline's own stratified
 //! jittered supersampling, every sample shaded with a bilinear lookup at level 0 (no mip
 //! pyramid, so nothing is prefiltered), resolved with a pixel filter; and its noise floor.
 //!
@@ -27,14 +27,14 @@ pub struct ReferenceOptions {
     pub height: u32,
     /// Samples per pixel (stratified and jittered).
     pub samples_per_pixel: u32,
-    /// Resolve filter: gaussian ranks filters, box is the lecture's (see DESIGN.md).
+    /// Resolve filter: gaussian ranks filters, box is the lecture's (see docs/design.md).
     pub pixel_filter: PixelFilter,
     /// Seed of the sample pattern: the same seed gives the same image.
     pub seed: u64,
 }
 
 impl ReferenceOptions {
-    /// The defaults of DESIGN.md at the given size: 512 samples, gaussian, seed 1.
+    /// The defaults of docs/design.md at the given size: 512 samples, gaussian, seed 1.
     pub fn new(width: u32, height: u32) -> Self {
         ReferenceOptions {
             width,

@@ -370,7 +370,7 @@ impl Texture {
         Texture::from_rgba8(&img, color_space)
     }
 
-    /// The `checker` texture of DESIGN.md: 512x512, 8x8-texel black and white squares,
+    /// The `checker` texture of docs/design.md: 512x512, 8x8-texel black and white squares,
     /// texel (0,0) white, sRGB.
     pub fn checker_default() -> Self {
         Self::checker_default_in(ColorSpace::Srgb)

@@ -217,7 +217,7 @@ fn crop_lies_on_the_ground_below_the_horizon() {
         "crop {:?} centre is not on the plane",
         c.crop
     );
-    // DESIGN.md: the far edge lands near 47.4 % of the height, so the plane starts there.
+    // docs/design.md: the far edge lands near 47.4 % of the height, so the plane starts there.
     assert!(
         y as f64 >= 0.45 * 64.0,
         "crop {:?} reaches into the sky",

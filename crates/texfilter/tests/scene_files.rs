@@ -21,7 +21,7 @@ const RED: [u8; 4] = [255, 0, 0, 255];
 const GREEN: [u8; 4] = [0, 255, 0, 255];
 const BLUE: [u8; 4] = [0, 0, 255, 255];
 const WHITE: [u8; 4] = [255, 255, 255, 255];
-/// The sky that DESIGN.md gives the built-in scenes and docs/scene-files.md mesh files.
+/// The sky that docs/design.md gives the built-in scenes and docs/scene-files.md mesh files.
 const SKY: [u8; 4] = [64, 128, 192, 255];
 const SIZE: u32 = 64;
 

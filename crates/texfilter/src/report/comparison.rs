@@ -33,7 +33,7 @@ pub struct CompareOptions {
 }
 
 impl CompareOptions {
-    /// Every filter of DESIGN.md against the default reference at the given size.
+    /// Every filter of docs/design.md against the default reference at the given size.
     pub fn new(width: u32, height: u32) -> Self {
         CompareOptions {
             filters: Filter::ALL.to_vec(),

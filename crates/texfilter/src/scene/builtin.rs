@@ -1,4 +1,4 @@
-//! The built-in scenes, defined exactly as DESIGN.md says so other renderers can
+//! The built-in scenes, defined exactly as docs/design.md says so other renderers can
 //! reproduce them.
 
 use std::f32::consts::TAU;
@@ -17,7 +17,7 @@ use crate::{Error, Result};
 /// Names of the built-in scenes.
 pub const BUILTIN_SCENES: [&str; 4] = ["grazing-plane", "rotated-plane", "tunnel", "homework"];
 
-/// The clear colour of DESIGN.md: RGB (64, 128, 192), alpha 255.
+/// The clear colour of docs/design.md: RGB (64, 128, 192), alpha 255.
 const SKY: [u8; 4] = [64, 128, 192, 255];
 
 /// The built-in scene `name`, with the default `checker` texture in `color_space`.

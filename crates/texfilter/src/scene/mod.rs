@@ -1,5 +1,5 @@
 //! Scenes: geometry with texture coordinates, a camera, a texture, a clear colour; the
-//! built-in scenes of DESIGN.md; and rendering a scene with a chosen filter and view.
+//! built-in scenes of docs/design.md; and rendering a scene with a chosen filter and view.
 
 mod builtin;
 mod camera;
