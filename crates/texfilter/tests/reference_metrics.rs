@@ -193,7 +193,7 @@ fn ranking(scene_name: &str) -> Vec<(Filter, f64)> {
         .iter()
         .map(|&f| {
             let render = opts.render_options(f, texfilter::scene::View::Color);
-            let m = metrics::measure_filter(&scene, f, &render, &reference, 1).unwrap();
+            let m = texfilter::report::measure_filter(&scene, f, &render, &reference, 1).unwrap();
             (f, m.errors.psnr_covered)
         })
         .collect()

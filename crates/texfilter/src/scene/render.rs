@@ -298,7 +298,7 @@ mod tests {
     fn quad_shading_equals_fragment_by_fragment_shading() {
         // `TexturedProgram::fragment_quad` (four lookups together) must give exactly the
         // image and the texel counts of its own `fragment` run lane by lane.
-        let scene = builtin::builtin("tunnel", ColorSpace::Srgb).unwrap();
+        let scene = super::super::builtin("tunnel", ColorSpace::Srgb).unwrap();
         for derivatives in [Derivatives::Quad, Derivatives::Analytic] {
             for (filter, view) in [
                 (Filter::Trilinear, View::Color),
