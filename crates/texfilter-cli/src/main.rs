@@ -7,6 +7,7 @@ mod bench;
 mod compare;
 mod demo;
 mod render;
+mod score;
 
 use std::process::ExitCode;
 
@@ -31,6 +32,9 @@ enum Command {
     Demo(demo::DemoArgs),
     /// Time whole frames per filter (median of repeated frames).
     Bench(bench::BenchArgs),
+    /// Score images rendered elsewhere (a GPU, Mesa, another renderer) against the
+    /// supersampled reference of the same scene, with compare's metrics.
+    Score(score::ScoreArgs),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +44,7 @@ fn main() -> ExitCode {
         Command::Compare(a) => compare::run(a),
         Command::Demo(a) => demo::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Score(a) => score::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
