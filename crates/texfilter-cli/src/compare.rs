@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Result;
 use clap::Args;
-use texfilter::report::{self, CompareOptions, Comparison};
+use texfilter::report::{self, CameraPath, CompareOptions, Comparison};
 use texfilter::sampler::Filter;
 use texfilter::scene::Scene;
 
@@ -30,6 +30,13 @@ pub struct CompareArgs {
     /// Pixel filter of the reference: box, tent or gaussian.
     #[arg(long, default_value = "gaussian")]
     pub pixel_filter: String,
+    /// Also render every filter and the reference along a camera path and measure their
+    /// shimmer (temporal error): dolly, strafe or orbit. Needs a scene with a camera.
+    #[arg(long)]
+    pub camera_path: Option<String>,
+    /// Frames along the camera path (2 to 1024).
+    #[arg(long, default_value_t = 8)]
+    pub frames: u32,
     /// Output directory (created; files of the same names are replaced).
     #[arg(long)]
     pub out: PathBuf,
@@ -39,6 +46,8 @@ pub struct CompareArgs {
 pub struct Plan {
     pub scene: Scene,
     pub options: CompareOptions,
+    /// The camera path and its frame count, when shimmer is measured.
+    pub shimmer: Option<(CameraPath, u32)>,
     pub out: PathBuf,
 }
 
@@ -60,12 +69,53 @@ pub fn plan(a: &CompareArgs) -> Result<Plan> {
     options.lod_formula = sampling.lod_formula;
     options.lod_bias = sampling.lod_bias;
     options.validate()?;
+    let shimmer = match &a.camera_path {
+        Some(p) => Some((p.parse::<CameraPath>()?, a.frames)),
+        None => None,
+    };
+    if let Some((path, frames)) = shimmer {
+        check_camera_path(&scene, path, frames)?;
+    }
     check_out_dir(&a.out)?;
     Ok(Plan {
         scene,
         options,
+        shimmer,
         out: a.out.clone(),
     })
+}
+
+/// A camera path needs a perspective camera and 2 to 1024 frames.
+pub fn check_camera_path(scene: &Scene, path: CameraPath, frames: u32) -> Result<()> {
+    if !(2..=1024).contains(&frames) {
+        anyhow::bail!(texfilter::Error::invalid(format!(
+            "--frames {frames} out of range (2 to 1024)"
+        )));
+    }
+    if scene.camera().is_none() {
+        anyhow::bail!(texfilter::Error::invalid(format!(
+            "--camera-path {path}: scene '{}' has no perspective camera to move",
+            scene.name
+        )));
+    }
+    Ok(())
+}
+
+/// Measures shimmer along `path` with a progress bar and adds it to the comparison.
+pub fn shimmer_with_progress(
+    scene: &Scene,
+    options: &CompareOptions,
+    (path, frames): (CameraPath, u32),
+    c: &mut Comparison,
+) -> Result<()> {
+    let bar = progress_bar(&format!("{path} path"), 0);
+    let shimmer = report::measure_shimmer(scene, options, path, frames, &|done, total| {
+        bar.set_length(total);
+        bar.set_position(done);
+    })?;
+    bar.finish_and_clear();
+    c.shimmer = Some(shimmer);
+    Ok(())
 }
 
 /// The output must be a directory or not exist yet (its parent is created as needed).
@@ -126,6 +176,9 @@ pub fn write_and_print(out: &Path, c: &Comparison) -> Result<()> {
 
 pub fn run(a: CompareArgs) -> Result<()> {
     let plan = plan(&a)?;
-    let comparison = compare_with_progress(&plan.scene, &plan.options)?;
+    let mut comparison = compare_with_progress(&plan.scene, &plan.options)?;
+    if let Some(path) = plan.shimmer {
+        shimmer_with_progress(&plan.scene, &plan.options, path, &mut comparison)?;
+    }
     write_and_print(&plan.out, &comparison)
 }

@@ -12,14 +12,16 @@ use texfilter::framebuffer::PixelFilter;
 use texfilter::metrics;
 use texfilter::reference;
 use texfilter::report::{
-    render_file, CompareOptions, Comparison, ExtraFigure, FigureRef, MIP_LEVEL_CONTINUOUS_FILE,
-    MIP_LEVEL_FILE, REFERENCE_FILE,
+    render_file, CameraPath, CompareOptions, Comparison, ExtraFigure, FigureRef,
+    MIP_LEVEL_CONTINUOUS_FILE, MIP_LEVEL_FILE, REFERENCE_FILE,
 };
 use texfilter::sampler::Filter;
 use texfilter::scene::{self, RenderOptions, Scene};
 
 use crate::args::{parse_size, progress_bar};
-use crate::compare::{check_out_dir, compare_with_progress, write_and_print};
+use crate::compare::{
+    check_camera_path, check_out_dir, compare_with_progress, shimmer_with_progress, write_and_print,
+};
 
 #[derive(Args, Debug)]
 pub struct DemoArgs {
@@ -33,7 +35,22 @@ pub struct DemoArgs {
     /// larger on each side).
     #[arg(long, default_value = "256x256")]
     pub size: String,
+    /// Frames of the dolly path along which shimmer is measured (0: no shimmer section).
+    #[arg(long, default_value_t = 8)]
+    pub frames: u32,
+    /// Samples per pixel of the reference frames along the path.
+    #[arg(long, default_value_t = 128)]
+    pub path_spp: u32,
 }
+
+/// The filters measured in motion: the lecture's steps from aliasing to EWA.
+const SHIMMER_FILTERS: [Filter; 5] = [
+    Filter::Nearest,
+    Filter::BilinearMipNearest,
+    Filter::Trilinear,
+    Filter::Anisotropic(16),
+    Filter::Ewa(16),
+];
 
 /// The high-resolution view is this many times the size of the others on each side.
 const HIGH_RES_SCALE: u32 = 5;
@@ -49,9 +66,18 @@ pub fn run(a: DemoArgs) -> Result<()> {
     let mut options = CompareOptions::new(w, h);
     options.reference.samples_per_pixel = a.spp;
     options.validate()?;
+    if a.frames != 0 {
+        check_camera_path(&scene, CameraPath::Dolly, a.frames)?;
+    }
     check_out_dir(&a.out)?;
 
     let mut c = compare_with_progress(&scene, &options)?;
+    if a.frames != 0 {
+        let mut path_options = options.clone();
+        path_options.filters = SHIMMER_FILTERS.to_vec();
+        path_options.reference.samples_per_pixel = a.path_spp;
+        shimmer_with_progress(&scene, &path_options, (CameraPath::Dolly, a.frames), &mut c)?;
+    }
     let box_opts = reference::ReferenceOptions {
         pixel_filter: PixelFilter::Box,
         ..options.reference

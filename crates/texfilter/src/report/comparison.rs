@@ -148,6 +148,8 @@ pub struct Comparison {
     pub lecture: Vec<FigureRef>,
     /// Paragraphs of plain text shown under the title.
     pub notes: Vec<String>,
+    /// The filters along a camera path, if measured ([`super::measure_shimmer`]).
+    pub shimmer: Option<super::Shimmer>,
 }
 
 /// Progress of [`compare`]: `(stage, done, total)`, called from worker threads.
@@ -199,6 +201,7 @@ pub fn compare(scene: &Scene, opts: &CompareOptions, progress: Progress) -> Resu
         extras: Vec::new(),
         lecture: Vec::new(),
         notes: Vec::new(),
+        shimmer: None,
     })
 }
 

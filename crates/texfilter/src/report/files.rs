@@ -36,3 +36,14 @@ pub fn cost_file(filter: Filter) -> String {
 pub fn crop_file(file: &str) -> String {
     format!("crop-{file}")
 }
+
+/// File name of a filter's animation along the camera path (animated PNG).
+pub fn animation_file(filter: Filter) -> String {
+    format!("anim-{filter}.png")
+}
+
+/// File name of the reference's animation along the camera path.
+pub const REFERENCE_ANIMATION_FILE: &str = "anim-reference.png";
+
+/// Frames per second of the animations.
+pub const ANIMATION_FPS: u16 = 4;

@@ -6,8 +6,8 @@ use std::fmt::Write;
 
 use super::comparison::{Comparison, FigureRef};
 use super::files::{
-    cost_file, crop_file, error_file, render_file, CSV_FILE, JSON_FILE, MIP_LEVEL_CONTINUOUS_FILE,
-    MIP_LEVEL_FILE, PLOT_FILE, REFERENCE_FILE,
+    animation_file, cost_file, crop_file, error_file, render_file, CSV_FILE, JSON_FILE,
+    MIP_LEVEL_CONTINUOUS_FILE, MIP_LEVEL_FILE, PLOT_FILE, REFERENCE_ANIMATION_FILE, REFERENCE_FILE,
 };
 use super::measure::FilterMeasurement;
 use super::tables::{cell, reference_summary, table_rows};
@@ -89,6 +89,7 @@ pub fn page(c: &Comparison, files: &[String]) -> String {
     section_errors(&mut h, c);
     section_mip_levels(&mut h, c);
     section_cost(&mut h, c);
+    section_shimmer(&mut h, c);
     section_metrics(&mut h, c, files);
     h += "</body>\n</html>\n";
     h
@@ -311,6 +312,39 @@ fn section_cost(h: &mut String, c: &Comparison) {
     for f in &c.filters {
         let label = format!("{}: {} per pixel", f.filter, cell(f.texels_per_pixel, 1));
         *h += &figure(c, &cost_file(f.filter), &label, "");
+    }
+    *h += "</div>\n";
+}
+
+/// The filters along the camera path: animations (they loop) and the temporal error.
+fn section_shimmer(h: &mut String, c: &Comparison) {
+    let Some(s) = &c.shimmer else {
+        return;
+    };
+    *h += &format!(
+        "<h2>In motion: shimmer along the {} path</h2>\n<p class=\"note\">{} frames of the \
+         camera moving, each filter beside the reference. A still frame hides how aliasing \
+         crawls; the temporal error measures it: the RMS difference (8-bit levels) between a \
+         filter's frame-to-frame change and the reference's, over the pixels covered in both \
+         frames, averaged over the frame pairs. Zero means the filter moves exactly like the \
+         reference, however blurred its still frames; aliasing scores its flicker.</p>\n",
+        s.path,
+        s.reference.len()
+    );
+    let (w, hh) = (c.reference.width, c.reference.height);
+    *h += "<div class=\"grid\">\n";
+    *h += &format!(
+        "<figure>{}<figcaption><b>reference</b></figcaption></figure>\n",
+        img(REFERENCE_ANIMATION_FILE, (w, hh), "reference, animated")
+    );
+    for f in &s.filters {
+        *h += &format!(
+            "<figure>{}<figcaption><b>{}</b><br>temporal error {} · mean PSNR {} dB</figcaption></figure>\n",
+            img(&animation_file(f.filter), (w, hh), &format!("{}, animated", f.filter)),
+            esc(&f.filter.to_string()),
+            cell(f.temporal_error, 2),
+            cell(f.mean_psnr, 2)
+        );
     }
     *h += "</div>\n";
 }

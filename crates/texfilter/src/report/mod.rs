@@ -11,11 +11,15 @@ mod files;
 mod html;
 mod measure;
 mod plot;
+mod shimmer;
 mod tables;
 
 pub use comparison::{compare, CompareOptions, Comparison, ExtraFigure, FigureRef};
 pub use files::*;
 pub use measure::{measure_filter, FilterMeasurement};
+pub use shimmer::{
+    animated_png, measure_shimmer, temporal_error, CameraPath, FilterShimmer, Shimmer,
+};
 pub use tables::{format_table, metrics_csv, metrics_json, reference_summary, CSV_COLUMNS};
 
 use std::path::{Path, PathBuf};
@@ -65,6 +69,18 @@ fn report_files(c: &Comparison) -> Result<Vec<(String, Vec<u8>)>> {
     let mut out = Vec::new();
     for (name, img) in files {
         out.push((name, png_bytes(&img)?));
+    }
+    if let Some(s) = &c.shimmer {
+        out.push((
+            REFERENCE_ANIMATION_FILE.into(),
+            animated_png(&s.reference, ANIMATION_FPS)?,
+        ));
+        for f in &s.filters {
+            out.push((
+                animation_file(f.filter),
+                animated_png(&f.frames, ANIMATION_FPS)?,
+            ));
+        }
     }
     out.push((PLOT_FILE.into(), plot::quality_vs_cost(c)?.into_bytes()));
     out.push((JSON_FILE.into(), metrics_json(c)?.into_bytes()));

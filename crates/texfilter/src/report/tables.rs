@@ -60,6 +60,15 @@ pub fn metrics_json(c: &Comparison) -> Result<String> {
             "covered_pixels": covered,
         },
         "filters": c.filters.iter().map(MetricsRow::new).collect::<Vec<_>>(),
+        "shimmer": c.shimmer.as_ref().map(|s| serde_json::json!({
+            "camera_path": s.path.to_string(),
+            "frames": s.reference.len(),
+            "filters": s.filters.iter().map(|f| serde_json::json!({
+                "filter": f.filter.to_string(),
+                "temporal_error": finite(f.temporal_error),
+                "mean_psnr": finite(f.mean_psnr),
+            })).collect::<Vec<_>>(),
+        })),
     });
     serde_json::to_string_pretty(&value)
         .map_err(|e| Error::invalid(format!("cannot write metrics as JSON: {e}")))
@@ -209,5 +218,25 @@ pub fn format_table(c: &Comparison) -> String {
     }
     out += &reference_summary(c);
     out.push('\n');
+    if let Some(s) = &c.shimmer {
+        out += &format!(
+            "\nshimmer along the {} path, {} frames (temporal error: RMS 8-bit levels of the \
+             frame-to-frame change against the reference's; lower is steadier)\n",
+            s.path,
+            s.reference.len()
+        );
+        out += &format!(
+            "{:<22}{:>16}{:>16}\n",
+            "filter", "temporal error", "mean PSNR cov"
+        );
+        for f in &s.filters {
+            out += &format!(
+                "{:<22}{:>16}{:>16}\n",
+                f.filter.to_string(),
+                cell(f.temporal_error, 2),
+                cell(f.mean_psnr, 2)
+            );
+        }
+    }
     out
 }
