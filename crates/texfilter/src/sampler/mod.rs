@@ -65,21 +65,6 @@ pub enum AddressMode {
     ClampToBorder,
 }
 
-impl AddressMode {
-    /// Parses kebab-case names (`mirror-repeat`) and glTF/OpenGL codes (10497, 33648, 33071).
-    pub fn parse(s: &str) -> crate::Result<Self> {
-        match s.to_ascii_lowercase().replace('_', "-").as_str() {
-            "repeat" | "10497" => Ok(AddressMode::Repeat),
-            "mirror-repeat" | "mirrored-repeat" | "33648" => Ok(AddressMode::MirrorRepeat),
-            "clamp-to-edge" | "clamp" | "33071" => Ok(AddressMode::ClampToEdge),
-            "clamp-to-border" | "border" | "33069" => Ok(AddressMode::ClampToBorder),
-            other => Err(crate::Error::invalid(format!(
-                "unknown address mode '{other}' (expected repeat, mirror-repeat, clamp-to-edge or clamp-to-border)"
-            ))),
-        }
-    }
-}
-
 /// Everything that decides how a lookup filters, with wgpu's field names.
 ///
 /// ```
