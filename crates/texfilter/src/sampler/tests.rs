@@ -283,7 +283,7 @@ fn magnification_and_minification_switch_at_lambda_zero() {
 fn trilinear_is_continuous_in_lambda() {
     let t = Texture::checker_default_in(ColorSpace::Linear);
     let s = Filter::Trilinear.sampler();
-    let uv = Vec2::new(0.3137, 0.7071);
+    let uv = Vec2::new(0.3137, 0.7093);
     for k in 1..9 {
         let below = sample(&t, &s, &isotropic(uv, 2f32.powf(k as f32 - 1e-4), 512.0)).color;
         let above = sample(&t, &s, &isotropic(uv, 2f32.powf(k as f32 + 1e-4), 512.0)).color;
@@ -1066,7 +1066,7 @@ fn ewa_weights_clamp_every_lane_to_the_table() {
     let fp = Footprint {
         uv: Vec2::splat(0.3),
         duv_dx: Vec2::new(9679.692, 3704.847) / 512.0,
-        duv_dy: Vec2::new(6193.030, 2370.349) / 512.0,
+        duv_dy: Vec2::new(6193.03, 2370.349) / 512.0,
     };
     let c = sample(&t, &s, &fp).color;
     assert!(
