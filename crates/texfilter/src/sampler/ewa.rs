@@ -15,8 +15,10 @@ use std::sync::LazyLock;
 use glam::{Vec2, Vec4};
 use wide::{f32x8, i32x8, CmpGe, CmpLt};
 
+use super::descriptor::{FilterMode, Footprint, Sample, SamplerDescriptor, NO_SAMPLE};
 use super::format::TexelRead;
-use super::{level, FilterMode, Footprint, Sample, SamplerDescriptor};
+use super::level;
+use super::quad_lanes::lanes;
 use crate::texture::{Level, Texture};
 
 /// Entries of the weight table over r^2 in [0, 1).
@@ -55,8 +57,8 @@ pub(super) fn sample_quad_ewa<F: TexelRead>(
     mask: u8,
 ) -> [Sample; 4] {
     let prepared =
-        super::lanes(|l| (mask & (1 << l) != 0).then(|| prepare(texture, sampler, &footprints[l])));
-    let mut out = [super::NO_SAMPLE; 4];
+        lanes(|l| (mask & (1 << l) != 0).then(|| prepare(texture, sampler, &footprints[l])));
+    let mut out = [NO_SAMPLE; 4];
     for (l, p) in prepared.iter().enumerate() {
         if let Some(p) = p {
             out[l] = p.sample(texture, f, sampler, footprints[l].uv);

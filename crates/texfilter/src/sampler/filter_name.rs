@@ -1,6 +1,6 @@
-//! The named filters of the command line (DESIGN.md) and their sampler states.
+//! The named filters of the command line (`docs/design.md`) and their sampler states.
 
-use super::{FilterMode, MipmapFilter, SamplerDescriptor};
+use super::descriptor::{FilterMode, MipmapFilter, SamplerDescriptor};
 use crate::{Error, Result};
 
 /// A named filter preset: what `--filter` takes.
@@ -34,7 +34,7 @@ pub enum Filter {
 }
 
 impl Filter {
-    /// Every filter of DESIGN.md, cheapest first.
+    /// Every filter of `docs/design.md`, cheapest first.
     pub const ALL: [Filter; 11] = [
         Filter::Nearest,
         Filter::Bilinear,

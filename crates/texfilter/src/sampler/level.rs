@@ -1,9 +1,10 @@
-//! Per-level helpers: address modes, texel fetch, nearest and bilinear within one level.
+//! Per-level helpers: address modes, texel fetch, nearest and bilinear within one level
+//! (the scalar path that `simd`'s four- and eight-lane bilinear lookups are tested against).
 
 use glam::{Vec2, Vec4};
 
+use super::descriptor::{AddressMode, FilterMode, SamplerDescriptor};
 use super::format::{with_format, TexelRead};
-use super::{AddressMode, FilterMode, SamplerDescriptor};
 use crate::texture::{Level, Texture};
 
 /// Maps an integer texel coordinate onto [0, n) per `mode`; `None` means "outside: read

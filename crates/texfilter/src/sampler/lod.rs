@@ -1,33 +1,9 @@
 //! Level of detail: scale factors from the footprint, lambda with bias and clamps, and the
-//! level choice of each mip mode (Vulkan "Texel Filtering", OpenGL 4.6 section 8.14).
+//! level choice of each mip mode (Vulkan "Texel Filtering", OpenGL 4.6 section 8.14;
+//! `docs/design.md` on LOD). A leaf module: it imports only the sampler state.
 
-use super::{Footprint, SamplerDescriptor};
+use super::descriptor::{Footprint, LodFormula, SamplerDescriptor};
 use crate::texture::Texture;
-
-/// Which formula turns the footprint into the scale factor rho.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum LodFormula {
-    /// rho = max(|(du/dx, dv/dx)|, |(du/dy, dv/dy)|) in texels: the specification's
-    /// exact vector lengths (the lecture's second formula).
-    #[default]
-    Length,
-    /// rho = max(|du/dx|, |dv/dx|, |du/dy|, |dv/dy|) in texels (the lecture's first formula).
-    MaxAbs,
-}
-
-impl std::str::FromStr for LodFormula {
-    type Err = crate::Error;
-    fn from_str(s: &str) -> crate::Result<Self> {
-        match s {
-            "length" => Ok(LodFormula::Length),
-            "max-abs" | "max_abs" => Ok(LodFormula::MaxAbs),
-            other => Err(crate::Error::invalid(format!(
-                "unknown lod formula '{other}' (expected length or max-abs)"
-            ))),
-        }
-    }
-}
 
 /// The scale factors (rho_x, rho_y) of the footprint in level-0 texels.
 pub fn scale_factors(texture: &Texture, fp: &Footprint, formula: LodFormula) -> (f32, f32) {

@@ -3,17 +3,20 @@
 //!
 //! The lookup reads like the math (pbrt-v4's `MIPMap::Filter` is the model):
 //! footprint -> scale factors -> level of detail -> dispatch to the filter. The per-level
-//! helpers (texel with address modes, bilinear, EWA) live in its private modules `level` and `ewa`.
+//! helpers (texel with address modes, bilinear, EWA) live in its private modules `level` and `ewa`;
+//! the types in `descriptor`, a leaf that the other modules import instead of this one.
 //!
-//! Conventions (DESIGN.md): uv in `[0, 1]` maps to the image, (0,0) at the top-left texel's
+//! Conventions (`docs/design.md`): uv in `[0, 1]` maps to the image, (0,0) at the top-left texel's
 //! corner; the LOD rules follow the Vulkan "Texel Filtering" section; anisotropic filtering
 //! follows EXT_texture_filter_anisotropic; EWA follows Heckbert as pbrt does it.
 
+mod descriptor;
 mod ewa;
 mod filter_name;
 mod format;
 mod level;
 mod lod;
+mod quad_lanes;
 mod simd;
 
 use glam::{Vec2, Vec4};
@@ -22,148 +25,14 @@ use wide::f32x8;
 use crate::texture::Texture;
 use format::{with_format, TexelRead};
 
+use descriptor::NO_SAMPLE;
+pub use descriptor::{
+    AddressMode, FilterMode, Footprint, LodFormula, MipmapFilter, Sample, SamplerDescriptor,
+};
 pub use filter_name::Filter;
 pub use level::{fetch, wrap_coordinate};
-pub use lod::{level_of_detail, log2, nearest_level, scale_factors, LodFormula};
-
-/// How texels are combined within one mip level (wgpu's `FilterMode`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum FilterMode {
-    /// The texel containing the sample point.
-    #[default]
-    Nearest,
-    /// Bilinear interpolation of the four nearest texel centres.
-    Linear,
-}
-
-/// How mip levels are used when minifying.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum MipmapFilter {
-    /// No mipmapping: minification reads level 0 (GL_NEAREST / GL_LINEAR min filters).
-    #[default]
-    None,
-    /// The level nearest to lambda (the lecture's "rounded level").
-    Nearest,
-    /// Blend of the two levels around lambda (the lecture's "continuous level").
-    Linear,
-}
-
-/// What happens to texture coordinates outside `[0, 1]` (wgpu's `AddressMode`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum AddressMode {
-    /// The texture tiles (GL_REPEAT).
-    #[default]
-    Repeat,
-    /// The texture tiles, every other copy mirrored (GL_MIRRORED_REPEAT).
-    MirrorRepeat,
-    /// Coordinates clamp to the edge texels (GL_CLAMP_TO_EDGE).
-    ClampToEdge,
-    /// Texels outside the image read the border colour (GL_CLAMP_TO_BORDER).
-    ClampToBorder,
-}
-
-/// Everything that decides how a lookup filters, with wgpu's field names.
-///
-/// ```
-/// use texfilter::sampler::{Filter, SamplerDescriptor, MipmapFilter};
-/// let trilinear: SamplerDescriptor = Filter::Trilinear.sampler();
-/// assert_eq!(trilinear.mipmap_filter, MipmapFilter::Linear);
-/// assert_eq!(trilinear.anisotropy_clamp, 1);
-/// ```
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default)]
-pub struct SamplerDescriptor {
-    /// Address mode along u.
-    pub address_mode_u: AddressMode,
-    /// Address mode along v.
-    pub address_mode_v: AddressMode,
-    /// Filter when lambda <= 0.
-    pub mag_filter: FilterMode,
-    /// Filter within a level when lambda > 0.
-    pub min_filter: FilterMode,
-    /// How levels are chosen and blended.
-    pub mipmap_filter: MipmapFilter,
-    /// Lowest level of detail (default 0).
-    pub lod_min_clamp: f32,
-    /// Highest level of detail (default 32).
-    pub lod_max_clamp: f32,
-    /// Added to lambda before clamping (default 0).
-    pub lod_bias: f32,
-    /// Largest anisotropy ratio filtered (1 = isotropic, up to 16).
-    pub anisotropy_clamp: u16,
-    /// Colour of texels outside the image with [`AddressMode::ClampToBorder`] (linear RGBA).
-    pub border_color: [f32; 4],
-    /// Scale-factor formula for lambda.
-    pub lod_formula: LodFormula,
-    /// Elliptical weighted average instead of the GPU-style probes
-    /// (`anisotropy_clamp` then bounds the ellipse's eccentricity).
-    pub ewa: bool,
-}
-
-impl Default for SamplerDescriptor {
-    fn default() -> Self {
-        SamplerDescriptor {
-            address_mode_u: AddressMode::Repeat,
-            address_mode_v: AddressMode::Repeat,
-            mag_filter: FilterMode::Linear,
-            min_filter: FilterMode::Linear,
-            mipmap_filter: MipmapFilter::Linear,
-            lod_min_clamp: 0.0,
-            lod_max_clamp: 32.0,
-            lod_bias: 0.0,
-            anisotropy_clamp: 1,
-            border_color: [0.0, 0.0, 0.0, 0.0],
-            lod_formula: LodFormula::Length,
-            ewa: false,
-        }
-    }
-}
-
-impl SamplerDescriptor {
-    /// Checks the ranges that the filters rely on.
-    pub fn validate(&self) -> crate::Result<()> {
-        if !(1..=16).contains(&self.anisotropy_clamp) {
-            return Err(crate::Error::invalid(format!(
-                "anisotropy_clamp {} out of range 1..=16",
-                self.anisotropy_clamp
-            )));
-        }
-        let ordered = self.lod_min_clamp <= self.lod_max_clamp; // false for NaN too
-        if !ordered || !self.lod_bias.is_finite() {
-            return Err(crate::Error::invalid(format!(
-                "lod clamps [{}, {}] and bias {} must be ordered and finite",
-                self.lod_min_clamp, self.lod_max_clamp, self.lod_bias
-            )));
-        }
-        Ok(())
-    }
-}
-
-/// A pixel's footprint in texture space: the sample point and its screen derivatives, all
-/// in normalized texture coordinates (1 = the texture's width or height).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Footprint {
-    /// Sample point.
-    pub uv: Vec2,
-    /// d(uv)/dx: change of uv one pixel to the right.
-    pub duv_dx: Vec2,
-    /// d(uv)/dy: change of uv one pixel down.
-    pub duv_dy: Vec2,
-}
-
-/// The result of a lookup.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Sample {
-    /// Filtered linear RGBA.
-    pub color: Vec4,
-    /// Texels fetched to make it (the cost measure).
-    pub texels: u32,
-    /// The level of detail used (continuous; 0 when magnifying), for the mip-level views.
-    pub lod: f32,
-}
+pub use lod::{level_of_detail, log2, nearest_level, scale_factors};
+pub(crate) use quad_lanes::{lanes, lanes_in};
 
 /// Filters `texture` over `footprint` as `sampler` says (GLSL `textureGrad`).
 ///
@@ -314,26 +183,6 @@ fn sample_quad_levels<F: TexelRead>(
         };
     }
     out
-}
-
-/// What a lane outside a quad's mask returns.
-const NO_SAMPLE: Sample = Sample {
-    color: Vec4::ZERO,
-    texels: 0,
-    lod: 0.0,
-};
-
-/// The lanes whose bit is set in `mask`, in order.
-#[inline(always)]
-pub(crate) fn lanes_in(mask: u8) -> impl Iterator<Item = usize> {
-    (0..4).filter(move |l| mask & (1 << l) != 0)
-}
-
-/// `[f(0), f(1), f(2), f(3)]`, written out: `std::array::from_fn` in the per-quad paths
-/// was left out of line (its closure call showed at 9 % of a trilinear frame).
-#[inline(always)]
-pub(crate) fn lanes<T>(mut f: impl FnMut(usize) -> T) -> [T; 4] {
-    [f(0), f(1), f(2), f(3)]
 }
 
 /// A raw-unit sample converted to linear.

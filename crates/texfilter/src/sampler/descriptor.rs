@@ -1,0 +1,179 @@
+//! The sampler state and the values a lookup takes and returns: a leaf module (it imports
+//! no other part of `sampler`), so that every filter family can import these types from
+//! here without importing the dispatch page (`sampler/mod.rs`) that imports the filters.
+//!
+//! The names follow wgpu's `SamplerDescriptor`; `docs/design.md` gives the conventions
+//! (uv in `[0, 1]` maps to the image, (0, 0) at the top-left texel's corner).
+
+use glam::{Vec2, Vec4};
+
+/// How texels are combined within one mip level (wgpu's `FilterMode`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FilterMode {
+    /// The texel containing the sample point.
+    #[default]
+    Nearest,
+    /// Bilinear interpolation of the four nearest texel centres.
+    Linear,
+}
+
+/// How mip levels are used when minifying.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MipmapFilter {
+    /// No mipmapping: minification reads level 0 (GL_NEAREST / GL_LINEAR min filters).
+    #[default]
+    None,
+    /// The level nearest to lambda (the lecture's "rounded level").
+    Nearest,
+    /// Blend of the two levels around lambda (the lecture's "continuous level").
+    Linear,
+}
+
+/// What happens to texture coordinates outside `[0, 1]` (wgpu's `AddressMode`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum AddressMode {
+    /// The texture tiles (GL_REPEAT).
+    #[default]
+    Repeat,
+    /// The texture tiles, every other copy mirrored (GL_MIRRORED_REPEAT).
+    MirrorRepeat,
+    /// Coordinates clamp to the edge texels (GL_CLAMP_TO_EDGE).
+    ClampToEdge,
+    /// Texels outside the image read the border colour (GL_CLAMP_TO_BORDER).
+    ClampToBorder,
+}
+
+/// Which formula turns the footprint into the scale factor rho.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LodFormula {
+    /// rho = max(|(du/dx, dv/dx)|, |(du/dy, dv/dy)|) in texels: the specification's
+    /// exact vector lengths (the lecture's second formula).
+    #[default]
+    Length,
+    /// rho = max(|du/dx|, |dv/dx|, |du/dy|, |dv/dy|) in texels (the lecture's first formula).
+    MaxAbs,
+}
+
+impl std::str::FromStr for LodFormula {
+    type Err = crate::Error;
+    fn from_str(s: &str) -> crate::Result<Self> {
+        match s {
+            "length" => Ok(LodFormula::Length),
+            "max-abs" | "max_abs" => Ok(LodFormula::MaxAbs),
+            other => Err(crate::Error::invalid(format!(
+                "unknown lod formula '{other}' (expected length or max-abs)"
+            ))),
+        }
+    }
+}
+
+/// Everything that decides how a lookup filters, with wgpu's field names.
+///
+/// ```
+/// use texfilter::sampler::{Filter, SamplerDescriptor, MipmapFilter};
+/// let trilinear: SamplerDescriptor = Filter::Trilinear.sampler();
+/// assert_eq!(trilinear.mipmap_filter, MipmapFilter::Linear);
+/// assert_eq!(trilinear.anisotropy_clamp, 1);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct SamplerDescriptor {
+    /// Address mode along u.
+    pub address_mode_u: AddressMode,
+    /// Address mode along v.
+    pub address_mode_v: AddressMode,
+    /// Filter when lambda <= 0.
+    pub mag_filter: FilterMode,
+    /// Filter within a level when lambda > 0.
+    pub min_filter: FilterMode,
+    /// How levels are chosen and blended.
+    pub mipmap_filter: MipmapFilter,
+    /// Lowest level of detail (default 0).
+    pub lod_min_clamp: f32,
+    /// Highest level of detail (default 32).
+    pub lod_max_clamp: f32,
+    /// Added to lambda before clamping (default 0).
+    pub lod_bias: f32,
+    /// Largest anisotropy ratio filtered (1 = isotropic, up to 16).
+    pub anisotropy_clamp: u16,
+    /// Colour of texels outside the image with [`AddressMode::ClampToBorder`] (linear RGBA).
+    pub border_color: [f32; 4],
+    /// Scale-factor formula for lambda.
+    pub lod_formula: LodFormula,
+    /// Elliptical weighted average instead of the GPU-style probes
+    /// (`anisotropy_clamp` then bounds the ellipse's eccentricity).
+    pub ewa: bool,
+}
+
+impl Default for SamplerDescriptor {
+    fn default() -> Self {
+        SamplerDescriptor {
+            address_mode_u: AddressMode::Repeat,
+            address_mode_v: AddressMode::Repeat,
+            mag_filter: FilterMode::Linear,
+            min_filter: FilterMode::Linear,
+            mipmap_filter: MipmapFilter::Linear,
+            lod_min_clamp: 0.0,
+            lod_max_clamp: 32.0,
+            lod_bias: 0.0,
+            anisotropy_clamp: 1,
+            border_color: [0.0, 0.0, 0.0, 0.0],
+            lod_formula: LodFormula::Length,
+            ewa: false,
+        }
+    }
+}
+
+impl SamplerDescriptor {
+    /// Checks the ranges that the filters rely on.
+    pub fn validate(&self) -> crate::Result<()> {
+        if !(1..=16).contains(&self.anisotropy_clamp) {
+            return Err(crate::Error::invalid(format!(
+                "anisotropy_clamp {} out of range 1..=16",
+                self.anisotropy_clamp
+            )));
+        }
+        let ordered = self.lod_min_clamp <= self.lod_max_clamp; // false for NaN too
+        if !ordered || !self.lod_bias.is_finite() {
+            return Err(crate::Error::invalid(format!(
+                "lod clamps [{}, {}] and bias {} must be ordered and finite",
+                self.lod_min_clamp, self.lod_max_clamp, self.lod_bias
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// A pixel's footprint in texture space: the sample point and its screen derivatives, all
+/// in normalized texture coordinates (1 = the texture's width or height).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Footprint {
+    /// Sample point.
+    pub uv: Vec2,
+    /// d(uv)/dx: change of uv one pixel to the right.
+    pub duv_dx: Vec2,
+    /// d(uv)/dy: change of uv one pixel down.
+    pub duv_dy: Vec2,
+}
+
+/// The result of a lookup.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// Filtered linear RGBA.
+    pub color: Vec4,
+    /// Texels fetched to make it (the cost measure).
+    pub texels: u32,
+    /// The level of detail used (continuous; 0 when magnifying), for the mip-level views.
+    pub lod: f32,
+}
+
+/// What a lane outside a quad's mask returns.
+pub(super) const NO_SAMPLE: Sample = Sample {
+    color: Vec4::ZERO,
+    texels: 0,
+    lod: 0.0,
+};
