@@ -72,6 +72,8 @@ impl std::str::FromStr for LodFormula {
 }
 
 /// Everything that decides how a lookup filters, with wgpu's field names.
+/// Which filter the fields select is [`SamplerDescriptor::method`], on the dispatch page
+/// (`sampler/mod.rs`).
 ///
 /// ```
 /// use texfilter::sampler::{Filter, SamplerDescriptor, MipmapFilter};
