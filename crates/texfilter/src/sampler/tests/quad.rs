@@ -1,0 +1,198 @@
+//! The quad and SIMD paths against the single lookups and the scalar paths they must equal
+//! bit for bit: `sample_quad` lane by lane, the `Repeat` fast paths against the general
+//! ones, and `simd`'s lane sums against their scalar form.
+
+use glam::{Vec2, Vec4};
+
+use super::{hashed_pixels, quad_footprints, random_footprint, rgba8_texture, texture_from_fn};
+use crate::color::ColorSpace;
+use crate::sampler::{
+    sample, sample_quad, simd, AddressMode, Filter, Footprint, Sample, SamplerDescriptor,
+};
+
+#[test]
+fn quad_lookups_equal_single_lookups_bit_for_bit() {
+    // The renderer shades quads with `sample_quad`; it must give exactly what `sample`
+    // gives lane by lane, for every filter, format and address mode, masked lanes zero.
+    let pixels: Vec<[u8; 4]> = (0..64 * 64u32)
+        .map(|i| {
+            let v = i.wrapping_mul(2654435761).to_le_bytes();
+            [v[3], v[2], v[1], 200 | v[0]]
+        })
+        .collect();
+    let textures = [
+        rgba8_texture(64, 64, pixels.clone(), ColorSpace::Srgb),
+        rgba8_texture(64, 64, pixels.clone(), ColorSpace::Linear),
+        texture_from_fn(64, 64, |x, y| ((x * 7 + y * 13) % 64) as f32 / 64.0),
+        texture_from_fn(48, 40, |x, y| ((x * 3 + y * 5) % 11) as f32 / 11.0),
+    ];
+    let filters = [
+        Filter::Nearest,
+        Filter::Bilinear,
+        Filter::NearestMipNearest,
+        Filter::BilinearMipNearest,
+        Filter::NearestMipLinear,
+        Filter::Trilinear,
+        Filter::Anisotropic(4),
+        Filter::Ewa(8),
+    ];
+    let mut compared = 0;
+    for tex in &textures {
+        for filter in filters {
+            for mode in [
+                AddressMode::Repeat,
+                AddressMode::MirrorRepeat,
+                AddressMode::ClampToBorder,
+            ] {
+                let s = SamplerDescriptor {
+                    address_mode_u: mode,
+                    address_mode_v: mode,
+                    border_color: [0.25, 0.5, 0.75, 1.0],
+                    ..filter.sampler()
+                };
+                for q in 0..40u32 {
+                    let fps: [Footprint; 4] =
+                        std::array::from_fn(|l| random_footprint(4 * q + l as u32));
+                    let mask = (q % 15 + 1) as u8;
+                    let quad = sample_quad(tex, &s, &fps, mask);
+                    for l in 0..4 {
+                        if mask & (1 << l) == 0 {
+                            assert_eq!((quad[l].color, quad[l].texels), (Vec4::ZERO, 0));
+                            continue;
+                        }
+                        let single = sample(tex, &s, &fps[l]);
+                        let bits = |v: Vec4| v.to_array().map(f32::to_bits);
+                        assert_eq!(
+                            (bits(quad[l].color), quad[l].texels, quad[l].lod.to_bits()),
+                            (bits(single.color), single.texels, single.lod.to_bits()),
+                            "{filter:?} {mode:?} lane {l} of quad {q} at {:?}",
+                            fps[l]
+                        );
+                        compared += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(compared > 3000, "{compared} lookups compared");
+}
+
+#[test]
+fn repeat_fast_paths_equal_the_general_path_inside_the_texture() {
+    // Power-of-two textures under Repeat take dedicated paths (masked addresses, probes and
+    // quads side by side, the EWA walk by mask); ClampToEdge takes the general one. Footprints
+    // whose texels all lie inside the image read the same texels under both modes, so the
+    // results must be the same bits, lookup by lookup and quad by quad.
+    let pixels = hashed_pixels(64 * 64, 2246822519);
+    let textures = [
+        rgba8_texture(64, 64, pixels.clone(), ColorSpace::Srgb),
+        rgba8_texture(64, 64, pixels, ColorSpace::Linear),
+        texture_from_fn(64, 32, |x, y| ((x * 5 + y * 3) % 17) as f32 / 17.0),
+    ];
+    let mut compared = 0;
+    for tex in &textures {
+        for filter in [
+            Filter::Bilinear,
+            Filter::Trilinear,
+            Filter::Anisotropic(16),
+            Filter::Ewa(16),
+        ] {
+            let repeat = filter.sampler();
+            let clamp = SamplerDescriptor {
+                address_mode_u: AddressMode::ClampToEdge,
+                address_mode_v: AddressMode::ClampToEdge,
+                ..repeat
+            };
+            for q in 0..200u32 {
+                // Centres in the middle of the texture, footprints up to 1/16 of it, so
+                // every texel read (all probes, the EWA ellipse at the chosen levels)
+                // stays inside: clamping never engages.
+                let fps: [Footprint; 4] = std::array::from_fn(|l| {
+                    let mut fp = random_footprint(4 * q + l as u32);
+                    fp.uv = Vec2::splat(0.4) + fp.uv.fract() * 0.2;
+                    let cap = |d: Vec2| d.clamp_length_max(1.0 / 16.0);
+                    fp.duv_dx = cap(fp.duv_dx);
+                    fp.duv_dy = cap(fp.duv_dy);
+                    fp
+                });
+                let bits = |s: Sample| (s.color.to_array().map(f32::to_bits), s.texels);
+                let (qa, qb) = (
+                    sample_quad(tex, &repeat, &fps, 0b1111),
+                    sample_quad(tex, &clamp, &fps, 0b1111),
+                );
+                for l in 0..4 {
+                    let (a, b) = (sample(tex, &repeat, &fps[l]), sample(tex, &clamp, &fps[l]));
+                    assert_eq!(bits(a), bits(b), "{filter:?} lookup {:?}", fps[l]);
+                    assert_eq!(
+                        bits(qa[l]),
+                        bits(qb[l]),
+                        "{filter:?} quad lane {l} {:?}",
+                        fps[l]
+                    );
+                    compared += 1;
+                }
+            }
+        }
+    }
+    assert_eq!(compared, 3 * 4 * 200 * 4);
+}
+
+#[test]
+fn quads_of_neighbouring_pixels_equal_single_lookups_bit_for_bit() {
+    // As `quad_lookups_equal_single_lookups_bit_for_bit`, with the footprints a quad really
+    // has (same derivatives, uv one pixel apart), so the side-by-side paths run with lanes
+    // blending at different weights; plus lanes with NaN and infinite coordinates.
+    let tex = rgba8_texture(64, 64, hashed_pixels(64 * 64, 2246822519), ColorSpace::Srgb);
+    let bits = |s: Sample| {
+        (
+            s.color.to_array().map(f32::to_bits),
+            s.texels,
+            s.lod.to_bits(),
+        )
+    };
+    for filter in [
+        Filter::Bilinear,
+        Filter::BilinearMipNearest,
+        Filter::Trilinear,
+        Filter::Anisotropic(8),
+    ] {
+        let s = filter.sampler();
+        for q in 0..500u32 {
+            let mut fps = quad_footprints(q);
+            if q % 50 == 7 {
+                fps[1].uv = Vec2::new(f32::NAN, 0.5);
+                fps[2].uv = Vec2::new(f32::INFINITY, f32::NEG_INFINITY);
+            }
+            let quad = sample_quad(&tex, &s, &fps, 0b1111);
+            for l in 0..4 {
+                assert_eq!(
+                    bits(quad[l]),
+                    bits(sample(&tex, &s, &fps[l])),
+                    "{filter:?} quad {q} lane {l}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn four_channel_lane_sums_equal_lane_sums_bit_for_bit() {
+    // The horizontal-add version must pair the lanes exactly as `sum_lanes` does; values
+    // of mixed magnitudes make any other order round differently.
+    for i in 0..200u32 {
+        let v: [wide::f32x8; 4] = std::array::from_fn(|c| {
+            wide::f32x8::from(std::array::from_fn::<f32, 8, _>(|k| {
+                let h = (i * 97 + c as u32 * 31 + k as u32 * 7).wrapping_mul(2_654_435_761);
+                (h >> 8) as f32 * 10f32.powi((h % 9) as i32 - 4)
+            }))
+        });
+        let got = simd::sum_lanes4(v);
+        for c in 0..4 {
+            assert_eq!(
+                got[c].to_bits(),
+                simd::sum_lanes(v[c]).to_bits(),
+                "case {i}, channel {c}"
+            );
+        }
+    }
+}
