@@ -169,12 +169,21 @@ fn ewa_eccentricity_clamp_bounds_the_texels_fetched() {
         let n = sample(&t, &s, &fp).texels;
         assert!((n as f32) < bound, "{fp:?}: {n} texels");
     }
-    // Without the clamp a 1000:1 footprint would cover thousands of texels at its level.
+    // Without the clamp a 1000:1 footprint would cover thousands of texels at its level:
+    // a clamp of 1000 (out of `validate`'s range, so never reached here) leaves the minor
+    // axis at 2 texels, level 1, and an ellipse 1000 by 1 texels there.
     let loose = SamplerDescriptor {
-        anisotropy_clamp: 16,
+        anisotropy_clamp: 1000,
         ..s
     };
-    assert!(sample(&t, &loose, &fp(1000.0)).texels < 400);
+    let (clamped, unclamped) = (
+        sample(&t, &s, &fp(1000.0)).texels,
+        sample(&t, &loose, &fp(1000.0)).texels,
+    );
+    assert!(
+        unclamped > 2000 && unclamped > 10 * clamped,
+        "{unclamped} texels unclamped, {clamped} clamped"
+    );
 }
 
 #[test]

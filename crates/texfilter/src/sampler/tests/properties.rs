@@ -8,8 +8,9 @@ use super::{
     texture_from_fn,
 };
 use crate::color::ColorSpace;
+use crate::sampler::descriptor::NO_SAMPLE;
 use crate::sampler::{
-    sample, sample_level, sample_quad, AddressMode, Filter, Footprint, SamplerDescriptor,
+    sample, sample_level, sample_quad, AddressMode, Filter, Footprint, Sample, SamplerDescriptor,
 };
 use crate::texture::{DownsampleFilter, Level, Texture};
 
@@ -116,9 +117,12 @@ fn filter_names_round_trip() {
 }
 
 #[test]
-fn wild_footprints_never_panic() {
+fn wild_footprints_never_panic_and_stay_bounded() {
     // Tests build with overflow checks: NaN, infinite and huge coordinates and derivatives
-    // must give some colour (possibly NaN) without panicking, under every filter and mode.
+    // must give some colour (possibly NaN) without panicking, under every filter and mode;
+    // the work stays bounded (at most 2 levels of 4 texels a probe, at most `anisotropy_clamp`
+    // probes, EWA's axes capped at 2 * clamp + 1 texels a level), and quads still give
+    // exactly the single lookups, lanes outside the mask zero.
     let pixels = hashed_pixels(16 * 8, 2654435761);
     let textures = [
         texture_from_fn(5, 3, |x, y| (x + y) as f32),
@@ -138,8 +142,25 @@ fn wild_footprints_never_panic() {
         f32::INFINITY,
         f32::NEG_INFINITY,
     ];
-    let mut n = 0;
+    let bits = |s: Sample| {
+        (
+            s.color.to_array().map(f32::to_bits),
+            s.texels,
+            s.lod.to_bits(),
+        )
+    };
     for f in Filter::ALL {
+        let max_texels = match f {
+            Filter::Anisotropic(n) => 8 * n as u32,
+            // At most a circle of radius sqrt(cap^2 + 1) texels (the axes capped, plus the
+            // +1 of reconstruction) in one level, the top one (lower, the minor axis spans
+            // 1 to 2 texels and two levels' ellipses hold far fewer); 20 % lattice slack.
+            Filter::Ewa(n) => {
+                let cap = 2.0 * n as f32 + 1.0;
+                (1.2 * std::f32::consts::PI * (cap * cap + 1.0)) as u32
+            }
+            _ => 8,
+        };
         for mode in [
             AddressMode::Repeat,
             AddressMode::MirrorRepeat,
@@ -159,19 +180,26 @@ fn wild_footprints_never_panic() {
                     duv_dy: Vec2::new(0.01, d),
                 };
                 for t in &textures {
-                    let _ = sample(t, &s, &fp);
-                    let _ = sample_level(t, &s, fp.uv, d);
+                    let single = sample(t, &s, &fp);
+                    assert!(
+                        single.texels <= max_texels,
+                        "{f} {mode:?} {fp:?}: {single:?}"
+                    );
+                    let explicit = sample_level(t, &s, fp.uv, d);
+                    assert!(explicit.texels <= 8, "{f} {mode:?} lod {d}: {explicit:?}");
                     let other = Footprint {
                         uv: Vec2::new(-u, d),
                         ..fp
                     };
-                    let _ = sample_quad(t, &s, &[fp, other, fp, other], 0b1011);
-                    n += 1;
+                    let quad = sample_quad(t, &s, &[fp, other, fp, other], 0b1011);
+                    assert_eq!(bits(quad[0]), bits(single), "{f} {mode:?} {fp:?}");
+                    assert_eq!(bits(quad[1]), bits(sample(t, &s, &other)), "{f} {other:?}");
+                    assert_eq!(bits(quad[2]), bits(NO_SAMPLE), "{f}: lane 2 is masked");
+                    assert_eq!(bits(quad[3]), bits(quad[1]), "{f} {other:?}");
                 }
             }
         }
     }
-    assert_eq!(n, Filter::ALL.len() * 4 * values.len() * textures.len());
 }
 
 #[test]

@@ -7,7 +7,8 @@ use glam::{Vec2, Vec4};
 use super::{hashed_pixels, quad_footprints, random_footprint, rgba8_texture, texture_from_fn};
 use crate::color::ColorSpace;
 use crate::sampler::{
-    sample, sample_quad, simd, AddressMode, Filter, Footprint, Sample, SamplerDescriptor,
+    sample, sample_quad, simd, AddressMode, Filter, Footprint, MipmapFilter, Sample,
+    SamplerDescriptor,
 };
 
 #[test]
@@ -36,9 +37,10 @@ fn quad_lookups_equal_single_lookups_bit_for_bit() {
         Filter::Anisotropic(4),
         Filter::Ewa(8),
     ];
-    let mut compared = 0;
+    // [magnified, minified] lanes compared, per filter.
+    let mut seen = [[false; 2]; 8];
     for tex in &textures {
-        for filter in filters {
+        for (i, filter) in filters.into_iter().enumerate() {
             for mode in [
                 AddressMode::Repeat,
                 AddressMode::MirrorRepeat,
@@ -68,13 +70,22 @@ fn quad_lookups_equal_single_lookups_bit_for_bit() {
                             "{filter:?} {mode:?} lane {l} of quad {q} at {:?}",
                             fps[l]
                         );
-                        compared += 1;
+                        seen[i][(single.lod > 0.0) as usize] = true;
                     }
                 }
             }
         }
     }
-    assert!(compared > 3000, "{compared} lookups compared");
+    // Both sides of every mipmapped filter's level choice were compared (a level of detail
+    // stuck at 0 would pass the comparisons above, the same in both paths).
+    for (i, filter) in filters.into_iter().enumerate() {
+        let mipmapped = filter.sampler().mipmap_filter != MipmapFilter::None;
+        assert_eq!(
+            seen[i],
+            [true, mipmapped],
+            "{filter}: [magnified, minified]"
+        );
+    }
 }
 
 #[test]
@@ -89,7 +100,6 @@ fn repeat_fast_paths_equal_the_general_path_inside_the_texture() {
         rgba8_texture(64, 64, pixels, ColorSpace::Linear),
         texture_from_fn(64, 32, |x, y| ((x * 5 + y * 3) % 17) as f32 / 17.0),
     ];
-    let mut compared = 0;
     for tex in &textures {
         for filter in [
             Filter::Bilinear,
@@ -103,6 +113,14 @@ fn repeat_fast_paths_equal_the_general_path_inside_the_texture() {
                 address_mode_v: AddressMode::ClampToEdge,
                 ..repeat
             };
+            // The comparison means something only if the two modes take different paths:
+            // the fast ones under Repeat (every level power-of-two), the general ones else.
+            assert!(simd::applies(tex, &repeat), "{filter}: fast path");
+            assert!(!simd::applies(tex, &clamp), "{filter}: general path");
+            for level in 0..tex.level_count() {
+                assert!(simd::applies_to_level(tex.level(level), &repeat));
+                assert!(!simd::applies_to_level(tex.level(level), &clamp));
+            }
             for q in 0..200u32 {
                 // Centres in the middle of the texture, footprints up to 1/16 of it, so
                 // every texel read (all probes, the EWA ellipse at the chosen levels)
@@ -129,12 +147,10 @@ fn repeat_fast_paths_equal_the_general_path_inside_the_texture() {
                         "{filter:?} quad lane {l} {:?}",
                         fps[l]
                     );
-                    compared += 1;
                 }
             }
         }
     }
-    assert_eq!(compared, 3 * 4 * 200 * 4);
 }
 
 #[test]
