@@ -8,7 +8,10 @@
 //! reconstruction filter on both axes, so it never falls between texel centres.
 //!
 //! The texel loop ([`Walk`]) tests eight texels per instruction (`wide::f32x8`) over a box
-//! sheared along the ellipse; both levels' geometry is worked out before either walk.
+//! sheared along the ellipse; both levels' geometry is worked out before either walk. Its
+//! readable reference, one texel at a time in the same order, is `ewa_sums_scalar` (built
+//! for the tests, which compare the two bit for bit); a quad's lanes
+//! ([`sample_quad_ewa`]) are tested against single lookups ([`sample_ewa`]) the same way.
 
 use std::sync::LazyLock;
 
@@ -215,6 +218,53 @@ pub(super) fn ewa_sums<F: TexelRead>(
     minor_uv: Vec2,
 ) -> EwaSums {
     LevelWalk::new(l, sampler, uv, major_uv, minor_uv).sums(l, f, sampler)
+}
+
+/// [`ewa_sums`] one texel at a time: the readable reference that the eight-lane walk
+/// ([`Walk::sums`]) is tested against bit for bit (`tests/ewa.rs`). Texel j of the sheared
+/// box (row-major, past its end up to a multiple of eight) is the walk's lane j % 8; each
+/// lane sums its own texels in order, and the eight lanes' sums are added pairwise as
+/// `simd::sum_lanes` adds them. (Texel coordinates must fit in i32: `as` saturates where the
+/// walk wraps or clamps.)
+#[cfg(test)]
+pub(super) fn ewa_sums_scalar<F: TexelRead>(
+    l: &Level,
+    f: F,
+    sampler: &SamplerDescriptor,
+    uv: Vec2,
+    major_uv: Vec2,
+    minor_uv: Vec2,
+) -> EwaSums {
+    let LevelWalk { st, e, walk } = LevelWalk::new(l, sampler, uv, major_uv, minor_uv);
+    let (mut weighted, mut weight_sum, mut texels) = ([Vec4::ZERO; 8], [0.0f32; 8], 0u32);
+    let columns = walk.columns as i64;
+    let total = walk.rows as i64 * columns;
+    let left = st.x - e.half_chord;
+    for j in 0..(total + 7) / 8 * 8 {
+        let (row, column) = ((j / columns) as f32, (j % columns) as f32);
+        // Row t's chord starts at the first column right of its centre minus the half chord.
+        let t = walk.t0 as f32 + row;
+        let tt = t - st.y;
+        let s = (left - e.shear * tt).ceil() + column;
+        let ss = s - st.x;
+        let r2 = e.a * ss * ss + e.b * tt * ss + e.c * tt * tt;
+        if r2 < 1.0 {
+            let i = ((r2 * WEIGHT_TABLE_SIZE as f32) as i32).clamp(0, WEIGHT_TABLE_SIZE as i32 - 1);
+            let w = WEIGHTS[i as usize];
+            let texel = level::fetch_raw(l, f, sampler, s as i32, t as i32);
+            let lane = (j % 8) as usize;
+            weighted[lane] += Vec4::splat(w) * texel;
+            weight_sum[lane] += w;
+            texels += 1;
+        }
+    }
+    let pairwise = |x: [Vec4; 8]| ((x[0] + x[1]) + (x[2] + x[3])) + ((x[4] + x[5]) + (x[6] + x[7]));
+    let x = weight_sum;
+    EwaSums {
+        weighted: pairwise(weighted),
+        weight_sum: ((x[0] + x[1]) + (x[2] + x[3])) + ((x[4] + x[5]) + (x[6] + x[7])),
+        texels,
+    }
 }
 
 /// One level's EWA: the lookup position in the level's texels, its ellipse and the walk.

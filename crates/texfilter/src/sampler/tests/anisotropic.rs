@@ -1,10 +1,20 @@
-//! Anisotropic filtering: the probes of EXT_texture_filter_anisotropic.
+//! Anisotropic filtering: the probes of EXT_texture_filter_anisotropic, and the eight-probe
+//! path against the probes one by one.
 
 use glam::Vec2;
 
-use super::{footprints, isotropic_footprint};
+use super::{
+    footprints, hashed_pixels, isotropic_footprint, random_footprint, rgba8_texture,
+    texture_from_fn,
+};
 use crate::color::ColorSpace;
-use crate::sampler::{anisotropic_probes, sample, Filter, Footprint, SamplerDescriptor};
+use crate::sampler::anisotropic::{sample_probes, sample_probes_scalar};
+use crate::sampler::format::with_format;
+use crate::sampler::isotropic::LevelChoice;
+use crate::sampler::simd;
+use crate::sampler::{
+    anisotropic_probes, sample, Filter, FilterMode, Footprint, Sample, SamplerDescriptor,
+};
 use crate::texture::Texture;
 
 #[test]
@@ -71,4 +81,47 @@ fn anisotropic_probes_lie_on_the_major_axis_at_any_angle() {
             );
         }
     }
+}
+
+#[test]
+fn eight_probes_at_a_time_equal_the_probes_one_by_one_bit_for_bit() {
+    // `sample_probes` on its eight-probe path (the probes' coordinates eight at a time, bare
+    // bilinear lookups in masked levels) against `sample_probes_scalar` (an isotropic lookup
+    // per probe) in the same levels: the same texels, weights and order of additions, so the same bits. uv
+    // anywhere (the probes wrap around the texture), 1 to 16 probes, blended or not.
+    let pixels = hashed_pixels(64 * 64, 2_246_822_519);
+    let textures = [
+        rgba8_texture(64, 64, pixels.clone(), ColorSpace::Srgb),
+        rgba8_texture(64, 64, pixels, ColorSpace::Linear),
+        texture_from_fn(64, 32, |x, y| ((x * 5 + y * 3) % 17) as f32 / 17.0),
+    ];
+    let (mut two_chunks, mut blended, mut single) = (false, false, false);
+    for tex in &textures {
+        for filter in [Filter::Anisotropic(16), Filter::Anisotropic(4)] {
+            let s = filter.sampler();
+            for i in 0..2000 {
+                let fp = random_footprint(i);
+                let probes = anisotropic_probes(tex, &s, &fp);
+                let levels = LevelChoice::new(tex, &s, probes.lambda);
+                // The condition of `sample_probes`'s eight-probe path.
+                assert!(levels.filter == FilterMode::Linear && simd::applies(tex, &s));
+                let bits = |s: Sample| {
+                    (
+                        s.color.to_array().map(f32::to_bits),
+                        s.texels,
+                        s.lod.to_bits(),
+                    )
+                };
+                let (got, expect) = with_format!(tex, f => (
+                    sample_probes(tex, f, &s, &probes),
+                    sample_probes_scalar(tex, f, &s, &levels, &probes),
+                ));
+                assert_eq!(bits(got), bits(expect), "{filter} {fp:?}");
+                two_chunks |= probes.count() > 8;
+                blended |= levels.blends();
+                single |= !levels.blends() && probes.count() > 1;
+            }
+        }
+    }
+    assert!(two_chunks && blended && single, "cases of every kind");
 }

@@ -1,4 +1,5 @@
-//! Elliptical weighted average: the ellipse, its weights and the texels the walk visits.
+//! Elliptical weighted average: the ellipse, its weights and the texels the walk visits,
+//! and the eight-lane walk against its scalar reference.
 
 use glam::{Vec2, Vec4};
 
@@ -232,4 +233,67 @@ fn ewa_weights_clamp_every_lane_to_the_table() {
         c.is_finite() && c.min_element() >= 0.0 && c.max_element() <= 1.0 + 1e-6,
         "{c}"
     );
+}
+
+#[test]
+fn eight_lane_walk_equals_the_scalar_walk_bit_for_bit() {
+    // Both walk paths (power-of-two `Repeat` by masks and gathers; any other level or mode
+    // texel by texel) against `ewa_sums_scalar`: the same texels, weights and order of
+    // additions, so the same bits. Ellipses from under a texel (a walk of one step) to dozens
+    // of texels (many rows, rows wider than eight lanes), centred anywhere, some outside
+    // the texture so that every address mode wraps, clamps or reads the border.
+    let pixels = hashed_pixels(64 * 64, 2_654_435_761);
+    let textures = [
+        rgba8_texture(64, 64, pixels.clone(), ColorSpace::Srgb),
+        rgba8_texture(64, 64, pixels, ColorSpace::Linear),
+        texture_from_fn(64, 32, |x, y| ((x * 5 + y * 3) % 17) as f32 / 17.0 - 0.25),
+        texture_from_fn(48, 40, |x, y| ((x * 3 + y * 5) % 11) as f32 / 11.0),
+    ];
+    let (mut fewest, mut most) = (u32::MAX, 0);
+    for tex in &textures {
+        for mode in [
+            AddressMode::Repeat,
+            AddressMode::MirrorRepeat,
+            AddressMode::ClampToEdge,
+            AddressMode::ClampToBorder,
+        ] {
+            let s = SamplerDescriptor {
+                address_mode_u: mode,
+                address_mode_v: mode,
+                border_color: [0.25, 0.5, 0.75, 1.0],
+                ..Filter::Ewa(16).sampler()
+            };
+            for level in [0, 1, 3] {
+                let l = tex.level(level);
+                let size = Vec2::new(l.width() as f32, l.height() as f32);
+                for i in 0..150u32 {
+                    let k = i as f32;
+                    let uv = Vec2::new((k * 0.618_034).fract(), (k * 0.414_214).fract()) * 1.6
+                        - Vec2::splat(0.3);
+                    let angle = k * 0.37;
+                    let (major_len, minor_len) = (
+                        0.3 + (k * 0.29).fract() * 40.0,
+                        0.1 + (k * 0.71).fract() * 12.0,
+                    );
+                    let major = Vec2::new(angle.cos(), angle.sin()) * major_len / size;
+                    let minor = Vec2::new(-angle.sin(), angle.cos()) * minor_len / size;
+                    let sums = |walk: &dyn Fn() -> ewa::EwaSums| {
+                        let s = walk();
+                        (
+                            s.weighted.to_array().map(f32::to_bits),
+                            s.weight_sum.to_bits(),
+                            s.texels,
+                        )
+                    };
+                    let (got, expect) = crate::sampler::format::with_format!(tex, f => (
+                        sums(&|| ewa::ewa_sums(l, f, &s, uv, major, minor)),
+                        sums(&|| ewa::ewa_sums_scalar(l, f, &s, uv, major, minor)),
+                    ));
+                    assert_eq!(got, expect, "{mode:?} level {level} case {i}");
+                    (fewest, most) = (fewest.min(expect.2), most.max(expect.2));
+                }
+            }
+        }
+    }
+    assert!(fewest <= 4 && most > 200, "texels: {fewest} to {most}");
 }

@@ -1,5 +1,6 @@
 //! Properties of every filter: constants stay constant, results stay in range, repeat is
-//! periodic, the cost of each filter, the names, wild input, 8-bit against float textures.
+//! periodic, the cost of each filter, the names, wild input, 8-bit against float textures;
+//! and which method each sampler state selects.
 
 use glam::{Vec2, Vec4};
 
@@ -10,7 +11,8 @@ use super::{
 use crate::color::ColorSpace;
 use crate::sampler::descriptor::NO_SAMPLE;
 use crate::sampler::{
-    sample, sample_level, sample_quad, AddressMode, Filter, Footprint, Sample, SamplerDescriptor,
+    sample, sample_level, sample_quad, AddressMode, Filter, FilterMode, Footprint, LodFormula,
+    Method, MipmapFilter, Sample, SamplerDescriptor,
 };
 use crate::texture::{DownsampleFilter, Level, Texture};
 
@@ -233,5 +235,61 @@ fn eight_bit_textures_filter_like_their_float_decoding() {
                 assert_eq!(a.texels, b.texels);
             }
         }
+    }
+}
+
+#[test]
+fn each_sampler_state_selects_one_method() {
+    let level0 = |filter| Method::Level0 { filter };
+    let length = Method::Isotropic {
+        formula: LodFormula::Length,
+    };
+    for (f, method) in [
+        (Filter::Nearest, level0(FilterMode::Nearest)),
+        (Filter::Bilinear, level0(FilterMode::Linear)),
+        (Filter::NearestMipNearest, length),
+        (Filter::BilinearMipNearest, length),
+        (Filter::NearestMipLinear, length),
+        (Filter::Trilinear, length),
+        (Filter::Anisotropic(2), Method::Anisotropic { max: 2 }),
+        (Filter::Anisotropic(16), Method::Anisotropic { max: 16 }),
+        (Filter::Ewa(16), Method::Ewa { max: 16 }),
+        (Filter::Ewa(1), Method::Ewa { max: 1 }),
+    ] {
+        assert_eq!(f.sampler().method(), method, "{f}");
+    }
+    // Without mipmaps the anisotropy clamp does not apply, and differing magnification and
+    // minification filters still need lambda to choose between them.
+    let unmipmapped = SamplerDescriptor {
+        mipmap_filter: MipmapFilter::None,
+        anisotropy_clamp: 16,
+        ..SamplerDescriptor::default()
+    };
+    assert_eq!(unmipmapped.method(), level0(FilterMode::Linear));
+    let switching = SamplerDescriptor {
+        mag_filter: FilterMode::Nearest,
+        lod_formula: LodFormula::MaxAbs,
+        ..unmipmapped
+    };
+    assert_eq!(
+        switching.method(),
+        Method::Isotropic {
+            formula: LodFormula::MaxAbs
+        }
+    );
+    // `ewa` overrides everything else.
+    let ewa = SamplerDescriptor {
+        ewa: true,
+        ..switching
+    };
+    assert_eq!(ewa.method(), Method::Ewa { max: 16 });
+    // And the lookups follow the method: the clamp of an unmipmapped sampler changes nothing.
+    let t = Texture::checker_default_in(ColorSpace::Linear);
+    let one = SamplerDescriptor {
+        anisotropy_clamp: 1,
+        ..switching
+    };
+    for fp in footprints() {
+        assert_eq!(sample(&t, &switching, &fp), sample(&t, &one, &fp), "{fp:?}");
     }
 }

@@ -1,14 +1,15 @@
 //! The quad and SIMD paths against the single lookups and the scalar paths they must equal
 //! bit for bit: `sample_quad` lane by lane, the `Repeat` fast paths against the general
-//! ones, and `simd`'s lane sums against their scalar form.
+//! ones, and `simd`'s bilinear lookups and lane sums against their scalar forms.
 
 use glam::{Vec2, Vec4};
 
 use super::{hashed_pixels, quad_footprints, random_footprint, rgba8_texture, texture_from_fn};
 use crate::color::ColorSpace;
+use crate::sampler::format::with_format;
 use crate::sampler::{
-    sample, sample_quad, simd, AddressMode, Filter, Footprint, MipmapFilter, Sample,
-    SamplerDescriptor,
+    level, sample, sample_quad, simd, AddressMode, Filter, FilterMode, Footprint, MipmapFilter,
+    Sample, SamplerDescriptor,
 };
 
 #[test]
@@ -209,6 +210,59 @@ fn four_channel_lane_sums_equal_lane_sums_bit_for_bit() {
                 simd::sum_lanes(v[c]).to_bits(),
                 "case {i}, channel {c}"
             );
+        }
+    }
+}
+
+#[test]
+fn simd_bilinear_lookups_equal_the_scalar_bilinear_bit_for_bit() {
+    // `simd::bilinear4` (four lookups side by side, SoA) and `RepeatLevel::corners8` with
+    // `bilinear_at` (eight lookups' geometry at once, then each lookup's texels) against the
+    // scalar bilinear lookup of `level::filter`, in every level of power-of-two textures
+    // under Repeat: the same texels and the same lerps, so the same bits. Coordinates far
+    // outside [0, 1], NaN and infinite ones included.
+    let pixels = hashed_pixels(64 * 64, 2_654_435_761);
+    let textures = [
+        rgba8_texture(64, 64, pixels.clone(), ColorSpace::Srgb),
+        rgba8_texture(64, 64, pixels, ColorSpace::Linear),
+        texture_from_fn(64, 32, |x, y| ((x * 5 + y * 3) % 17) as f32 / 17.0),
+        texture_from_fn(8, 128, |x, y| ((x * 3 + y * 7) % 13) as f32 / 13.0),
+    ];
+    let s = Filter::Bilinear.sampler();
+    let coordinate = |i: u32| match i % 29 {
+        0 => f32::NAN,
+        1 => f32::INFINITY,
+        2 => f32::NEG_INFINITY,
+        3 => 1e9,
+        4 => -3e7,
+        _ => (i.wrapping_mul(2_654_435_761) >> 8) as f32 / (1u32 << 24) as f32 * 7.0 - 3.0,
+    };
+    let bits = |c: Vec4| c.to_array().map(f32::to_bits);
+    for tex in &textures {
+        assert!(simd::applies(tex, &s));
+        for level in 0..tex.level_count() {
+            let l = tex.level(level);
+            let repeat = simd::RepeatLevel::new(l);
+            for q in 0..200u32 {
+                let u: [f32; 8] = std::array::from_fn(|k| coordinate(8 * q + k as u32));
+                let v: [f32; 8] = std::array::from_fn(|k| coordinate(8 * q + k as u32 + 13));
+                with_format!(tex, f => {
+                    let scalar: [Vec4; 8] = std::array::from_fn(|k| {
+                        level::filter(l, f, &s, FilterMode::Linear, Vec2::new(u[k], v[k])).0
+                    });
+                    let four = [0, 4].map(|o| {
+                        let (u4, v4) = (Vec4::from_slice(&u[o..]), Vec4::from_slice(&v[o..]));
+                        simd::colors(&simd::bilinear4(l, f, u4, v4))
+                    });
+                    let corners = repeat.corners8(wide::f32x8::from(u), wide::f32x8::from(v));
+                    for k in 0..8 {
+                        let at = (level, u[k], v[k]);
+                        assert_eq!(bits(four[k / 4][k % 4]), bits(scalar[k]), "bilinear4 {at:?}");
+                        let eight = repeat.bilinear_at(f, &corners, k);
+                        assert_eq!(bits(eight), bits(scalar[k]), "corners8 {at:?}");
+                    }
+                });
+            }
         }
     }
 }
