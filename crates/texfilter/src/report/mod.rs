@@ -10,13 +10,15 @@ mod comparison;
 mod files;
 mod html;
 mod measure;
+mod options;
 mod plot;
 mod shimmer;
 mod tables;
 
-pub use comparison::{compare, CompareOptions, Comparison, ExtraFigure, FigureRef};
+pub use comparison::{compare, Comparison, ExtraFigure, FigureRef};
 pub use files::*;
 pub use measure::{measure_filter, FilterMeasurement};
+pub use options::CompareOptions;
 pub use shimmer::{
     animated_png, measure_shimmer, temporal_error, CameraPath, FilterShimmer, Shimmer,
 };

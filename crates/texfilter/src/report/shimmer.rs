@@ -19,7 +19,7 @@ use crate::sampler::Filter;
 use crate::scene::{Camera, Scene, View};
 use crate::{Error, Result};
 
-use super::comparison::CompareOptions;
+use super::options::CompareOptions;
 
 /// How the camera moves between frames.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -18,8 +18,8 @@ use wide::f32x8;
 use super::descriptor::{FilterMode, Footprint, Sample, SamplerDescriptor, NO_SAMPLE};
 use super::format::TexelRead;
 use super::isotropic::LevelChoice;
-use super::quad_lanes::{lanes, lanes_in};
 use super::{lod, simd};
+use crate::lanes::{lanes, lanes_in};
 use crate::texture::Texture;
 
 /// GPU-style anisotropic filtering (EXT_texture_filter_anisotropic): equally weighted

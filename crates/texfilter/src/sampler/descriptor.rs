@@ -8,8 +8,12 @@
 use glam::{Vec2, Vec4};
 
 /// How texels are combined within one mip level (wgpu's `FilterMode`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum FilterMode {
     /// The texel containing the sample point.
     #[default]
@@ -19,8 +23,12 @@ pub enum FilterMode {
 }
 
 /// How mip levels are used when minifying.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum MipmapFilter {
     /// No mipmapping: minification reads level 0 (GL_NEAREST / GL_LINEAR min filters).
     #[default]
@@ -32,8 +40,12 @@ pub enum MipmapFilter {
 }
 
 /// What happens to texture coordinates outside `[0, 1]` (wgpu's `AddressMode`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum AddressMode {
     /// The texture tiles (GL_REPEAT).
     #[default]
@@ -47,8 +59,12 @@ pub enum AddressMode {
 }
 
 /// Which formula turns the footprint into the scale factor rho.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "kebab-case")
+)]
 pub enum LodFormula {
     /// rho = max(|(du/dx, dv/dx)|, |(du/dy, dv/dy)|) in texels: the specification's
     /// exact vector lengths (the lecture's second formula).
@@ -81,8 +97,12 @@ impl std::str::FromStr for LodFormula {
 /// assert_eq!(trilinear.mipmap_filter, MipmapFilter::Linear);
 /// assert_eq!(trilinear.anisotropy_clamp, 1);
 /// ```
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(default)
+)]
 pub struct SamplerDescriptor {
     /// Address mode along u.
     pub address_mode_u: AddressMode,

@@ -21,7 +21,7 @@ use wide::{f32x8, i32x8, CmpGe, CmpLt};
 use super::descriptor::{FilterMode, Footprint, Sample, SamplerDescriptor, NO_SAMPLE};
 use super::format::TexelRead;
 use super::level;
-use super::quad_lanes::lanes;
+use crate::lanes::lanes;
 use crate::texture::{Level, Texture};
 
 /// Entries of the weight table over r^2 in [0, 1).

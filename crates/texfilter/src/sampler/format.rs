@@ -10,7 +10,7 @@
 use glam::Vec4;
 use wide::{f32x8, i32x8};
 
-use super::quad_lanes::lanes;
+use crate::lanes::lanes;
 use crate::texture::{Level, TexelFormat};
 
 /// Reads texels of one format in raw units.

@@ -13,8 +13,8 @@ use super::descriptor::{
     FilterMode, Footprint, LodFormula, MipmapFilter, Sample, SamplerDescriptor, NO_SAMPLE,
 };
 use super::format::TexelRead;
-use super::quad_lanes::{lanes, lanes_in};
 use super::{level, lod, simd};
+use crate::lanes::{lanes, lanes_in};
 use crate::texture::Texture;
 
 /// lambda of an isotropic lookup: log2 of the scale factor rho (the longer derivative in

@@ -20,7 +20,7 @@
 //! Modules import downwards only: this page imports the filter families (`isotropic`,
 //! `anisotropic`, `ewa`; `anisotropic` also uses `isotropic`'s level choice), and they
 //! import the leaves (`descriptor`: the types; `lod`, `level`, `simd`, `format`,
-//! `quad_lanes`), never this page. The types are re-exported here.
+//! and the crate-level `lanes`), never this page. The types are re-exported here.
 //!
 //! Conventions (`docs/design.md`): uv in `[0, 1]` maps to the image, (0,0) at the top-left
 //! texel's corner; the LOD rules follow the Vulkan "Texel Filtering" section; anisotropic
@@ -34,7 +34,6 @@ mod format;
 mod isotropic;
 mod level;
 mod lod;
-mod quad_lanes;
 mod simd;
 
 use glam::Vec2;
@@ -42,6 +41,7 @@ use glam::Vec2;
 use crate::texture::Texture;
 use format::{with_format, TexelRead};
 
+pub(crate) use crate::lanes::lanes_in;
 pub use anisotropic::{anisotropic_probe_count, anisotropic_probes, AnisotropicProbes};
 use descriptor::NO_SAMPLE;
 pub use descriptor::{
@@ -50,7 +50,6 @@ pub use descriptor::{
 pub use filter_name::Filter;
 pub use level::{fetch, wrap_coordinate};
 pub use lod::{level_of_detail, log2, nearest_level, scale_factors};
-pub(crate) use quad_lanes::{lanes, lanes_in};
 
 /// The filter that a sampler state selects ([`SamplerDescriptor::method`]): decided from
 /// the state alone, once per call, and matched by both [`sample`] and [`sample_quad`].

@@ -13,7 +13,7 @@ use wide::{f32x8, i32x8};
 
 use super::descriptor::{AddressMode, SamplerDescriptor};
 use super::format::TexelRead;
-use super::quad_lanes::lanes;
+use crate::lanes::lanes;
 use crate::texture::{Level, Texture};
 
 /// Four values of each channel: `[r, g, b, a]`, lane i of each the i-th lookup.

@@ -118,7 +118,7 @@ impl Program for TexturedProgram {
         if self.view == View::Flat {
             return [FLAT_COLOR; 4];
         }
-        let footprints = sampler::lanes(|l| {
+        let footprints = crate::lanes::lanes(|l| {
             let uv = quad.grad2(l, 0);
             Footprint {
                 uv: uv.value,

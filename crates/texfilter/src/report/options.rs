@@ -1,0 +1,82 @@
+//! What a comparison renders and how: the filters, the reference, the LOD settings.
+
+use crate::pipeline::Derivatives;
+use crate::reference::ReferenceOptions;
+use crate::sampler::{Filter, LodFormula, SamplerDescriptor};
+use crate::scene::{RenderOptions, View};
+use crate::{Error, Result};
+
+/// What to compare and how.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CompareOptions {
+    /// The filters, in the order they are reported.
+    pub filters: Vec<Filter>,
+    /// The reference (its size is the size of every render).
+    pub reference: ReferenceOptions,
+    /// Derivatives of the filters' renders.
+    pub derivatives: Derivatives,
+    /// Scale-factor formula of the filters.
+    pub lod_formula: LodFormula,
+    /// Level-of-detail bias of the filters.
+    pub lod_bias: f32,
+    /// Renders timed per filter (the median is reported).
+    pub timing_repeats: u32,
+}
+
+impl CompareOptions {
+    /// Every filter of docs/design.md against the default reference at the given size.
+    pub fn new(width: u32, height: u32) -> Self {
+        CompareOptions {
+            filters: Filter::ALL.to_vec(),
+            reference: ReferenceOptions::new(width, height),
+            derivatives: Derivatives::Quad,
+            lod_formula: LodFormula::default(),
+            lod_bias: 0.0,
+            timing_repeats: 3,
+        }
+    }
+
+    /// The sampler of `filter` with these LOD settings.
+    pub fn sampler(&self, filter: Filter) -> SamplerDescriptor {
+        SamplerDescriptor {
+            lod_formula: self.lod_formula,
+            lod_bias: self.lod_bias,
+            ..filter.sampler()
+        }
+    }
+
+    /// The render options of `filter`: one sample per pixel at its centre, like a GPU.
+    pub fn render_options(&self, filter: Filter, view: View) -> RenderOptions {
+        RenderOptions {
+            derivatives: self.derivatives,
+            view,
+            ..RenderOptions::new(
+                self.reference.width,
+                self.reference.height,
+                self.sampler(filter),
+            )
+        }
+    }
+
+    /// Checks everything that can be checked before rendering.
+    pub fn validate(&self) -> Result<()> {
+        if self.filters.is_empty() {
+            return Err(Error::invalid("no filters to compare"));
+        }
+        let r = &self.reference;
+        crate::framebuffer::check_size(r.width, r.height)?;
+        if !(1..=1 << 16).contains(&r.samples_per_pixel) {
+            return Err(Error::invalid(format!(
+                "reference samples per pixel {} out of range (1 to 65536)",
+                r.samples_per_pixel
+            )));
+        }
+        if !self.lod_bias.is_finite() {
+            return Err(Error::invalid("LOD bias must be finite"));
+        }
+        for &f in &self.filters {
+            self.sampler(f).validate()?;
+        }
+        Ok(())
+    }
+}
