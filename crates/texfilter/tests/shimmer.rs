@@ -53,13 +53,11 @@ fn paths_move_the_camera_as_documented() {
             CameraPath::Orbit => {
                 assert_eq!(last.target, s.target);
                 assert!(((last.eye - last.target).length() - distance).abs() < 1e-4);
-                let (a, b) = (s.eye - s.target, last.eye - last.target);
-                let angle = a
-                    .normalize()
-                    .dot(b.normalize())
-                    .clamp(-1.0, 1.0)
-                    .acos()
-                    .to_degrees();
+                // 10 degrees about the up axis: measured in the plane across it.
+                let flat = |v: Vec3| (v - s.up * v.dot(s.up)).normalize();
+                let (a, b) = (flat(s.eye - s.target), flat(last.eye - last.target));
+                let angle = a.dot(b).clamp(-1.0, 1.0).acos().to_degrees();
+                assert!(((last.eye - s.eye).dot(s.up)).abs() < 1e-4, "height kept");
                 assert!((angle - 10.0).abs() < 0.01, "{angle}");
             }
         }
