@@ -10,7 +10,6 @@ use clap::Args;
 use texfilter::color::ColorSpace;
 use texfilter::framebuffer::PixelFilter;
 use texfilter::metrics;
-use texfilter::reference;
 use texfilter::report::{
     render_file, CameraPath, CompareOptions, Comparison, ExtraFigure, FigureRef,
     MIP_LEVEL_CONTINUOUS_FILE, MIP_LEVEL_FILE, REFERENCE_FILE,
@@ -18,7 +17,7 @@ use texfilter::report::{
 use texfilter::sampler::Filter;
 use texfilter::scene::{self, RenderOptions, Scene};
 
-use crate::args::{parse_size, progress_bar};
+use crate::args::parse_size;
 use crate::compare::{
     check_camera_path, check_out_dir, compare_with_progress, shimmer_with_progress, write_and_print,
 };
@@ -78,16 +77,13 @@ pub fn run(a: DemoArgs) -> Result<()> {
         path_options.reference.samples_per_pixel = a.path_spp;
         shimmer_with_progress(&scene, &path_options, (CameraPath::Dolly, a.frames), &mut c)?;
     }
-    let box_opts = reference::ReferenceOptions {
-        pixel_filter: PixelFilter::Box,
-        ..options.reference
-    };
-    let bar = progress_bar("box reference", 0);
-    let box_ref = reference::render(&scene, &box_opts, &|done, total| {
-        bar.set_length(total);
-        bar.set_position(done);
-    })?;
-    bar.finish_and_clear();
+    // The lecture's box reference is one of the comparison's further references.
+    let box_ref = c
+        .other_references
+        .iter()
+        .find(|(pf, _)| *pf == PixelFilter::Box)
+        .map(|(_, r)| r.clone())
+        .ok_or_else(|| anyhow::anyhow!("the comparison has no box reference"))?;
     let high_res = scene.render(&RenderOptions::new(
         high.0,
         high.1,

@@ -170,13 +170,25 @@ fn metrics_json_and_csv_hold_every_filter() {
     assert!((texels("nearest") - 1.0).abs() < 1e-9);
     assert!(texels("trilinear") > 4.0 && texels("trilinear") <= 8.0);
 
+    // PSNR against the further references (box and tent by default), by name.
+    for row in rows {
+        for pf in ["box", "tent"] {
+            let v = row["psnr_covered_vs"][pf].as_f64();
+            assert!(v.is_some_and(|v| v > 0.0 && v < 100.0), "{pf}: {}", row);
+        }
+    }
+    assert!(json["verdicts"].as_array().is_some_and(|v| !v.is_empty()));
+
     let csv = report::metrics_csv(&c);
     let lines: Vec<&str> = csv.lines().collect();
-    assert_eq!(lines[0], report::CSV_COLUMNS.join(","));
+    assert_eq!(
+        lines[0],
+        report::CSV_COLUMNS.join(",") + ",psnr_covered_vs_box,psnr_covered_vs_tent"
+    );
     assert_eq!(lines.len(), 1 + Filter::ALL.len());
     for (line, f) in lines[1..].iter().zip(Filter::ALL) {
         let cells: Vec<&str> = line.split(',').collect();
-        assert_eq!(cells.len(), report::CSV_COLUMNS.len());
+        assert_eq!(cells.len(), report::CSV_COLUMNS.len() + 2);
         assert_eq!(cells[0], f.to_string());
         assert!(cells[1].parse::<f64>().is_ok(), "{line}");
     }
@@ -248,4 +260,51 @@ fn bad_options_are_refused_before_rendering() {
     let mut opts = CompareOptions::new(16, 16);
     opts.lod_bias = f32::NAN;
     assert!(compare(&scene, &opts, &|_, _, _| panic!("rendered")).is_err());
+}
+
+#[test]
+fn verdicts_say_what_changes_with_the_reference_kernel() {
+    // The grazing plane at 96x96: anisotropic 16x keeps detail that a Gaussian pixel
+    // removes and a box keeps, so it scores far higher against the box reference, and its
+    // order against trilinear flips (docs/design.md, "The brief's expectations that did not
+    // hold").
+    let scene = scene::builtin("grazing-plane", ColorSpace::Srgb).unwrap();
+    let mut opts = CompareOptions::new(96, 96);
+    opts.filters = vec![
+        Filter::Trilinear,
+        Filter::Anisotropic(4),
+        Filter::Anisotropic(16),
+    ];
+    opts.reference.samples_per_pixel = 64;
+    opts.timing_repeats = 1;
+    let c = report::compare(&scene, &opts, &|_, _, _| {}).unwrap();
+    assert_eq!(c.other_references.len(), 2);
+    let aniso = &c.filters[2];
+    let vs_box = aniso.psnr_other[0];
+    assert!(
+        vs_box > aniso.errors.psnr_covered + 1.0,
+        "{vs_box} vs {}",
+        aniso.errors.psnr_covered
+    );
+    let v = report::verdicts(&c);
+    // The best against each of the three references, then what changes with each further one.
+    assert_eq!(v.len(), 3 + 2, "{v:?}");
+    assert!(
+        v[0].starts_with("Against the gaussian reference the best are trilinear"),
+        "{v:?}"
+    );
+    // aniso4 is left out: one filter per family, the largest clamp.
+    assert!(v.iter().all(|s| !s.contains("aniso4")), "{v:?}");
+    assert!(
+        v[3].contains("trilinear beats aniso16 against the gaussian reference")
+            && v[3].contains("not against the box one"),
+        "{}",
+        v[3]
+    );
+    // No further reference: no verdicts.
+    let mut one = opts.clone();
+    one.other_references.clear();
+    one.filters = vec![Filter::Trilinear];
+    let c = report::compare(&scene, &one, &|_, _, _| {}).unwrap();
+    assert!(c.other_references.is_empty() && report::verdicts(&c).is_empty());
 }

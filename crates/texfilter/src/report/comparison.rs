@@ -6,7 +6,7 @@ use std::time::Instant;
 use image::RgbaImage;
 
 use crate::color::ColorSpace;
-use crate::framebuffer::RenderedImage;
+use crate::framebuffer::{PixelFilter, RenderedImage};
 use crate::reference::{self, ReferenceOptions};
 use crate::sampler::{Filter, MipmapFilter};
 use crate::scene::{Scene, View};
@@ -58,6 +58,9 @@ pub struct Comparison {
     pub reference_ms: f64,
     /// PSNR (fully covered pixels) between the reference and one with another seed.
     pub noise_floor_psnr: f64,
+    /// Further references (same samples and seed, other pixel filters) that every filter is
+    /// also scored against (`FilterMeasurement::psnr_other`).
+    pub other_references: Vec<(PixelFilter, RenderedImage)>,
     /// Every filter, measured.
     pub filters: Vec<FilterMeasurement>,
     /// The rounded mip level of bilinear-mip-nearest.
@@ -92,18 +95,32 @@ pub fn compare(scene: &Scene, opts: &CompareOptions, progress: Progress) -> Resu
     let noise_floor_psnr = reference::noise_floor(scene, &ref_opts, &reference, &|d, t| {
         progress("noise floor", d, t)
     })?;
+    let mut other_references = Vec::new();
+    for pf in opts.other_reference_filters() {
+        let o = ReferenceOptions {
+            pixel_filter: pf,
+            ..ref_opts
+        };
+        let stage = format!("{pf} reference");
+        let image = reference::render(scene, &o, &|d, t| progress(&stage, d, t))?;
+        other_references.push((pf, image));
+    }
+    let others8: Vec<(RgbaImage, Vec<bool>)> = other_references
+        .iter()
+        .map(|(_, r)| (r.to_rgba8(scene.color_space()), r.fully_covered()))
+        .collect();
     let total = opts.filters.len() as u64;
     let mut filters = Vec::new();
     for (i, &f) in opts.filters.iter().enumerate() {
         progress("filters", i as u64, total);
         let render = opts.render_options(f, View::Color);
-        filters.push(measure_filter(
-            scene,
-            f,
-            &render,
-            &reference,
-            opts.timing_repeats,
-        )?);
+        let mut m = measure_filter(scene, f, &render, &reference, opts.timing_repeats)?;
+        let image8 = m.image.to_rgba8(scene.color_space());
+        for (r8, mask) in &others8 {
+            m.psnr_other
+                .push(crate::metrics::psnr(r8, &image8, Some(mask))?);
+        }
+        filters.push(m);
     }
     progress("filters", total, total);
     let mip_level =
@@ -119,6 +136,7 @@ pub fn compare(scene: &Scene, opts: &CompareOptions, progress: Progress) -> Resu
         reference,
         reference_ms,
         noise_floor_psnr,
+        other_references,
         filters,
         mip_level,
         mip_level_continuous,

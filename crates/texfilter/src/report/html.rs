@@ -10,7 +10,7 @@ use super::files::{
     MIP_LEVEL_CONTINUOUS_FILE, MIP_LEVEL_FILE, PLOT_FILE, REFERENCE_ANIMATION_FILE, REFERENCE_FILE,
 };
 use super::measure::FilterMeasurement;
-use super::tables::{cell, reference_summary, table_rows};
+use super::tables::{cell, reference_summary, table_rows, verdicts};
 use crate::color::linear_to_rgba8;
 use crate::viz;
 
@@ -395,7 +395,11 @@ fn section_metrics(h: &mut String, c: &Comparison, files: &[String]) {
         }
         *h += "</tr>\n";
     }
-    *h += "</table>\n<p>";
+    *h += "</table>\n";
+    for v in verdicts(c) {
+        let _ = writeln!(h, "<p class=\"verdict\">{}</p>", esc(&v));
+    }
+    *h += "<p>";
     let links: Vec<String> = [JSON_FILE, CSV_FILE]
         .iter()
         .filter(|f| files.iter().any(|n| n == *f))

@@ -25,6 +25,9 @@ pub struct FilterMeasurement {
     pub texels_per_pixel: f64,
     /// Milliseconds per frame: the median of the timed renders.
     pub ms_per_frame: f64,
+    /// PSNR (dB, fully covered pixels) against each of the comparison's further
+    /// references, in their order (`Comparison::other_references`).
+    pub psnr_other: Vec<f64>,
 }
 
 /// Renders `scene` with `opts` (the filter's render options) `repeats` times (at least
@@ -58,5 +61,6 @@ pub fn measure_filter(
         errors,
         flip_map,
         image,
+        psnr_other: Vec::new(),
     })
 }

@@ -22,7 +22,9 @@ pub use options::CompareOptions;
 pub use shimmer::{
     animated_png, measure_shimmer, temporal_error, CameraPath, FilterShimmer, Shimmer,
 };
-pub use tables::{format_table, metrics_csv, metrics_json, reference_summary, CSV_COLUMNS};
+pub use tables::{
+    format_table, metrics_csv, metrics_json, reference_summary, verdicts, CSV_COLUMNS,
+};
 
 use std::path::{Path, PathBuf};
 

@@ -1,5 +1,6 @@
 //! What a comparison renders and how: the filters, the reference, the LOD settings.
 
+use crate::framebuffer::PixelFilter;
 use crate::pipeline::Derivatives;
 use crate::reference::ReferenceOptions;
 use crate::sampler::{Filter, LodFormula, SamplerDescriptor};
@@ -21,6 +22,10 @@ pub struct CompareOptions {
     pub lod_bias: f32,
     /// Renders timed per filter (the median is reported).
     pub timing_repeats: u32,
+    /// Pixel filters of further references that every filter is also scored against
+    /// (PSNR over their fully covered pixels), so a verdict that hinges on the kernel shows.
+    /// The main reference's own filter is skipped if listed.
+    pub other_references: Vec<PixelFilter>,
 }
 
 impl CompareOptions {
@@ -33,6 +38,7 @@ impl CompareOptions {
             lod_formula: LodFormula::default(),
             lod_bias: 0.0,
             timing_repeats: 3,
+            other_references: vec![PixelFilter::Box, PixelFilter::Tent],
         }
     }
 
@@ -56,6 +62,17 @@ impl CompareOptions {
                 self.sampler(filter),
             )
         }
+    }
+
+    /// The further references' pixel filters, without the main one, each once.
+    pub fn other_reference_filters(&self) -> Vec<PixelFilter> {
+        let mut out: Vec<PixelFilter> = Vec::new();
+        for &f in &self.other_references {
+            if f != self.reference.pixel_filter && !out.contains(&f) {
+                out.push(f);
+            }
+        }
+        out
     }
 
     /// Checks everything that can be checked before rendering.

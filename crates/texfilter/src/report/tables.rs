@@ -1,5 +1,7 @@
 //! The metrics as tables: JSON and CSV files, and the terminal table.
 
+use std::collections::BTreeMap;
+
 use crate::{Error, Result};
 
 use super::comparison::Comparison;
@@ -19,10 +21,13 @@ struct MetricsRow {
     flip_all: f64,
     texels_per_pixel: f64,
     ms_per_frame: f64,
+    /// PSNR (covered) against each further reference, by its pixel filter's name.
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+    psnr_covered_vs: BTreeMap<String, Option<f64>>,
 }
 
 impl MetricsRow {
-    fn new(f: &FilterMeasurement) -> Self {
+    fn new(f: &FilterMeasurement, c: &Comparison) -> Self {
         let e = &f.errors;
         MetricsRow {
             filter: f.filter.to_string(),
@@ -36,6 +41,12 @@ impl MetricsRow {
             flip_all: e.flip_all,
             texels_per_pixel: f.texels_per_pixel,
             ms_per_frame: f.ms_per_frame,
+            psnr_covered_vs: c
+                .other_references
+                .iter()
+                .zip(&f.psnr_other)
+                .map(|((pf, _), &v)| (pf.to_string(), finite(v)))
+                .collect(),
         }
     }
 }
@@ -59,7 +70,8 @@ pub fn metrics_json(c: &Comparison) -> Result<String> {
             "ms": c.reference_ms,
             "covered_pixels": covered,
         },
-        "filters": c.filters.iter().map(MetricsRow::new).collect::<Vec<_>>(),
+        "filters": c.filters.iter().map(|f| MetricsRow::new(f, c)).collect::<Vec<_>>(),
+        "verdicts": verdicts(c),
         "shimmer": c.shimmer.as_ref().map(|s| serde_json::json!({
             "camera_path": s.path.to_string(),
             "frames": s.reference.len(),
@@ -93,12 +105,16 @@ pub const CSV_COLUMNS: [&str; 11] = [
     "ms_per_frame",
 ];
 
-/// `metrics.csv`: one row per filter, [`CSV_COLUMNS`]; infinite PSNR is `inf`, undefined
-/// values are empty.
+/// `metrics.csv`: one row per filter, [`CSV_COLUMNS`] then `psnr_covered_vs_<filter>` for
+/// each further reference; infinite PSNR is `inf`, undefined values are empty.
 pub fn metrics_csv(c: &Comparison) -> String {
-    let mut out = CSV_COLUMNS.join(",") + "\n";
+    let mut header: Vec<String> = CSV_COLUMNS.iter().map(|s| s.to_string()).collect();
+    for (pf, _) in &c.other_references {
+        header.push(format!("psnr_covered_vs_{pf}"));
+    }
+    let mut out = header.join(",") + "\n";
     for f in &c.filters {
-        let r = MetricsRow::new(f);
+        let r = MetricsRow::new(f, c);
         let nums = [
             r.psnr_covered,
             r.psnr_all,
@@ -111,7 +127,11 @@ pub fn metrics_csv(c: &Comparison) -> String {
             r.texels_per_pixel,
             r.ms_per_frame,
         ];
-        let cells: Vec<String> = nums.iter().map(|&v| csv_number(v)).collect();
+        let cells: Vec<String> = nums
+            .iter()
+            .chain(&f.psnr_other)
+            .map(|&v| csv_number(v))
+            .collect();
         out += &format!("{},{}\n", r.filter, cells.join(","));
     }
     out
@@ -142,9 +162,10 @@ pub(super) fn cell(v: f64, decimals: usize) -> String {
     }
 }
 
-/// The table's header and one row of strings per filter (shared by terminal and page).
-pub(super) fn table_rows(c: &Comparison) -> (Vec<&'static str>, Vec<Vec<String>>) {
-    let header = vec![
+/// The table's header and one row of strings per filter (shared by terminal and page):
+/// the errors against the main reference, cost, and PSNR against each further reference.
+pub(super) fn table_rows(c: &Comparison) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut header: Vec<String> = [
         "filter",
         "PSNR cov",
         "PSNR all",
@@ -153,13 +174,19 @@ pub(super) fn table_rows(c: &Comparison) -> (Vec<&'static str>, Vec<Vec<String>>
         "FLIP",
         "texels/px",
         "ms/frame",
-    ];
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for (pf, _) in &c.other_references {
+        header.push(format!("PSNR {pf}"));
+    }
     let rows = c
         .filters
         .iter()
         .map(|f| {
             let e = &f.errors;
-            vec![
+            let mut row = vec![
                 f.filter.to_string(),
                 cell(e.psnr_covered, 2),
                 cell(e.psnr_all, 2),
@@ -168,10 +195,110 @@ pub(super) fn table_rows(c: &Comparison) -> (Vec<&'static str>, Vec<Vec<String>>
                 cell(e.flip_covered, 4),
                 cell(f.texels_per_pixel, 1),
                 cell(f.ms_per_frame, 1),
-            ]
+            ];
+            row.extend(f.psnr_other.iter().map(|&v| cell(v, 2)));
+            row
         })
         .collect();
     (header, rows)
+}
+
+/// The filters a verdict is about: the mipmapped ones (nearest and bilinear alias against
+/// every reference alike), one per family (of `aniso2` to `aniso16`, the last listed: the
+/// largest clamp), so the sentences compare kinds of filter, not clamps.
+fn verdict_filters(c: &Comparison) -> Vec<usize> {
+    let family = |i: usize| std::mem::discriminant(&c.filters[i].filter);
+    (0..c.filters.len())
+        .filter(|&i| {
+            c.filters[i].filter.sampler().mipmap_filter != crate::sampler::MipmapFilter::None
+        })
+        .filter(|&i| !(i + 1..c.filters.len()).any(|j| family(j) == family(i)))
+        .collect()
+}
+
+/// In words: which filter scores best against each reference, and which pairs of filters
+/// change order when the reference's pixel filter changes (a verdict that hinges on the
+/// kernel). Empty when there is no further reference.
+pub fn verdicts(c: &Comparison) -> Vec<String> {
+    if c.other_references.is_empty() {
+        return Vec::new();
+    }
+    let idx = verdict_filters(c);
+    if idx.len() < 2 {
+        return Vec::new();
+    }
+    let main = c.reference_options.pixel_filter;
+    // Column k: 0 is the main reference, k > 0 the (k-1)-th further one.
+    let score = |i: usize, k: usize| {
+        let f = &c.filters[i];
+        if k == 0 {
+            f.errors.psnr_covered
+        } else {
+            f.psnr_other[k - 1]
+        }
+    };
+    let name = |k: usize| {
+        if k == 0 {
+            main.to_string()
+        } else {
+            c.other_references[k - 1].0.to_string()
+        }
+    };
+    let mut out = Vec::new();
+    for k in 0..=c.other_references.len() {
+        let mut order = idx.clone();
+        order.sort_by(|&a, &b| score(b, k).total_cmp(&score(a, k)));
+        let top: Vec<String> = order
+            .iter()
+            .take(3)
+            .map(|&i| format!("{} {} dB", c.filters[i].filter, cell(score(i, k), 2)))
+            .collect();
+        out.push(format!(
+            "Against the {} reference the best are {}.",
+            name(k),
+            top.join(", ")
+        ));
+    }
+    for k in 1..=c.other_references.len() {
+        let mut flips = Vec::new();
+        for (n, &a) in idx.iter().enumerate() {
+            for &b in &idx[n + 1..] {
+                let (m, o) = (score(a, 0) - score(b, 0), score(a, k) - score(b, k));
+                if m * o < 0.0 {
+                    let (win_main, win_other) = if m > 0.0 { (a, b) } else { (b, a) };
+                    flips.push(format!(
+                        "{} beats {} against the {main} reference ({} vs {} dB) but not against the {} one ({} vs {} dB)",
+                        c.filters[win_main].filter,
+                        c.filters[win_other].filter,
+                        cell(score(win_main, 0), 2),
+                        cell(score(win_other, 0), 2),
+                        name(k),
+                        cell(score(win_main, k), 2),
+                        cell(score(win_other, k), 2),
+                    ));
+                }
+            }
+        }
+        if flips.is_empty() {
+            out.push(format!(
+                "The {} reference ranks the mipmapped filters in the same order as the {main} one.",
+                name(k)
+            ));
+        } else {
+            let shown = flips.len().min(4);
+            out.push(format!(
+                "What changes with the {} reference: {}{}.",
+                name(k),
+                flips[..shown].join("; "),
+                if flips.len() > shown {
+                    format!("; and {} more pairs", flips.len() - shown)
+                } else {
+                    String::new()
+                }
+            ));
+        }
+    }
+    out
 }
 
 /// One line describing the reference and its noise floor.
@@ -212,12 +339,16 @@ pub fn format_table(c: &Comparison) -> String {
             .collect();
         parts.join("  ").trim_end().to_string() + "\n"
     };
-    let mut out = line(header.iter().map(|s| s.to_string()).collect());
+    let mut out = line(header.clone());
     for row in rows {
         out += &line(row);
     }
     out += &reference_summary(c);
     out.push('\n');
+    for v in verdicts(c) {
+        out += &v;
+        out.push('\n');
+    }
     if let Some(s) = &c.shimmer {
         out += &format!(
             "\nshimmer along the {} path, {} frames (temporal error: RMS 8-bit levels of the \
