@@ -30,6 +30,10 @@ pub struct CompareArgs {
     /// Pixel filter of the reference: box, tent or gaussian.
     #[arg(long, default_value = "gaussian")]
     pub pixel_filter: String,
+    /// LOD biases at which each family of mipmapped filters is also measured, drawn as
+    /// quality-against-cost curves (comma-separated, added to --lod-bias; "none": no curves).
+    #[arg(long, default_value = "0,-0.5,-1,-1.5", allow_hyphen_values = true)]
+    pub lod_bias_curve: String,
     /// Also render every filter and the reference along a camera path and measure their
     /// shimmer (temporal error): dolly, strafe or orbit. Needs a scene with a camera.
     #[arg(long)]
@@ -68,6 +72,7 @@ pub fn plan(a: &CompareArgs) -> Result<Plan> {
     options.derivatives = sampling.derivatives;
     options.lod_formula = sampling.lod_formula;
     options.lod_bias = sampling.lod_bias;
+    options.lod_bias_curve = parse_bias_list(&a.lod_bias_curve)?;
     options.validate()?;
     let shimmer = match &a.camera_path {
         Some(p) => Some((p.parse::<CameraPath>()?, a.frames)),
@@ -83,6 +88,27 @@ pub fn plan(a: &CompareArgs) -> Result<Plan> {
         shimmer,
         out: a.out.clone(),
     })
+}
+
+/// "0,-0.5,-1" -> biases; "none" or "" -> no curve. Each a finite number in [-16, 16].
+pub fn parse_bias_list(s: &str) -> Result<Vec<f32>> {
+    let s = s.trim();
+    if s.is_empty() || s == "none" {
+        return Ok(Vec::new());
+    }
+    s.split(',')
+        .map(|v| {
+            let b: f32 = v.trim().parse().map_err(|_| {
+                texfilter::Error::invalid(format!("--lod-bias-curve: '{v}' is not a number"))
+            })?;
+            if !(b.is_finite() && (-16.0..=16.0).contains(&b)) {
+                anyhow::bail!(texfilter::Error::invalid(format!(
+                    "--lod-bias-curve: {b} out of range (-16 to 16)"
+                )));
+            }
+            Ok(b)
+        })
+        .collect()
 }
 
 /// A camera path needs a perspective camera and 2 to 1024 frames.

@@ -77,8 +77,20 @@ pub struct Comparison {
     pub lecture: Vec<FigureRef>,
     /// Paragraphs of plain text shown under the title.
     pub notes: Vec<String>,
+    /// Quality against cost of each family's filter as its LOD bias changes.
+    pub curves: Vec<BiasCurve>,
     /// The filters along a camera path, if measured (`report::measure_shimmer`).
     pub shimmer: Option<Shimmer>,
+}
+
+/// One filter measured at several LOD biases.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BiasCurve {
+    /// The filter.
+    pub filter: Filter,
+    /// `(lod bias, PSNR over the fully covered pixels, texels per fully covered pixel)`,
+    /// in the order of `CompareOptions::lod_bias_curve`.
+    pub points: Vec<(f32, f64, f64)>,
 }
 
 /// Progress of [`compare`]: `(stage, done, total)`, called from worker threads.
@@ -123,6 +135,7 @@ pub fn compare(scene: &Scene, opts: &CompareOptions, progress: Progress) -> Resu
         filters.push(m);
     }
     progress("filters", total, total);
+    let curves = bias_curves(scene, opts, &reference, progress)?;
     let mip_level =
         scene.render(&opts.render_options(Filter::BilinearMipNearest, View::MipLevel))?;
     let mip_level_continuous =
@@ -145,8 +158,45 @@ pub fn compare(scene: &Scene, opts: &CompareOptions, progress: Progress) -> Resu
         extras: Vec::new(),
         lecture: Vec::new(),
         notes: Vec::new(),
+        curves,
         shimmer: None,
     })
+}
+
+/// Each representative filter at each bias of `opts.lod_bias_curve` (added to
+/// `opts.lod_bias`): its PSNR against `reference` and its texels per pixel.
+fn bias_curves(
+    scene: &Scene,
+    opts: &CompareOptions,
+    reference: &RenderedImage,
+    progress: Progress,
+) -> Result<Vec<BiasCurve>> {
+    let filters = if opts.lod_bias_curve.is_empty() {
+        Vec::new()
+    } else {
+        opts.representative_filters()
+    };
+    let cs = scene.color_space();
+    let reference8 = reference.to_rgba8(cs);
+    let covered = reference.fully_covered();
+    let total = (filters.len() * opts.lod_bias_curve.len()) as u64;
+    let mut done = 0;
+    let mut curves = Vec::new();
+    for filter in filters {
+        let mut points = Vec::new();
+        for &bias in &opts.lod_bias_curve {
+            progress("LOD bias curves", done, total);
+            let mut render = opts.render_options(filter, View::Color);
+            render.sampler.lod_bias = opts.lod_bias + bias;
+            let image = scene.render(&render)?;
+            let psnr = crate::metrics::psnr(&reference8, &image.to_rgba8(cs), Some(&covered))?;
+            points.push((bias, psnr, image.mean_texels(Some(&covered))));
+            done += 1;
+        }
+        curves.push(BiasCurve { filter, points });
+    }
+    progress("LOD bias curves", total, total);
+    Ok(curves)
 }
 
 /// The crop window where the filters disagree most: the window (about a fifth of the

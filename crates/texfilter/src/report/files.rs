@@ -10,6 +10,8 @@ pub const MIP_LEVEL_FILE: &str = "mip-level.png";
 pub const MIP_LEVEL_CONTINUOUS_FILE: &str = "mip-level-continuous.png";
 /// File name of the quality-vs-cost plot.
 pub const PLOT_FILE: &str = "plot.svg";
+/// File name of the quality-against-cost curves over LOD biases (SVG).
+pub const BIAS_PLOT_FILE: &str = "quality-vs-bias.svg";
 /// File name of the metrics as JSON.
 pub const JSON_FILE: &str = "metrics.json";
 /// File name of the metrics as CSV.

@@ -6,8 +6,9 @@ use std::fmt::Write;
 
 use super::comparison::{Comparison, FigureRef};
 use super::files::{
-    animation_file, cost_file, crop_file, error_file, render_file, CSV_FILE, JSON_FILE,
-    MIP_LEVEL_CONTINUOUS_FILE, MIP_LEVEL_FILE, PLOT_FILE, REFERENCE_ANIMATION_FILE, REFERENCE_FILE,
+    animation_file, cost_file, crop_file, error_file, render_file, BIAS_PLOT_FILE, CSV_FILE,
+    JSON_FILE, MIP_LEVEL_CONTINUOUS_FILE, MIP_LEVEL_FILE, PLOT_FILE, REFERENCE_ANIMATION_FILE,
+    REFERENCE_FILE,
 };
 use super::measure::FilterMeasurement;
 use super::tables::{cell, reference_summary, table_rows, verdicts};
@@ -414,4 +415,33 @@ fn section_metrics(h: &mut String, c: &Comparison, files: &[String]) {
          can be measured as closer to the truth than that.</p>\n<img class=\"plot\" src=\"{PLOT_FILE}\" \
          alt=\"quality against cost\" width=\"1000\" height=\"420\">\n"
     );
+    if let Some(first) = c.curves.first() {
+        let biases: Vec<String> = first
+            .points
+            .iter()
+            .map(|p| format!("{:+.1}", p.0))
+            .collect();
+        let _ = write!(
+            h,
+            "<p class=\"note\">The same, as curves: each family of mipmapped filters at LOD \
+             biases {}. A negative bias reads finer levels: sharper, more texels, and past some \
+             point aliasing. Where a curve lies above another at the same cost, its filter is \
+             the better buy; its best point is where it turns down.</p>\n<img class=\"plot\" \
+             src=\"{BIAS_PLOT_FILE}\" alt=\"quality against cost over LOD biases\" \
+             width=\"1000\" height=\"480\">\n<table>\n<tr><th>filter</th>",
+            biases.join(", ")
+        );
+        for b in &biases {
+            let _ = write!(h, "<th>bias {b}</th>");
+        }
+        *h += "</tr>\n";
+        for k in &c.curves {
+            let _ = write!(h, "<tr><td>{}</td>", esc(&k.filter.to_string()));
+            for &(_, psnr, texels) in &k.points {
+                let _ = write!(h, "<td>{} dB, {}/px</td>", cell(psnr, 2), cell(texels, 1));
+            }
+            *h += "</tr>\n";
+        }
+        *h += "</table>\n";
+    }
 }

@@ -15,7 +15,7 @@ mod plot;
 mod shimmer;
 mod tables;
 
-pub use comparison::{compare, Comparison, ExtraFigure, FigureRef};
+pub use comparison::{compare, BiasCurve, Comparison, ExtraFigure, FigureRef};
 pub use files::*;
 pub use measure::{measure_filter, FilterMeasurement};
 pub use options::CompareOptions;
@@ -87,6 +87,9 @@ fn report_files(c: &Comparison) -> Result<Vec<(String, Vec<u8>)>> {
         }
     }
     out.push((PLOT_FILE.into(), plot::quality_vs_cost(c)?.into_bytes()));
+    if !c.curves.is_empty() {
+        out.push((BIAS_PLOT_FILE.into(), plot::bias_curves(c)?.into_bytes()));
+    }
     out.push((JSON_FILE.into(), metrics_json(c)?.into_bytes()));
     out.push((CSV_FILE.into(), metrics_csv(c).into_bytes()));
     let names: Vec<String> = out.iter().map(|(n, _)| n.clone()).collect();

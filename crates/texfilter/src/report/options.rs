@@ -26,6 +26,10 @@ pub struct CompareOptions {
     /// (PSNR over their fully covered pixels), so a verdict that hinges on the kernel shows.
     /// The main reference's own filter is skipped if listed.
     pub other_references: Vec<PixelFilter>,
+    /// LOD biases (added to `lod_bias`) at which each family of mipmapped filters is also
+    /// measured, to draw quality against cost as a curve: sharper levels cost more texels
+    /// and may alias. Empty: no curves.
+    pub lod_bias_curve: Vec<f32>,
 }
 
 impl CompareOptions {
@@ -39,6 +43,7 @@ impl CompareOptions {
             lod_bias: 0.0,
             timing_repeats: 3,
             other_references: vec![PixelFilter::Box, PixelFilter::Tent],
+            lod_bias_curve: vec![0.0, -0.5, -1.0, -1.5],
         }
     }
 
@@ -73,6 +78,19 @@ impl CompareOptions {
             }
         }
         out
+    }
+
+    /// The filters that stand for their family in verdicts and curves: the mipmapped ones
+    /// (nearest and bilinear alias against every reference alike), and of a family listed
+    /// more than once (`aniso2` to `aniso16`) the last one: the largest clamp.
+    pub fn representative_filters(&self) -> Vec<Filter> {
+        let f = &self.filters;
+        let family = |i: usize| std::mem::discriminant(&f[i]);
+        (0..f.len())
+            .filter(|&i| f[i].sampler().mipmap_filter != crate::sampler::MipmapFilter::None)
+            .filter(|&i| !(i + 1..f.len()).any(|j| family(j) == family(i)))
+            .map(|i| f[i])
+            .collect()
     }
 
     /// Checks everything that can be checked before rendering.

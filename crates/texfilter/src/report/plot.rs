@@ -219,3 +219,100 @@ fn place_labels(
     }
     out
 }
+
+/// Colours of the curves, one per filter family (a colour-blind-safe set).
+const CURVE_COLOURS: [RGBColor; 8] = [
+    RGBColor(0, 114, 178),
+    RGBColor(213, 94, 0),
+    RGBColor(0, 158, 115),
+    RGBColor(204, 121, 167),
+    RGBColor(230, 159, 0),
+    RGBColor(86, 180, 233),
+    RGBColor(120, 120, 120),
+    RGBColor(0, 0, 0),
+];
+
+/// Quality against cost as the LOD bias changes: one curve per filter family, PSNR over
+/// the fully covered pixels against texels per pixel (log scale); each curve starts at
+/// bias 0 (labelled with the filter) and its last point is labelled with its bias.
+pub fn bias_curves(c: &Comparison) -> Result<String> {
+    let all: Vec<Point> = c
+        .curves
+        .iter()
+        .flat_map(|k| k.points.iter().map(|&(_, p, t)| (t, p, String::new())))
+        .filter(|(x, y, _)| x.is_finite() && *x > 0.0 && y.is_finite())
+        .collect();
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (WIDTH, HEIGHT + 60)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_error)?;
+        let floor = c.noise_floor_psnr.is_finite().then_some(c.noise_floor_psnr);
+        let (x0, x1) = cost_range(&all);
+        let (y0, y1) = value_range(&all, floor);
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                "PSNR against cost as the LOD bias goes from 0 to sharper levels",
+                (FONT, 20),
+            )
+            .margin(14)
+            .x_label_area_size(44)
+            .y_label_area_size(56)
+            .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
+            .map_err(plot_error)?;
+        chart
+            .configure_mesh()
+            .x_desc("texels fetched per pixel (log scale)")
+            .y_desc("PSNR (dB), fully covered pixels")
+            .label_style((FONT, 15))
+            .light_line_style(RGBColor(246, 246, 246))
+            .draw()
+            .map_err(plot_error)?;
+        if let Some(v) = floor {
+            let grey = RGBColor(140, 140, 140);
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(x0, v), (x1, v)],
+                    grey.stroke_width(1),
+                )))
+                .map_err(plot_error)?;
+        }
+        for (k, curve) in c.curves.iter().enumerate() {
+            let colour = CURVE_COLOURS[k % CURVE_COLOURS.len()];
+            let pts: Vec<(f64, f64)> = curve
+                .points
+                .iter()
+                .map(|&(_, p, t)| (t, p))
+                .filter(|(x, y)| x.is_finite() && *x > 0.0 && y.is_finite())
+                .collect();
+            chart
+                .draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))
+                .map_err(plot_error)?
+                .label(curve.filter.to_string())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
+                });
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))
+                .map_err(plot_error)?;
+            if let (Some(&last), Some(&(bias, _, _))) = (pts.last(), curve.points.last()) {
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        format!("{bias:+.1}"),
+                        last,
+                        (FONT, 12).into_font().color(&colour),
+                    )))
+                    .map_err(plot_error)?;
+            }
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .background_style(WHITE.mix(0.8))
+            .border_style(RGBColor(200, 200, 200))
+            .label_font((FONT, 14))
+            .draw()
+            .map_err(plot_error)?;
+        root.present().map_err(plot_error)?;
+    }
+    Ok(svg)
+}

@@ -72,6 +72,14 @@ pub fn metrics_json(c: &Comparison) -> Result<String> {
         },
         "filters": c.filters.iter().map(|f| MetricsRow::new(f, c)).collect::<Vec<_>>(),
         "verdicts": verdicts(c),
+        "lod_bias_curves": c.curves.iter().map(|k| serde_json::json!({
+            "filter": k.filter.to_string(),
+            "points": k.points.iter().map(|&(bias, psnr, texels)| serde_json::json!({
+                "lod_bias": bias,
+                "psnr_covered": finite(psnr),
+                "texels_per_pixel": texels,
+            })).collect::<Vec<_>>(),
+        })).collect::<Vec<_>>(),
         "shimmer": c.shimmer.as_ref().map(|s| serde_json::json!({
             "camera_path": s.path.to_string(),
             "frames": s.reference.len(),
@@ -348,6 +356,20 @@ pub fn format_table(c: &Comparison) -> String {
     for v in verdicts(c) {
         out += &v;
         out.push('\n');
+    }
+    if let Some(first) = c.curves.first() {
+        out += "\nPSNR cov (texels/px) at LOD bias";
+        for &(bias, _, _) in &first.points {
+            out += &format!("  {bias:+.1}");
+        }
+        out.push('\n');
+        for k in &c.curves {
+            out += &format!("{:<22}", k.filter.to_string());
+            for &(_, psnr, texels) in &k.points {
+                out += &format!("  {} ({})", cell(psnr, 2), cell(texels, 1));
+            }
+            out.push('\n');
+        }
     }
     if let Some(s) = &c.shimmer {
         out += &format!(
