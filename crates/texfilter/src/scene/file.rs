@@ -13,10 +13,11 @@ use std::sync::Arc;
 use glam::Vec3;
 use serde::Deserialize;
 
+use super::mesh_file::{load_texture as load_image, FileSystem, Files};
 use super::{builtin, gltf_file, obj, Projection, Scene, BUILTIN_SCENES};
 use crate::color::ColorSpace;
 use crate::sampler::AddressMode;
-use crate::texture::{DownsampleFilter, Texture, TextureLimits};
+use crate::texture::{texel_limit, Texture, DEFAULT_MAX_TEXTURE_SIDE};
 use crate::{Error, Result};
 
 /// The file as written.
@@ -84,16 +85,40 @@ fn checker_square() -> u32 {
 /// Loads a scene file. `color_space` decodes its textures unless the file sets
 /// `color_space`, which then wins (the file describes the scene).
 pub fn load_scene_file(path: &Path, color_space: ColorSpace) -> Result<Scene> {
-    let text = std::fs::read_to_string(path)
+    load_scene_file_in(&FileSystem, path, color_space)
+}
+
+/// [`load_scene_file`] reading the scene file and every file it names from `files`.
+///
+/// The work is bounded by the input: a procedural checker has at most
+/// [`texel_limit`]`(scene file bytes)` texels (2048x2048 for any file under 4 KiB), and
+/// the mesh and image files it names are bounded by their own sizes (see
+/// [`super::load_obj_in`], [`super::load_gltf_in`] and [`Texture::decode`]).
+pub fn load_scene_file_in(
+    files: &dyn Files,
+    path: &Path,
+    color_space: ColorSpace,
+) -> Result<Scene> {
+    let bytes = files
+        .read(path)
+        .map_err(|e| Error::file(path, format!("cannot read scene file: {e}")))?;
+    let text = String::from_utf8(bytes)
         .map_err(|e| Error::file(path, format!("cannot read scene file: {e}")))?;
     let file: SceneFile = toml::from_str(&text).map_err(|e| toml_error(path, &text, &e))?;
     let folder = path.parent().unwrap_or(Path::new(""));
     let color_space = file.color_space.unwrap_or(color_space);
     let texture = match &file.texture {
-        Some(t) => Some(Arc::new(load_texture(path, folder, t, color_space)?)),
+        Some(t) => Some(Arc::new(load_texture(
+            files,
+            path,
+            text.len(),
+            folder,
+            t,
+            color_space,
+        )?)),
         None => None,
     };
-    let mut scene = load_mesh(path, folder, &file.mesh, color_space, texture)?;
+    let mut scene = load_mesh(files, path, folder, &file.mesh, color_space, texture)?;
     scene.name = file.name.clone().unwrap_or_else(|| stem(path));
     apply_settings(path, &file, &mut scene)?;
     Ok(scene)
@@ -127,6 +152,7 @@ fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> Error {
 
 /// `mesh`: a built-in scene name or an OBJ/glTF file relative to the scene file.
 fn load_mesh(
+    files: &dyn Files,
     path: &Path,
     folder: &Path,
     mesh: &str,
@@ -145,9 +171,9 @@ fn load_mesh(
         .extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase());
     match ext.as_deref() {
-        Some("obj") => obj::load_obj_with(&file, color_space, texture),
+        Some("obj") => obj::load_obj_with(files, &file, color_space, texture),
         Some("gltf" | "glb") => {
-            gltf_file::load_gltf_with(&file, color_space, texture).map(|g| g.scene)
+            gltf_file::load_gltf_with(files, &file, color_space, texture).map(|g| g.scene)
         }
         _ => Err(Error::file(
             path,
@@ -159,21 +185,19 @@ fn load_mesh(
     }
 }
 
-/// `texture`: "checker", an image path, or `{ checker = { size, square, colors } }`.
+/// `texture`: "checker", an image path, or `{ checker = { size, square, colors } }`
+/// (whose texels [`texel_limit`] bounds by `file_bytes`, the scene file's size).
 fn load_texture(
+    files: &dyn Files,
     path: &Path,
+    file_bytes: usize,
     folder: &Path,
     value: &toml::Value,
     color_space: ColorSpace,
 ) -> Result<Texture> {
     match value {
         toml::Value::String(s) if s == "checker" => Ok(Texture::checker_default_in(color_space)),
-        toml::Value::String(s) => Texture::load(
-            &folder.join(s),
-            color_space,
-            DownsampleFilter::Box,
-            TextureLimits::default(),
-        ),
+        toml::Value::String(s) => load_image(files, &folder.join(s), color_space),
         toml::Value::Table(table) => {
             let bad = |m: &dyn std::fmt::Display| Error::file(path, format!("texture: {m}"));
             let spec: ProceduralTexture = toml::Value::Table(table.clone())
@@ -187,11 +211,20 @@ fn load_texture(
                 ],
                 None => [[255; 4], [0, 0, 0, 255]],
             };
-            if c.size > crate::texture::DEFAULT_MAX_TEXTURE_SIDE {
+            if c.size > DEFAULT_MAX_TEXTURE_SIDE {
                 return Err(bad(&format!(
-                    "checker size {} above the limit of {}",
+                    "checker size {} above the limit of {DEFAULT_MAX_TEXTURE_SIDE}",
+                    c.size
+                )));
+            }
+            let budget = texel_limit(file_bytes);
+            if c.size as u64 * c.size as u64 > budget {
+                return Err(bad(&format!(
+                    "checker size {} ({} texels) above the limit of {budget} texels for a \
+                     scene file of {file_bytes} bytes (max(2048x2048, 1024 per byte): use an \
+                     image file for a larger checker)",
                     c.size,
-                    crate::texture::DEFAULT_MAX_TEXTURE_SIDE
+                    c.size as u64 * c.size as u64
                 )));
             }
             Texture::checker(c.size, c.square, a, b, color_space).map_err(|e| bad(&e))

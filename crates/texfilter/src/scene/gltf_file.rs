@@ -10,8 +10,14 @@
 //! command line's `--filter` chooses the filter, since comparing filters is the point,
 //! but a caller can render the way the file asks. Base colour factors, vertex colours and
 //! lighting are ignored: texfilter shows the texture as it is filtered.
+//!
+//! The work is bounded by the input: buffers are the bytes of the files (or data URIs)
+//! that hold them, each accessor is checked to lie inside its buffer view and its view
+//! inside its buffer before it is read, each node is drawn at most once (glTF nodes form
+//! trees), the mesh has at most [`geometry_limit`](super::geometry_limit)`(bytes of the
+//! file and its buffers)` vertices and triangles, and images are bounded by their own
+//! bytes ([`Texture::decode`]).
 
-use std::io::Cursor;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -20,11 +26,11 @@ use gltf::mesh::Mode;
 use gltf::texture::{MagFilter, MinFilter, WrappingMode};
 use gltf::Semantic;
 
-use super::mesh_file::Geometry;
+use super::mesh_file::{load_texture, FileSystem, Files, Geometry};
 use super::Scene;
 use crate::color::ColorSpace;
 use crate::sampler::{AddressMode, FilterMode, MipmapFilter, SamplerDescriptor};
-use crate::texture::{DownsampleFilter, Texture, TextureLimits, DEFAULT_MAX_TEXTURE_SIDE};
+use crate::texture::{DownsampleFilter, Texture, TextureLimits};
 use crate::{Error, Result};
 
 /// A scene from a glTF file and the sampler state the file asks for.
@@ -44,23 +50,38 @@ pub struct GltfScene {
 /// triangles, a primitive without the texture coordinates it needs, or no base colour
 /// texture anywhere.
 pub fn load_gltf(path: &Path, color_space: ColorSpace) -> Result<GltfScene> {
-    load_gltf_with(path, color_space, None)
+    load_gltf_with(&FileSystem, path, color_space, None)
 }
 
-/// [`load_gltf`] with the texture given: then the file need not have one.
+/// [`load_gltf`] reading the file, its buffers and its images from `files`.
+pub fn load_gltf_in(files: &dyn Files, path: &Path, color_space: ColorSpace) -> Result<GltfScene> {
+    load_gltf_with(files, path, color_space, None)
+}
+
+/// [`load_gltf_in`] with the texture given: then the file need not have one.
 pub(crate) fn load_gltf_with(
+    files: &dyn Files,
     path: &Path,
     color_space: ColorSpace,
     texture: Option<Arc<Texture>>,
 ) -> Result<GltfScene> {
-    let gltf::Gltf { document, blob } = gltf::Gltf::open(path).map_err(|e| match e {
-        gltf::Error::Io(e) => Error::file(path, format!("cannot open glTF file: {e}")),
-        e => Error::file(path, format!("not a valid glTF file: {e}")),
-    })?;
+    let bytes = files
+        .read(path)
+        .map_err(|e| Error::file(path, format!("cannot open glTF file: {e}")))?;
+    let gltf::Gltf { document, blob } = gltf::Gltf::from_slice(&bytes)
+        .map_err(|e| Error::file(path, format!("not a valid glTF file: {e}")))?;
     let base = path.parent().unwrap_or(Path::new("")).to_path_buf();
+    let buffers = load_buffers(files, path, &base, &document, blob)?;
+    let input_bytes = buffers
+        .iter()
+        .map(Vec::len)
+        .fold(bytes.len(), usize::saturating_add);
+    drop(bytes);
     let file = GltfFile {
+        files,
+        document: &document,
         path,
-        buffers: load_buffers(path, &base, &document, blob)?,
+        buffers,
         base,
     };
     let primitives = file.primitives(&document)?;
@@ -80,7 +101,7 @@ pub(crate) fn load_gltf_with(
             ))
         }
     };
-    let mut geometry = Geometry::default();
+    let mut geometry = Geometry::for_input(input_bytes);
     for (primitive, transform) in &primitives {
         file.append_primitive(&mut geometry, primitive, *transform)?;
     }
@@ -91,9 +112,11 @@ pub(crate) fn load_gltf_with(
 
 /// A parsed file with its buffers loaded.
 struct GltfFile<'p> {
+    files: &'p dyn Files,
+    document: &'p gltf::Document,
     path: &'p Path,
     base: PathBuf,
-    buffers: Vec<gltf::buffer::Data>,
+    buffers: Vec<Vec<u8>>,
 }
 
 impl GltfFile<'_> {
@@ -106,18 +129,26 @@ impl GltfFile<'_> {
             .default_scene()
             .or_else(|| document.scenes().next())
             .ok_or_else(|| Error::file(self.path, "has no scene to draw"))?;
-        let max_depth = document.nodes().count();
-        let mut stack: Vec<_> = scene.nodes().map(|n| (n, Mat4::IDENTITY, 0)).collect();
+        // glTF nodes form trees: a node reached twice is a cycle or a shared child, and
+        // drawing it again per path would make the work exponential in the nesting.
+        let mut visited = vec![false; document.nodes().count()];
+        let mut stack: Vec<_> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
         let mut found = Vec::new();
-        while let Some((node, parent, depth)) = stack.pop() {
-            if depth > max_depth {
-                return Err(Error::file(self.path, "the node hierarchy has a cycle"));
+        while let Some((node, parent)) = stack.pop() {
+            if std::mem::replace(&mut visited[node.index()], true) {
+                return Err(Error::file(
+                    self.path,
+                    format!(
+                        "node {} is reached twice: the node hierarchy has a cycle or a shared child",
+                        node.index()
+                    ),
+                ));
             }
             let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
             if let Some(mesh) = node.mesh() {
                 found.extend(mesh.primitives().map(|p| (p, world)));
             }
-            stack.extend(node.children().map(|c| (c, world, depth + 1)));
+            stack.extend(node.children().map(|c| (c, world)));
         }
         Ok(found)
     }
@@ -136,7 +167,12 @@ impl GltfFile<'_> {
             .base_color_texture()
             .map_or(0, |info| info.tex_coord());
         self.check_accessors(&what, primitive, set)?;
-        let reader = primitive.reader(|b| self.buffers.get(b.index()).map(|d| &d.0[..]));
+        // The counts are checked against the buffers (or, for sparse accessors without a
+        // view, bounded here) before the readers allocate them.
+        let vertices = primitive.get(&Semantic::Positions).map_or(0, |a| a.count());
+        let indices = primitive.indices().map_or(vertices, |a| a.count());
+        geometry.check_room(self.path, &what, vertices, indices)?;
+        let reader = primitive.reader(|b| self.buffers.get(b.index()).map(|d| &d[..]));
         let positions: Vec<[f32; 3]> = reader
             .read_positions()
             .ok_or_else(|| Error::file(self.path, format!("{what} has no readable POSITION")))?
@@ -212,109 +248,230 @@ impl GltfFile<'_> {
                     a.size()
                 )));
             }
+            if let Some(view) = a.view() {
+                self.check_range(&view, a.offset(), a.count(), a.size())
+                    .map_err(bad)?;
+            } else if a.sparse().is_none() {
+                return Err(bad("no buffer view".into()));
+            }
+            if let Some(sparse) = a.sparse() {
+                if sparse.count() == 0 || sparse.count() > a.count() {
+                    return Err(bad(format!(
+                        "{} sparse elements of {}",
+                        sparse.count(),
+                        a.count()
+                    )));
+                }
+                let (indices, values) = (sparse.indices(), sparse.values());
+                self.check_range(
+                    &indices.view(),
+                    indices.offset() as usize,
+                    sparse.count(),
+                    indices.index_type().size(),
+                )
+                .map_err(|m| bad(format!("sparse indices: {m}")))?;
+                self.check_range(
+                    &values.view(),
+                    values.offset() as usize,
+                    sparse.count(),
+                    a.size(),
+                )
+                .map_err(|m| bad(format!("sparse values: {m}")))?;
+            }
         }
         Ok(())
+    }
+
+    /// Checks that `count` elements of `size` bytes from `offset` (at the view's stride)
+    /// lie inside the buffer view, and the view inside its buffer's data.
+    fn check_range(
+        &self,
+        view: &gltf::buffer::View,
+        offset: usize,
+        count: usize,
+        size: usize,
+    ) -> std::result::Result<(), String> {
+        let stride = view.stride().unwrap_or(size);
+        let end = count
+            .checked_sub(1)
+            .and_then(|n| n.checked_mul(stride))
+            .and_then(|n| n.checked_add(offset))
+            .and_then(|n| n.checked_add(size));
+        if end.is_none_or(|end| end > view.length()) {
+            return Err(format!(
+                "{count} elements of {size} bytes from byte {offset} (stride {stride}) do not fit \
+                 buffer view {} of {} bytes",
+                view.index(),
+                view.length()
+            ));
+        }
+        self.view_bytes(view)?;
+        Ok(())
+    }
+
+    /// The bytes of a buffer view.
+    fn view_bytes(&self, view: &gltf::buffer::View) -> std::result::Result<&[u8], String> {
+        view.offset()
+            .checked_add(view.length())
+            .and_then(|end| {
+                self.buffers
+                    .get(view.buffer().index())?
+                    .get(view.offset()..end)
+            })
+            .ok_or_else(|| {
+                format!(
+                    "buffer view {} (bytes {} to {} of buffer {}) out of range",
+                    view.index(),
+                    view.offset(),
+                    view.offset().saturating_add(view.length()),
+                    view.buffer().index()
+                )
+            })
     }
 
     /// Decodes a texture's image: an external file, a buffer view (GLB) or a data URI.
     fn texture(&self, texture: gltf::Texture, color_space: ColorSpace) -> Result<Texture> {
         let image = texture.source();
         let what = format!("image {}", image.index());
-        match image.source() {
-            gltf::image::Source::Uri { uri, .. } if !uri.contains(':') => {
-                let file = self.base.join(percent_decode(uri).ok_or_else(|| {
-                    Error::file(self.path, format!("{what}: malformed URI '{uri}'"))
-                })?);
-                Texture::load(
-                    &file,
-                    color_space,
-                    DownsampleFilter::Box,
-                    TextureLimits::default(),
-                )
-            }
-            gltf::image::Source::View { view, .. } => {
-                let bytes = self
-                    .buffers
-                    .get(view.buffer().index())
-                    .and_then(|b| b.0.get(view.offset()..view.offset() + view.length()))
-                    .ok_or_else(|| {
-                        Error::file(self.path, format!("{what}: buffer view out of range"))
-                    })?;
+        let bad = |m: &dyn std::fmt::Display| Error::file(self.path, format!("{what}: {m}"));
+        // From the JSON: `Image::source` panics on an image with neither a uri nor a
+        // bufferView, or a bufferView without a mimeType (the gltf crate's validation lets
+        // both through). The image's own bytes tell its format.
+        let json = &self.document.as_json().images[image.index()];
+        match (&json.buffer_view, &json.uri) {
+            (Some(view), _) => {
+                let view = self
+                    .document
+                    .views()
+                    .nth(view.value())
+                    .ok_or_else(|| bad(&"no such buffer view"))?;
+                let bytes = self.view_bytes(&view).map_err(|m| bad(&m))?;
                 self.decode(&what, bytes, color_space)
             }
-            source => {
-                let data = gltf::image::Data::from_source(source, Some(&self.base), &self.buffers)
-                    .map_err(|e| Error::file(self.path, format!("{what}: {e}")))?;
-                let rgba = rgba_of(data)
-                    .ok_or_else(|| Error::file(self.path, format!("{what}: unsupported format")))?;
-                self.check_side(&what, rgba.width(), rgba.height())?;
-                Texture::from_rgba8(&rgba, color_space).map_err(|e| Error::file(self.path, e))
-            }
+            (None, Some(uri)) => match resolve_uri(&self.base, uri) {
+                Ok(Resolved::File(file)) => load_texture(self.files, &file, color_space),
+                Ok(Resolved::Data(bytes)) => self.decode(&what, &bytes, color_space),
+                Err(m) => Err(bad(&m)),
+            },
+            (None, None) => Err(bad(&"has neither a uri nor a bufferView")),
         }
     }
 
-    /// Decodes an image held in a buffer.
+    /// Decodes an image held in the file (a buffer view or a data URI).
     fn decode(&self, what: &str, bytes: &[u8], color_space: ColorSpace) -> Result<Texture> {
-        let bad = |e: &dyn std::fmt::Display| Error::file(self.path, format!("{what}: {e}"));
-        let reader = || {
-            image::ImageReader::new(Cursor::new(bytes))
-                .with_guessed_format()
-                .map_err(|e| bad(&e))
-        };
-        let (w, h) = reader()?.into_dimensions().map_err(|e| bad(&e))?;
-        self.check_side(what, w, h)?;
-        let img = reader()?.decode().map_err(|e| bad(&e))?;
-        Texture::from_rgba8(&img.to_rgba8(), color_space).map_err(|e| bad(&e))
-    }
-
-    /// The texture size limit of [`TextureLimits::default`].
-    fn check_side(&self, what: &str, w: u32, h: u32) -> Result<()> {
-        if w > DEFAULT_MAX_TEXTURE_SIDE || h > DEFAULT_MAX_TEXTURE_SIDE {
-            return Err(Error::file(
-                self.path,
-                format!(
-                    "{what} is {w}x{h}, above the limit of {DEFAULT_MAX_TEXTURE_SIDE} per side"
-                ),
-            ));
-        }
-        Ok(())
+        Texture::decode(
+            bytes,
+            self.path,
+            color_space,
+            DownsampleFilter::Box,
+            TextureLimits::default(),
+        )
+        .map_err(|e| match e {
+            Error::File { message, .. } => Error::file(self.path, format!("{what}: {message}")),
+            e => Error::file(self.path, format!("{what}: {e}")),
+        })
     }
 }
 
-/// Loads the buffers, first checking that external buffer files exist so the error can
-/// name them (the gltf crate's own message does not).
+/// What a URI of the file names.
+enum Resolved {
+    /// A file (relative URIs are relative to the glTF file's folder).
+    File(PathBuf),
+    /// The bytes of a base64 data URI.
+    Data(Vec<u8>),
+}
+
+/// Resolves a buffer's or image's URI: a relative reference (percent-decoded), a
+/// `file://` URI, or a base64 `data:` URI (decoded: its bytes are three quarters of its
+/// text).
+fn resolve_uri(base: &Path, uri: &str) -> std::result::Result<Resolved, String> {
+    if let Some(data) = uri.strip_prefix("data:") {
+        let (header, payload) = data
+            .split_once(',')
+            .ok_or_else(|| "data URI without a ','".to_string())?;
+        if !header.ends_with(";base64") {
+            return Err("only base64 data URIs are supported".into());
+        }
+        return base64_decode(payload)
+            .map(Resolved::Data)
+            .ok_or_else(|| "malformed base64 in data URI".into());
+    }
+    if let Some(path) = uri.strip_prefix("file://") {
+        return Ok(Resolved::File(PathBuf::from(path)));
+    }
+    if uri.contains(':') {
+        return Err(format!("unsupported URI '{uri}'"));
+    }
+    let decoded = percent_decode(uri).ok_or_else(|| format!("malformed URI '{uri}'"))?;
+    Ok(Resolved::File(base.join(decoded)))
+}
+
+/// Decodes standard base64 (padding optional, no whitespace); `None` on any other byte.
+fn base64_decode(text: &str) -> Option<Vec<u8>> {
+    let text = text.trim_end_matches('=').as_bytes();
+    let mut out = Vec::with_capacity(text.len() / 4 * 3 + 3);
+    let (mut acc, mut bits) = (0u32, 0u32);
+    for &c in text {
+        let v = match c {
+            b'A'..=b'Z' => c - b'A',
+            b'a'..=b'z' => c - b'a' + 26,
+            b'0'..=b'9' => c - b'0' + 52,
+            b'+' => 62,
+            b'/' => 63,
+            _ => return None,
+        };
+        acc = (acc << 6) | v as u32;
+        bits += 6;
+        if bits >= 8 {
+            bits -= 8;
+            out.push((acc >> bits) as u8);
+            acc &= (1 << bits) - 1;
+        }
+    }
+    Some(out)
+}
+
+/// Loads the buffers: the GLB's binary chunk, files (errors name them) or data URIs.
+/// Each must hold at least its `byteLength` bytes; it is padded to a multiple of 4, as the
+/// gltf crate's import does.
 fn load_buffers(
+    files: &dyn Files,
     path: &Path,
     base: &Path,
     document: &gltf::Document,
-    blob: Option<Vec<u8>>,
-) -> Result<Vec<gltf::buffer::Data>> {
+    mut blob: Option<Vec<u8>>,
+) -> Result<Vec<Vec<u8>>> {
+    let mut buffers = Vec::new();
     for buffer in document.buffers() {
-        if let gltf::buffer::Source::Uri(uri) = buffer.source() {
-            if uri.contains(':') {
-                continue; // data: or file: URIs, read by the gltf crate
-            }
-            let decoded = percent_decode(uri).ok_or_else(|| {
-                Error::file(
-                    path,
-                    format!("buffer {}: malformed URI '{uri}'", buffer.index()),
-                )
-            })?;
-            let file = base.join(decoded);
-            if let Err(e) = std::fs::metadata(&file) {
-                return Err(Error::file(
-                    &file,
-                    format!(
-                        "cannot read buffer {} of {}: {e}",
-                        buffer.index(),
-                        path.display()
-                    ),
-                ));
-            }
+        let i = buffer.index();
+        let bad = |m: &dyn std::fmt::Display| Error::file(path, format!("buffer {i}: {m}"));
+        let mut data = match buffer.source() {
+            gltf::buffer::Source::Bin => blob
+                .take()
+                .ok_or_else(|| bad(&"no binary chunk to hold it"))?,
+            gltf::buffer::Source::Uri(uri) => match resolve_uri(base, uri).map_err(|m| bad(&m))? {
+                Resolved::Data(bytes) => bytes,
+                Resolved::File(file) => files.read(&file).map_err(|e| {
+                    Error::file(
+                        &file,
+                        format!("cannot read buffer {i} of {}: {e}", path.display()),
+                    )
+                })?,
+            },
+        };
+        if data.len() < buffer.length() {
+            return Err(bad(&format!(
+                "{} bytes, fewer than its byteLength {}",
+                data.len(),
+                buffer.length()
+            )));
         }
+        while data.len() % 4 != 0 {
+            data.push(0);
+        }
+        buffers.push(data);
     }
-    gltf::import_buffers(document, Some(base), blob)
-        .map_err(|e| Error::file(path, format!("cannot load buffers: {e}")))
+    Ok(buffers)
 }
 
 /// Triangles of a primitive's index list, or `None` for points and lines.
@@ -381,20 +538,6 @@ fn min_filter(m: MinFilter) -> (FilterMode, MipmapFilter) {
     }
 }
 
-/// 8-bit image data decoded by the gltf crate as RGBA8 (`None` for 16-bit and float).
-fn rgba_of(data: gltf::image::Data) -> Option<image::RgbaImage> {
-    use gltf::image::Format;
-    let (w, h, px) = (data.width, data.height, data.pixels);
-    let img: image::DynamicImage = match data.format {
-        Format::R8 => image::GrayImage::from_raw(w, h, px)?.into(),
-        Format::R8G8 => image::GrayAlphaImage::from_raw(w, h, px)?.into(),
-        Format::R8G8B8 => image::RgbImage::from_raw(w, h, px)?.into(),
-        Format::R8G8B8A8 => image::RgbaImage::from_raw(w, h, px)?.into(),
-        _ => return None,
-    };
-    Some(img.to_rgba8())
-}
-
 /// Decodes %XX escapes of a relative URI; `None` when they are malformed or not UTF-8.
 fn percent_decode(uri: &str) -> Option<String> {
     let bytes = uri.as_bytes();
@@ -423,6 +566,18 @@ mod tests {
         assert_eq!(percent_decode("plain.bin").as_deref(), Some("plain.bin"));
         assert_eq!(percent_decode("bad%2"), None);
         assert_eq!(percent_decode("bad%FF"), None); // not UTF-8
+    }
+
+    #[test]
+    fn base64_decoding() {
+        assert_eq!(base64_decode("aGVsbG8=").as_deref(), Some(&b"hello"[..]));
+        assert_eq!(base64_decode("aGVsbG8").as_deref(), Some(&b"hello"[..]));
+        assert_eq!(base64_decode("").as_deref(), Some(&b""[..]));
+        assert_eq!(
+            base64_decode("+/+/").as_deref(),
+            Some(&[0xfb, 0xff, 0xbf][..])
+        );
+        assert_eq!(base64_decode("a b"), None);
     }
 
     #[test]

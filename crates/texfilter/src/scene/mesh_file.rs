@@ -1,15 +1,18 @@
-//! What the OBJ and glTF loaders share: collecting triangles from several meshes into one
-//! [`Mesh`], checking them, and the camera that frames a mesh that comes without one.
+//! What the OBJ and glTF loaders share: where they read files ([`Files`]), collecting
+//! triangles from several meshes into one [`Mesh`] within a budget set by the input,
+//! checking them, and the camera that frames a mesh that comes without one.
 
-use std::path::Path;
+use std::collections::HashMap;
+use std::path::{Component, Path, PathBuf};
 use std::sync::Arc;
 
 use glam::Vec3;
 
 use super::{Camera, Projection, Scene};
+use crate::color::ColorSpace;
 use crate::mesh::Mesh;
 use crate::sampler::AddressMode;
-use crate::texture::Texture;
+use crate::texture::{DownsampleFilter, Texture, TextureLimits};
 use crate::{Error, Result};
 
 /// Clear colour of mesh files: the built-in scenes' sky, RGB (64, 128, 192).
@@ -18,16 +21,135 @@ pub(crate) const MESH_FILE_CLEAR: [u8; 4] = [64, 128, 192, 255];
 /// Image size of mesh files when none is given.
 pub(crate) const MESH_FILE_SIZE: (u32, u32) = (256, 256);
 
+/// Where the loaders read the files a scene names: the file system ([`FileSystem`]) or
+/// files held in memory ([`MemoryFiles`]: tests, fuzzing, embedding).
+pub trait Files {
+    /// The bytes of the file at `path`.
+    fn read(&self, path: &Path) -> std::io::Result<Vec<u8>>;
+}
+
+/// The file system.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct FileSystem;
+
+impl Files for FileSystem {
+    fn read(&self, path: &Path) -> std::io::Result<Vec<u8>> {
+        std::fs::read(path)
+    }
+}
+
+/// Files held in memory, by path. Paths compare without their `.` components
+/// (`./a.png` is `a.png`); a path that is not there reads as [`std::io::ErrorKind::NotFound`].
+#[derive(Clone, Debug, Default)]
+pub struct MemoryFiles {
+    files: HashMap<PathBuf, Vec<u8>>,
+}
+
+impl MemoryFiles {
+    /// No files.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds (or replaces) the file at `path`.
+    pub fn insert(&mut self, path: impl AsRef<Path>, bytes: impl Into<Vec<u8>>) {
+        self.files.insert(normalize(path.as_ref()), bytes.into());
+    }
+}
+
+impl Files for MemoryFiles {
+    fn read(&self, path: &Path) -> std::io::Result<Vec<u8>> {
+        self.files.get(&normalize(path)).cloned().ok_or_else(|| {
+            std::io::Error::new(std::io::ErrorKind::NotFound, "no such file in memory")
+        })
+    }
+}
+
+/// `path` without `.` components.
+fn normalize(path: &Path) -> PathBuf {
+    path.components()
+        .filter(|c| !matches!(c, Component::CurDir))
+        .collect()
+}
+
+/// The image file at `path`, decoded with the default [`TextureLimits`] and the texel
+/// budget of [`crate::texture::texel_limit`].
+pub(crate) fn load_texture(
+    files: &dyn Files,
+    path: &Path,
+    color_space: ColorSpace,
+) -> Result<Texture> {
+    let bytes = files
+        .read(path)
+        .map_err(|e| Error::file(path, format!("cannot open texture: {e}")))?;
+    Texture::decode(
+        &bytes,
+        path,
+        color_space,
+        DownsampleFilter::Box,
+        TextureLimits::default(),
+    )
+}
+
+/// The fewest vertices, and triangles, a mesh file may always produce whatever its size
+/// (2^20 of each: 32 MiB of geometry).
+pub const GEOMETRY_FLOOR: usize = 1 << 20;
+
+/// The most vertices, and the most triangles, a loader builds from `input_bytes` bytes of
+/// files (mesh file, buffers): `max(GEOMETRY_FLOOR, input_bytes)`.
+///
+/// No mesh file needs more: an OBJ vertex or triangle takes at least two bytes of text, a
+/// glTF vertex at least 14 bytes of buffer and a triangle at least one index byte. Only
+/// glTF instancing (many nodes drawing one mesh) could go past it, and it is what a small
+/// file would use to ask for gigabytes: 2^20 vertices and triangles are 32 MiB.
+pub fn geometry_limit(input_bytes: usize) -> usize {
+    GEOMETRY_FLOOR.max(input_bytes)
+}
+
 /// Triangles gathered from a file: positions (xyz), uvs in our convention (v down) and
-/// indices into them.
-#[derive(Default)]
+/// indices into them, at most `limit` vertices and `limit` triangles
+/// ([`geometry_limit`]).
 pub(crate) struct Geometry {
     positions: Vec<f32>,
     uvs: Vec<f32>,
     indices: Vec<[u32; 3]>,
+    limit: usize,
 }
 
 impl Geometry {
+    /// No triangles yet, for a file (and its buffers) of `input_bytes` bytes.
+    pub(crate) fn for_input(input_bytes: usize) -> Self {
+        Geometry {
+            positions: Vec::new(),
+            uvs: Vec::new(),
+            indices: Vec::new(),
+            limit: geometry_limit(input_bytes),
+        }
+    }
+
+    /// Errors when `vertices` and `triangles` more would pass the limit.
+    pub(crate) fn check_room(
+        &self,
+        file: &Path,
+        what: &str,
+        vertices: usize,
+        triangles: usize,
+    ) -> Result<()> {
+        let v = self.vertex_count().saturating_add(vertices);
+        let t = self.indices.len().saturating_add(triangles);
+        if v > self.limit || t > self.limit {
+            return Err(Error::file(
+                file,
+                format!(
+                    "{what}: {v} vertices and {t} triangles in all, above the limit of {} \
+                     for this file's size (max(2^20, its bytes))",
+                    self.limit
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     /// Vertices gathered so far (the offset the next part's indices get).
     pub(crate) fn vertex_count(&self) -> usize {
         self.positions.len() / 3
@@ -67,6 +189,7 @@ impl Geometry {
                 format!("{what}: triangle {t:?} indexes past its {n} vertices"),
             ));
         }
+        self.check_room(file, what, positions.len(), triangles.len())?;
         let base = u32::try_from(self.vertex_count())
             .map_err(|_| Error::file(file, "more than 2^32 vertices"))?;
         self.positions.extend(positions.iter().flatten());

@@ -24,10 +24,12 @@ use crate::viz::{level_color, level_color_continuous};
 use crate::{Error, Result};
 
 pub use builtin::{builtin, BUILTIN_SCENES};
-pub use file::load_scene_file;
-pub use gltf_file::{load_gltf, GltfScene};
-pub use mesh_file::framing_camera;
-pub use obj::load_obj;
+pub use file::{load_scene_file, load_scene_file_in};
+pub use gltf_file::{load_gltf, load_gltf_in, GltfScene};
+pub use mesh_file::{
+    framing_camera, geometry_limit, FileSystem, Files, MemoryFiles, GEOMETRY_FLOOR,
+};
+pub use obj::{load_obj, load_obj_in};
 
 /// The scene `spec` names: a built-in scene, or a scene (.toml) or mesh (.obj, .gltf,
 /// .glb) file. Textures are decoded in `color_space` (a scene file's own `color_space`
