@@ -68,8 +68,37 @@ pub(crate) fn load_gltf_with(
     let bytes = files
         .read(path)
         .map_err(|e| Error::file(path, format!("cannot open glTF file: {e}")))?;
-    let gltf::Gltf { document, blob } = gltf::Gltf::from_slice(&bytes)
-        .map_err(|e| Error::file(path, format!("not a valid glTF file: {e}")))?;
+    let invalid =
+        |e: &dyn std::fmt::Display| Error::file(path, format!("not a valid glTF file: {e}"));
+    // The gltf crate subtracts the 12-byte header from a GLB's length unchecked.
+    if let Some(length) = bytes.get(8..12).filter(|_| bytes.starts_with(b"glTF")) {
+        let length = u32::from_le_bytes([length[0], length[1], length[2], length[3]]);
+        if length < 12 {
+            return Err(invalid(&format!(
+                "GLB length {length} is shorter than its 12-byte header"
+            )));
+        }
+    }
+    let gltf::Gltf { document, blob } =
+        gltf::Gltf::from_slice_without_validation(&bytes).map_err(|e| invalid(&e))?;
+    // gltf-json's validation indexes a primitive's POSITION accessor before checking the
+    // index (a panic on a missing one): check it first.
+    let json = document.into_json();
+    for (m, mesh) in json.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            let position = primitive
+                .attributes
+                .get(&gltf::json::validation::Checked::Valid(Semantic::Positions));
+            if let Some(a) = position.filter(|a| a.value() >= json.accessors.len()) {
+                return Err(invalid(&format!(
+                    "meshes[{m}].primitives[{p}] POSITION names accessor {}, of {}",
+                    a.value(),
+                    json.accessors.len()
+                )));
+            }
+        }
+    }
+    let document = gltf::Document::from_json(json).map_err(|e| invalid(&e))?;
     let base = path.parent().unwrap_or(Path::new("")).to_path_buf();
     let buffers = load_buffers(files, path, &base, &document, blob)?;
     let input_bytes = buffers
