@@ -294,18 +294,13 @@ impl GltfFile<'_> {
                 let (indices, values) = (sparse.indices(), sparse.values());
                 self.check_range(
                     &indices.view(),
-                    indices.offset() as usize,
+                    indices.offset(),
                     sparse.count(),
                     indices.index_type().size(),
                 )
                 .map_err(|m| bad(format!("sparse indices: {m}")))?;
-                self.check_range(
-                    &values.view(),
-                    values.offset() as usize,
-                    sparse.count(),
-                    a.size(),
-                )
-                .map_err(|m| bad(format!("sparse values: {m}")))?;
+                self.check_range(&values.view(), values.offset(), sparse.count(), a.size())
+                    .map_err(|m| bad(format!("sparse values: {m}")))?;
             }
         }
         Ok(())
