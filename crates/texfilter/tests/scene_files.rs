@@ -1,5 +1,9 @@
 //! Scenes from files: OBJ (+MTL), glTF (.gltf + .bin, .glb) and TOML scene files.
 //!
+//! Why this file is long (~700 lines): the three formats share the fixtures (the 2x2
+//! four-colour texture, the quad built directly with `Mesh`, the picture comparison);
+//! the bounds on hostile input are tested apart, in `input_bounds.rs`.
+//!
 //! Every file here is written by the test itself. The mesh tests draw a textured quad
 //! from a file and the same quad built directly with `Mesh`, and compare the pictures;
 //! the texture is a 2x2 image of four colours so that a flipped or mirrored mapping

@@ -1,6 +1,11 @@
 //! glTF 2.0 (.gltf with its buffers and images, or one .glb) meshes with their base
 //! colour texture and its sampler.
 //!
+//! Why this file is long (~630 lines): the reader and the checks the gltf crate does not
+//! make (buffer, view and accessor bounds, the GLB header, images without a source; each
+//! against a fuzzing finding) sit beside the accessor code they guard, so that one reads
+//! what is trusted next to where it is used.
+//!
 //! Every triangle primitive of the default scene (the first scene when none is marked
 //! default) is drawn, with its nodes' transforms applied. glTF's texture coordinates
 //! already follow our convention (v down). The scene has one texture: the base colour

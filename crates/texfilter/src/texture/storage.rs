@@ -1,18 +1,8 @@
-//! Textures: texel storage, the mip pyramid and its construction.
-//!
-//! Storage decision: 8-bit sources (every image file, the procedural checker) keep every
-//! level in 8 bits per channel, as a GPU does: [`TexelFormat::Rgba8UnormSrgb`] for sRGB
-//! colour (decoded to linear per fetch through a 256-entry table, so filtering still
-//! happens in linear light) and [`TexelFormat::Rgba8Unorm`] for linear data. A pyramid
-//! then costs 4/3 of the RGBA8 level 0, and four texels share a 16-byte cache slot that an
-//! f32 texel fills alone (a 512x512 level 0 is 1 MiB instead of 4 MiB: it stays in L2).
-//! Levels are averaged in f32 from the exact (unrounded) level above and rounded once.
-//! Float sources ([`Level::new`]) keep [`TexelFormat::Rgba32Float`]: exact, 4x the bytes.
-
-use std::path::Path;
+//! Texel storage: the formats, one level, and a texture with its whole pyramid.
 
 use glam::Vec4;
 
+use super::pyramid::{next_level, DownsampleFilter, FloatImage};
 use crate::color::{linear_to_rgba8, rgba8_to_linear, ColorSpace};
 use crate::{Error, Result};
 
@@ -211,76 +201,6 @@ fn check_texel_count(width: u32, height: u32, len: usize) -> Result<()> {
 /// Most texels one level may hold.
 const MAX_LEVEL_TEXELS: usize = i32::MAX as usize;
 
-/// How each mip level is made from the one above it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-#[cfg_attr(
-    feature = "serde",
-    derive(serde::Serialize, serde::Deserialize),
-    serde(rename_all = "kebab-case")
-)]
-pub enum DownsampleFilter {
-    /// Area-weighted box: 2x2 averaging, with exact fractional weights for odd sizes.
-    /// Preserves the mean of every level.
-    #[default]
-    Box,
-    /// Lanczos (a = 3) scaled to the reduction: sharper levels, slight ringing, negative
-    /// lobes clamped at zero.
-    Lanczos3,
-}
-
-impl std::str::FromStr for DownsampleFilter {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "box" => Ok(DownsampleFilter::Box),
-            "lanczos" | "lanczos3" => Ok(DownsampleFilter::Lanczos3),
-            other => Err(Error::invalid(format!(
-                "unknown downsample filter '{other}' (expected box or lanczos3)"
-            ))),
-        }
-    }
-}
-
-/// Texels an image file may always decode to, whatever its size: 2048x2048 (16 MiB of
-/// RGBA8; building its pyramid peaks near 36 bytes a texel, about 150 MiB).
-pub const TEXEL_FLOOR: u64 = 2048 * 2048;
-
-/// Texels an image file may decode to per byte of file, above [`TEXEL_FLOOR`].
-///
-/// Deflate (PNG) cannot expand a byte to more than 1032 bytes, which is at most 344 texels
-/// of 8-bit RGB; a baseline JPEG needs a few bits per 8x8 block and channel, under 512
-/// texels a byte. Real textures (photographs, paintings, scans) stay far below: a few
-/// texels a byte. Formats with runs or skips (1-bit PNG, BMP and TGA RLE, QOI, WebP
-/// lossless, GIF) can claim an image of any size in a few bytes; they are admitted up to
-/// this ratio. So a 16384x16384 texture needs a file of at least 256 KiB.
-pub const TEXELS_PER_FILE_BYTE: u64 = 1024;
-
-/// The most texels an image file of `file_bytes` bytes may decode to:
-/// `max(TEXEL_FLOOR, TEXELS_PER_FILE_BYTE * file_bytes)`.
-pub fn texel_limit(file_bytes: usize) -> u64 {
-    TEXEL_FLOOR.max(TEXELS_PER_FILE_BYTE.saturating_mul(file_bytes as u64))
-}
-
-/// What an image decoder may allocate to read a header (and, added to 16 bytes a texel,
-/// to decode).
-const HEADER_ALLOC: u64 = 16 << 20;
-
-/// Limits applied when loading textures from files (besides the texel budget of
-/// [`texel_limit`], which follows the file's size).
-#[derive(Clone, Copy, Debug)]
-pub struct TextureLimits {
-    /// Largest width or height accepted.
-    pub max_side: u32,
-}
-
-impl Default for TextureLimits {
-    fn default() -> Self {
-        TextureLimits {
-            max_side: DEFAULT_MAX_TEXTURE_SIDE,
-        }
-    }
-}
-
 /// A texture with its full mip pyramid, level 0 first, down to 1x1.
 ///
 /// ```
@@ -340,78 +260,6 @@ impl Texture {
             color_space,
             DownsampleFilter::Box,
         ))
-    }
-
-    /// Loads an image file (anything the `image` crate decodes: PNG, JPEG, ...).
-    ///
-    /// Errors name the file: missing, unreadable, corrupt, empty, or above `limits` or the
-    /// texel budget of [`texel_limit`] (see [`Texture::decode`]).
-    pub fn load(
-        path: &Path,
-        color_space: ColorSpace,
-        filter: DownsampleFilter,
-        limits: TextureLimits,
-    ) -> Result<Self> {
-        let bytes = std::fs::read(path)
-            .map_err(|e| Error::file(path, format!("cannot open texture: {e}")))?;
-        Texture::decode(&bytes, path, color_space, filter, limits)
-    }
-
-    /// Decodes an image file held in memory; `name` is the file errors name.
-    ///
-    /// The work is bounded by the input: the image must have at most `limits.max_side`
-    /// texels per side and at most [`texel_limit`]`(bytes.len())` texels, checked from its
-    /// header before anything is decoded; the decoder may then allocate at most 16 bytes
-    /// a texel (the widest format it produces, RGBA f32) plus 16 MiB
-    /// ([`image::Limits::max_alloc`]). So a 1 KB file that claims to be 16384x16384 is an
-    /// error before a buffer is allocated.
-    pub fn decode(
-        bytes: &[u8],
-        name: &Path,
-        color_space: ColorSpace,
-        filter: DownsampleFilter,
-        limits: TextureLimits,
-    ) -> Result<Self> {
-        let reader = |image_limits: image::Limits| {
-            let mut r = image::ImageReader::new(std::io::Cursor::new(bytes))
-                .with_guessed_format()
-                .map_err(|e| Error::file(name, format!("cannot read texture: {e}")))?;
-            r.limits(image_limits);
-            Ok::<_, Error>(r)
-        };
-        let mut header_limits = image::Limits::default();
-        header_limits.max_alloc = Some(HEADER_ALLOC);
-        let (w, h) = reader(header_limits.clone())?
-            .into_dimensions()
-            .map_err(|e| Error::file(name, format!("not a readable image: {e}")))?;
-        check_size(name, w, h, limits)?;
-        let texels = w as u64 * h as u64;
-        let budget = texel_limit(bytes.len());
-        if texels > budget {
-            return Err(Error::file(
-                name,
-                format!(
-                    "texture is {w}x{h} ({texels} texels) in a file of {} bytes: above the \
-                     limit of {budget} texels for its size (max(2048x2048, {TEXELS_PER_FILE_BYTE} \
-                     per byte))",
-                    bytes.len()
-                ),
-            ));
-        }
-        let mut decode_limits = header_limits;
-        decode_limits.max_image_width = Some(limits.max_side);
-        decode_limits.max_image_height = Some(limits.max_side);
-        decode_limits.max_alloc = Some(texels * 16 + HEADER_ALLOC);
-        let img = reader(decode_limits)?
-            .decode()
-            .map_err(|e| Error::file(name, format!("not a readable image: {e}")))?;
-        let rgba = img.into_rgba8();
-        let (width, height) = rgba.dimensions();
-        let texels: Vec<[u8; 4]> = rgba.pixels().map(|p| p.0).collect();
-        drop(rgba);
-        let base = Level::from_rgba8(width, height, texels, color_space)
-            .map_err(|e| Error::file(name, e))?;
-        Ok(Texture::from_level(base, color_space, filter))
     }
 
     /// A checkerboard: `size` x `size` texels, squares of `square` texels, texel (0,0) in
@@ -485,120 +333,6 @@ impl Texture {
     pub fn bytes(&self) -> usize {
         self.levels.iter().map(Level::bytes).sum()
     }
-}
-
-fn check_size(path: &Path, w: u32, h: u32, limits: TextureLimits) -> Result<()> {
-    if w == 0 || h == 0 {
-        return Err(Error::file(path, format!("empty image ({w}x{h})")));
-    }
-    if w > limits.max_side || h > limits.max_side {
-        return Err(Error::file(
-            path,
-            format!(
-                "texture is {w}x{h}, above the limit of {} per side",
-                limits.max_side
-            ),
-        ));
-    }
-    Ok(())
-}
-
-/// A level's exact linear values while the pyramid is built.
-struct FloatImage {
-    width: u32,
-    height: u32,
-    texels: Vec<Vec4>,
-}
-
-/// The next smaller level (sides halved, rounded down, at least 1), or `None` at 1x1.
-fn next_level(level: &FloatImage, filter: DownsampleFilter) -> Option<FloatImage> {
-    if level.width == 1 && level.height == 1 {
-        return None;
-    }
-    let w = (level.width / 2).max(1);
-    let h = (level.height / 2).max(1);
-    // Separable: reduce rows first, then columns.
-    let taps_x = reduction_taps(level.width, w, filter);
-    let taps_y = reduction_taps(level.height, h, filter);
-    let mut horizontal = vec![Vec4::ZERO; w as usize * level.height as usize];
-    for y in 0..level.height as usize {
-        let row = &level.texels[y * level.width as usize..][..level.width as usize];
-        for (x, taps) in taps_x.iter().enumerate() {
-            horizontal[y * w as usize + x] = apply_taps(taps, |i| row[i]);
-        }
-    }
-    let mut texels = vec![Vec4::ZERO; w as usize * h as usize];
-    for (y, taps) in taps_y.iter().enumerate() {
-        for x in 0..w as usize {
-            texels[y * w as usize + x] = apply_taps(taps, |i| horizontal[i * w as usize + x]);
-        }
-    }
-    if filter != DownsampleFilter::Box {
-        for t in &mut texels {
-            *t = t.max(Vec4::ZERO);
-        }
-    }
-    Some(FloatImage {
-        width: w,
-        height: h,
-        texels,
-    })
-}
-
-fn apply_taps(taps: &[(usize, f32)], fetch: impl Fn(usize) -> Vec4) -> Vec4 {
-    taps.iter()
-        .fold(Vec4::ZERO, |acc, &(i, w)| acc + fetch(i) * w)
-}
-
-/// For each of `dst` output texels, the input texels and weights that make it.
-///
-/// Box: output texel i covers input interval [i*r, (i+1)*r) with r = src/dst, and each input
-/// texel weighs by its overlap with that interval, divided by r. Every input texel's
-/// weights over all outputs sum to 1/r, so the mean is preserved exactly (up to rounding).
-fn reduction_taps(src: u32, dst: u32, filter: DownsampleFilter) -> Vec<Vec<(usize, f32)>> {
-    let r = src as f64 / dst as f64;
-    (0..dst)
-        .map(|i| match filter {
-            DownsampleFilter::Box => {
-                let (lo, hi) = (i as f64 * r, (i + 1) as f64 * r);
-                let first = lo.floor() as usize;
-                let last = (hi.ceil() as usize).min(src as usize);
-                (first..last)
-                    .filter_map(|j| {
-                        let overlap = (hi.min(j as f64 + 1.0) - lo.max(j as f64)).max(0.0);
-                        (overlap > 0.0).then_some((j, (overlap / r) as f32))
-                    })
-                    .collect()
-            }
-            DownsampleFilter::Lanczos3 => lanczos_taps(src, i, r),
-        })
-        .collect()
-}
-
-fn lanczos_taps(src: u32, i: u32, r: f64) -> Vec<(usize, f32)> {
-    const A: f64 = 3.0;
-    let centre = (i as f64 + 0.5) * r;
-    let support = A * r.max(1.0);
-    let first = (centre - support).floor().max(0.0) as usize;
-    let last = ((centre + support).ceil() as usize).min(src as usize);
-    let sinc = |x: f64| {
-        if x.abs() < 1e-9 {
-            1.0
-        } else {
-            (std::f64::consts::PI * x).sin() / (std::f64::consts::PI * x)
-        }
-    };
-    let mut taps: Vec<(usize, f64)> = (first..last)
-        .filter_map(|j| {
-            let x = (j as f64 + 0.5 - centre) / r.max(1.0);
-            (x.abs() < A).then(|| (j, sinc(x) * sinc(x / A)))
-        })
-        .collect();
-    let sum: f64 = taps.iter().map(|t| t.1).sum();
-    for t in &mut taps {
-        t.1 /= sum;
-    }
-    taps.into_iter().map(|(j, w)| (j, w as f32)).collect()
 }
 
 #[cfg(test)]
