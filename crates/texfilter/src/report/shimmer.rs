@@ -244,8 +244,9 @@ pub fn temporal_error(
             return Err(Error::invalid("temporal error: frames of different sizes"));
         }
         let (mut sq, mut n) = (0.0f64, 0u64);
-        for i in 0..(r0.width() * r0.height()) as usize {
-            if !(masks[t - 1][i] && masks[t][i]) {
+        let both = masks[t - 1].iter().zip(&masks[t]).map(|(&a, &b)| a && b);
+        for (i, inside) in both.enumerate().take((r0.width() * r0.height()) as usize) {
+            if !inside {
                 continue;
             }
             for c in 0..3 {
