@@ -3,8 +3,6 @@
 //! of detail); the quad form of every built-in fragment shader against its per-fragment
 //! form; and the textured scenes drawn through the API against the scene path.
 
-use std::sync::Arc;
-
 use texfilter::prelude::*;
 use texfilter::viz;
 
