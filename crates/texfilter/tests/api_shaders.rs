@@ -483,7 +483,7 @@ mod against_the_scene_path {
             p,
             "tex",
             (
-                Arc::new(Texture::checker_default()),
+                std::sync::Arc::new(Texture::checker_default()),
                 Filter::Trilinear.sampler(),
             ),
         )
