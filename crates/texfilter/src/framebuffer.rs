@@ -50,13 +50,49 @@ impl std::fmt::Display for PixelFilter {
 }
 
 impl PixelFilter {
+    /// Standard deviation of [`PixelFilter::Gaussian`] in pixels, before truncation: the one
+    /// Gaussian that the reference resolves with and that the filters modelling the pixel
+    /// (the Gaussian EWA kernel, Feline) derive theirs from.
+    pub const GAUSSIAN_SIGMA: f32 = 0.5;
+    /// Support radius of [`PixelFilter::Gaussian`] in pixels (3 sigma): its weight is shifted
+    /// to reach zero there.
+    pub const GAUSSIAN_RADIUS: f32 = 1.5;
+
     /// Support radius in pixels.
     pub fn radius(self) -> f32 {
         match self {
             PixelFilter::Box => 0.5,
             PixelFilter::Tent => 1.0,
-            PixelFilter::Gaussian => 1.5,
+            PixelFilter::Gaussian => Self::GAUSSIAN_RADIUS,
         }
+    }
+
+    /// The Gaussian's falloff exp(-x^2 / (2 sigma^2)) at `x` pixels, not truncated.
+    #[inline]
+    pub fn gaussian(x: f32) -> f32 {
+        let sigma = Self::GAUSSIAN_SIGMA;
+        (-x * x / (2.0 * (sigma * sigma))).exp()
+    }
+
+    /// The per-axis standard deviation of the filter's 1D weight in pixels (the Gaussian's
+    /// after truncation and shift: 0.479), integrated numerically.
+    ///
+    /// ```
+    /// use texfilter::framebuffer::PixelFilter;
+    /// assert!((PixelFilter::Gaussian.std_1d() - 0.479).abs() < 1e-3);
+    /// assert!((PixelFilter::Box.std_1d() - (1.0f32 / 12.0).sqrt()).abs() < 1e-3);
+    /// ```
+    pub fn std_1d(self) -> f32 {
+        let r = self.radius() as f64;
+        let n = 20_000;
+        let (mut w_sum, mut m2) = (0.0f64, 0.0f64);
+        for i in 0..n {
+            let d = -r + (i as f64 + 0.5) * 2.0 * r / n as f64;
+            let w = self.weight_1d(d as f32) as f64;
+            w_sum += w;
+            m2 += w * d * d;
+        }
+        (m2 / w_sum).sqrt() as f32
     }
 
     /// How many neighbouring pixels on each side can hold samples inside the support.
@@ -84,8 +120,8 @@ impl PixelFilter {
             }
             PixelFilter::Tent => (1.0 - d).max(0.0),
             PixelFilter::Gaussian => {
-                let g = |x: f32| (-x * x / (2.0 * 0.25)).exp();
-                (g(d) - g(1.5)).max(0.0)
+                let g = PixelFilter::gaussian;
+                (g(d) - g(Self::GAUSSIAN_RADIUS)).max(0.0)
             }
         }
     }
