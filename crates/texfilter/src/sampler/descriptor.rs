@@ -71,6 +71,23 @@ impl std::str::FromStr for LodFormula {
     }
 }
 
+/// The weights of the elliptical weighted average ([`SamplerDescriptor::ewa_kernel`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EwaKernel {
+    /// pbrt-v4's: the ellipse of the derivative vectors (the pixel as a disc of radius
+    /// 1 pixel), weights exp(-2 r^2) - exp(-2): a per-axis standard deviation of 0.37 pixel,
+    /// sharper than the reference's pixel.
+    #[default]
+    Pbrt,
+    /// The reference's own pixel filter ([`crate::framebuffer::PixelFilter::Gaussian`],
+    /// sigma 0.5 pixel truncated at 1.5): the footprint's true ellipse (the Jacobian's
+    /// singular values) scaled to the filter's radius, weights
+    /// exp(-R^2 r^2 / (2 sigma^2)) - exp(-R^2 / (2 sigma^2)), the level from the true minor
+    /// axis.
+    PixelGaussian,
+}
+
 /// Everything that decides how a lookup filters, with wgpu's field names.
 /// Which filter the fields select is [`SamplerDescriptor::method`], on the dispatch page
 /// (`sampler/mod.rs`).
@@ -109,6 +126,12 @@ pub struct SamplerDescriptor {
     /// Elliptical weighted average instead of the GPU-style probes
     /// (`anisotropy_clamp` then bounds the ellipse's eccentricity).
     pub ewa: bool,
+    /// The weights and ellipse of the elliptical weighted average (with `ewa`).
+    pub ewa_kernel: EwaKernel,
+    /// Feline (McCormack et al. 1999) instead of the GPU-style probes: isotropic probes
+    /// along the ellipse's true major axis, Gaussian-weighted (`anisotropy_clamp` bounds
+    /// the eccentricity and the probes; `ewa` overrides it).
+    pub feline: bool,
 }
 
 impl Default for SamplerDescriptor {
@@ -126,6 +149,8 @@ impl Default for SamplerDescriptor {
             border_color: [0.0, 0.0, 0.0, 0.0],
             lod_formula: LodFormula::Length,
             ewa: false,
+            ewa_kernel: EwaKernel::Pbrt,
+            feline: false,
         }
     }
 }

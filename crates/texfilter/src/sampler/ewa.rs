@@ -2,6 +2,11 @@
 //! pbrt-v4 does it: Gaussian weights over the texture-space ellipse that a round pixel
 //! footprint maps to.
 //!
+//! Two kernels ([`EwaKernel`]): pbrt's, over the ellipse of the derivative vectors (the
+//! pixel as a disc of radius 1), and the reference's own pixel filter
+//! ([`PixelFilter::Gaussian`]), over the footprint's true ellipse (the Jacobian's singular
+//! values, `ellipse.rs`) scaled to the filter's radius.
+//!
 //! Steps: order the axes; clamp the eccentricity to `anisotropy_clamp` by enlarging the
 //! minor axis (blur rather than alias, and bounded work); choose the level from the minor
 //! axis; filter two levels and blend. Within a level the ellipse gets +1 texel of
@@ -18,10 +23,12 @@ use std::sync::LazyLock;
 use glam::{Vec2, Vec4};
 use wide::{f32x8, i32x8, CmpGe, CmpLt};
 
-use super::descriptor::{FilterMode, Footprint, Sample, SamplerDescriptor, NO_SAMPLE};
+use super::descriptor::{EwaKernel, FilterMode, Footprint, Sample, SamplerDescriptor, NO_SAMPLE};
+use super::ellipse::footprint_ellipse;
 use super::format::TexelRead;
 use super::level;
 use super::quad_lanes::lanes;
+use crate::framebuffer::PixelFilter;
 use crate::texture::{Level, Texture};
 
 /// Entries of the weight table over r^2 in [0, 1).
@@ -37,6 +44,41 @@ static WEIGHTS: LazyLock<[f32; WEIGHT_TABLE_SIZE]> = LazyLock::new(|| {
         (-ALPHA * r2).exp() - (-ALPHA).exp()
     })
 });
+
+/// The reference's pixel filter over r^2 in [0, 1) of an ellipse scaled to its radius R:
+/// the weight at R r pixels from the centre, exp(-R^2 r^2 / (2 sigma^2)) - exp(-R^2 /
+/// (2 sigma^2)) (alpha = R^2 / (2 sigma^2) = 4.5), exactly `PixelFilter::weight_1d`.
+static PIXEL_GAUSSIAN_WEIGHTS: LazyLock<[f32; WEIGHT_TABLE_SIZE]> = LazyLock::new(|| {
+    std::array::from_fn(|i| {
+        let r2 = i as f32 / (WEIGHT_TABLE_SIZE - 1) as f32;
+        PixelFilter::Gaussian.weight_1d(PixelFilter::GAUSSIAN_RADIUS * r2.sqrt())
+    })
+});
+
+/// A kernel's weight table and how much its ellipse is scaled from the footprint's
+/// (radius 1 pixel) to the kernel's support.
+#[derive(Clone, Copy)]
+pub(super) struct Kernel {
+    table: &'static [f32; WEIGHT_TABLE_SIZE],
+    scale: f32,
+}
+
+impl Kernel {
+    /// The kernel of `kind`.
+    #[inline(always)]
+    pub(super) fn of(kind: EwaKernel) -> Kernel {
+        match kind {
+            EwaKernel::Pbrt => Kernel {
+                table: &WEIGHTS,
+                scale: 1.0,
+            },
+            EwaKernel::PixelGaussian => Kernel {
+                table: &PIXEL_GAUSSIAN_WEIGHTS,
+                scale: PixelFilter::GAUSSIAN_RADIUS,
+            },
+        }
+    }
+}
 
 /// EWA lookup; magnification (the major axis within one texel) falls back to the sampler's
 /// magnification filter.
@@ -87,27 +129,45 @@ enum Prepared {
 #[inline(always)]
 fn prepare(texture: &Texture, sampler: &SamplerDescriptor, fp: &Footprint) -> Prepared {
     let size = Vec2::new(texture.width() as f32, texture.height() as f32);
-    // Compute the ellipse axes in level-0 texels, major first.
-    let (mut major, mut minor) = (fp.duv_dx * size, fp.duv_dy * size);
-    if major.length_squared() < minor.length_squared() {
-        std::mem::swap(&mut major, &mut minor);
-    }
-    let major_len = major.length();
-    let mut minor_len = minor.length();
-    if major_len.is_nan() || major_len <= 1.0 || major_len.is_infinite() {
-        return Prepared::Magnify;
-    }
-    // Clamp the eccentricity: enlarge the minor axis (a zero minor axis becomes major/max).
     let max_aniso = sampler.anisotropy_clamp.max(1) as f32;
-    if minor_len * max_aniso < major_len {
-        let target = major_len / max_aniso;
-        minor = if minor_len > 0.0 {
-            minor * (target / minor_len)
-        } else {
-            major.perp().normalize() * target
-        };
-        minor_len = target;
-    }
+    let kernel = Kernel::of(sampler.ewa_kernel);
+    let (major, minor, minor_len) = match sampler.ewa_kernel {
+        EwaKernel::Pbrt => {
+            // Compute the ellipse axes in level-0 texels, major first.
+            let (mut major, mut minor) = (fp.duv_dx * size, fp.duv_dy * size);
+            if major.length_squared() < minor.length_squared() {
+                std::mem::swap(&mut major, &mut minor);
+            }
+            let major_len = major.length();
+            let mut minor_len = minor.length();
+            if major_len.is_nan() || major_len <= 1.0 || major_len.is_infinite() {
+                return Prepared::Magnify;
+            }
+            // Clamp the eccentricity: enlarge the minor axis (a zero minor axis becomes
+            // major/max).
+            if minor_len * max_aniso < major_len {
+                let target = major_len / max_aniso;
+                minor = if minor_len > 0.0 {
+                    minor * (target / minor_len)
+                } else {
+                    major.perp().normalize() * target
+                };
+                minor_len = target;
+            }
+            (major, minor, minor_len)
+        }
+        EwaKernel::PixelGaussian => {
+            // The true axes: the Jacobian's singular values and directions.
+            let e = footprint_ellipse(fp.duv_dx * size, fp.duv_dy * size);
+            let major_len = e.sigma_major;
+            if major_len.is_nan() || major_len <= 1.0 || major_len.is_infinite() {
+                return Prepared::Magnify;
+            }
+            // Clamp the eccentricity: enlarge the minor axis.
+            let minor_len = e.sigma_minor.max(major_len / max_aniso);
+            (e.major * major_len, e.minor * minor_len, minor_len)
+        }
+    };
     // Choose the level from the minor axis, then filter two levels and blend.
     let lod = super::lod::bias_and_clamp(minor_len.log2(), sampler).max(0.0);
     let last = texture.level_count() - 1;
@@ -116,7 +176,14 @@ fn prepare(texture: &Texture, sampler: &SamplerDescriptor, fp: &Footprint) -> Pr
     // the core can overlap, rather than one exposed before each level's walk.
     let (major_uv, minor_uv) = (major / size, minor / size);
     let walk = |level: usize| {
-        let w = LevelWalk::new(texture.level(level), sampler, fp.uv, major_uv, minor_uv);
+        let w = LevelWalk::new(
+            texture.level(level),
+            sampler,
+            kernel,
+            fp.uv,
+            major_uv,
+            minor_uv,
+        );
         (level, w)
     };
     let blends = !(delta == 0.0 || hi == lo);
@@ -217,7 +284,8 @@ pub(super) fn ewa_sums<F: TexelRead>(
     major_uv: Vec2,
     minor_uv: Vec2,
 ) -> EwaSums {
-    LevelWalk::new(l, sampler, uv, major_uv, minor_uv).sums(l, f, sampler)
+    let kernel = Kernel::of(EwaKernel::Pbrt);
+    LevelWalk::new(l, sampler, kernel, uv, major_uv, minor_uv).sums(l, f, sampler)
 }
 
 /// [`ewa_sums`] one texel at a time: the readable reference that the eight-lane walk
@@ -235,7 +303,36 @@ pub(super) fn ewa_sums_scalar<F: TexelRead>(
     major_uv: Vec2,
     minor_uv: Vec2,
 ) -> EwaSums {
-    let LevelWalk { st, e, walk } = LevelWalk::new(l, sampler, uv, major_uv, minor_uv);
+    ewa_sums_scalar_with(l, f, sampler, EwaKernel::Pbrt, uv, major_uv, minor_uv)
+}
+
+/// [`ewa_sums`] with `kernel`'s table and scale, eight lanes at a time (for tests).
+#[cfg(test)]
+pub(super) fn ewa_sums_with<F: TexelRead>(
+    l: &Level,
+    f: F,
+    sampler: &SamplerDescriptor,
+    kernel: EwaKernel,
+    uv: Vec2,
+    major_uv: Vec2,
+    minor_uv: Vec2,
+) -> EwaSums {
+    LevelWalk::new(l, sampler, Kernel::of(kernel), uv, major_uv, minor_uv).sums(l, f, sampler)
+}
+
+/// [`ewa_sums_scalar`] with `kernel`'s table and scale (for tests).
+#[cfg(test)]
+pub(super) fn ewa_sums_scalar_with<F: TexelRead>(
+    l: &Level,
+    f: F,
+    sampler: &SamplerDescriptor,
+    kernel: EwaKernel,
+    uv: Vec2,
+    major_uv: Vec2,
+    minor_uv: Vec2,
+) -> EwaSums {
+    let LevelWalk { st, e, walk, table } =
+        LevelWalk::new(l, sampler, Kernel::of(kernel), uv, major_uv, minor_uv);
     let (mut weighted, mut weight_sum, mut texels) = ([Vec4::ZERO; 8], [0.0f32; 8], 0u32);
     let columns = walk.columns as i64;
     let total = walk.rows as i64 * columns;
@@ -250,7 +347,7 @@ pub(super) fn ewa_sums_scalar<F: TexelRead>(
         let r2 = e.a * ss * ss + e.b * tt * ss + e.c * tt * tt;
         if r2 < 1.0 {
             let i = ((r2 * WEIGHT_TABLE_SIZE as f32) as i32).clamp(0, WEIGHT_TABLE_SIZE as i32 - 1);
-            let w = WEIGHTS[i as usize];
+            let w = table[i as usize];
             let texel = level::fetch_raw(l, f, sampler, s as i32, t as i32);
             let lane = (j % 8) as usize;
             weighted[lane] += Vec4::splat(w) * texel;
@@ -272,6 +369,7 @@ struct LevelWalk {
     st: Vec2,
     e: Ellipse,
     walk: Walk,
+    table: &'static [f32; WEIGHT_TABLE_SIZE],
 }
 
 impl LevelWalk {
@@ -280,6 +378,7 @@ impl LevelWalk {
     fn new(
         l: &Level,
         sampler: &SamplerDescriptor,
+        kernel: Kernel,
         uv: Vec2,
         major_uv: Vec2,
         minor_uv: Vec2,
@@ -291,18 +390,24 @@ impl LevelWalk {
         // Bound the work where the level was clamped (the top of the pyramid,
         // lod_max_clamp): after the eccentricity clamp the major axis spans at most
         // 2 * anisotropy_clamp texels at the level chosen from the minor axis; cap the axes
-        // just above that.
+        // just above that. (The axes of the footprint's pixel of radius 1; the kernel's
+        // scale to its own radius comes after.)
         let cap = 2.0 * sampler.anisotropy_clamp.max(1) as f32 + 1.0;
         let longest = axis0.length().max(axis1.length());
         if longest > cap {
             axis0 *= cap / longest;
             axis1 *= cap / longest;
         }
+        if kernel.scale != 1.0 {
+            axis0 *= kernel.scale;
+            axis1 *= kernel.scale;
+        }
         let e = ellipse(axis0, axis1);
         LevelWalk {
             st,
             e,
             walk: Walk::new(&e, st),
+            table: kernel.table,
         }
     }
 
@@ -330,7 +435,7 @@ impl LevelWalk {
     #[inline(always)]
     fn sums<F: TexelRead>(&self, l: &Level, f: F, sampler: &SamplerDescriptor) -> EwaSums {
         let (e, st, walk) = (&self.e, self.st, &self.walk);
-        let table: &[f32; WEIGHT_TABLE_SIZE] = &WEIGHTS;
+        let table = self.table;
         // Power-of-two repeat (the common case) wraps with masks; other modes per texel.
         if super::simd::applies_to_level(l, sampler) {
             let (x_mask, y_mask) = (
@@ -495,4 +600,10 @@ pub(super) fn weights(table: &[f32; WEIGHT_TABLE_SIZE], r2: f32x8, inside: f32x8
 #[cfg(test)]
 pub(super) fn weight_table() -> &'static [f32; WEIGHT_TABLE_SIZE] {
     &WEIGHTS
+}
+
+/// The weight table of `kernel` (for tests).
+#[cfg(test)]
+pub(super) fn kernel_table(kernel: EwaKernel) -> &'static [f32; WEIGHT_TABLE_SIZE] {
+    Kernel::of(kernel).table
 }

@@ -1,6 +1,6 @@
 //! The named filters of the command line (`docs/design.md`) and their sampler states.
 
-use super::descriptor::{FilterMode, MipmapFilter, SamplerDescriptor};
+use super::descriptor::{EwaKernel, FilterMode, MipmapFilter, SamplerDescriptor};
 use crate::{Error, Result};
 
 /// A named filter preset: what `--filter` takes.
@@ -11,6 +11,9 @@ use crate::{Error, Result};
 /// assert_eq!("linear_mipmap_linear".parse::<Filter>().unwrap(), Filter::Trilinear);
 /// assert_eq!("aniso16".parse::<Filter>().unwrap(), Filter::Anisotropic(16));
 /// assert_eq!(Filter::Anisotropic(8).to_string(), "aniso8");
+/// assert_eq!("ewa-gaussian".parse::<Filter>().unwrap(), Filter::EwaGaussian(16));
+/// assert_eq!("feline".parse::<Filter>().unwrap(), Filter::Feline(16));
+/// assert_eq!(Filter::Feline(4).to_string(), "feline4");
 /// assert!("bicubic".parse::<Filter>().is_err());
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -31,11 +34,17 @@ pub enum Filter {
     Anisotropic(u16),
     /// Elliptical weighted average with this eccentricity clamp.
     Ewa(u16),
+    /// Elliptical weighted average with the reference's pixel filter as its kernel
+    /// ([`EwaKernel::PixelGaussian`]), this eccentricity clamp.
+    EwaGaussian(u16),
+    /// Feline: Gaussian-weighted trilinear probes along the true major axis, up to this
+    /// many (and this eccentricity).
+    Feline(u16),
 }
 
 impl Filter {
     /// Every filter of `docs/design.md`, cheapest first.
-    pub const ALL: [Filter; 11] = [
+    pub const ALL: [Filter; 16] = [
         Filter::Nearest,
         Filter::Bilinear,
         Filter::NearestMipNearest,
@@ -47,6 +56,11 @@ impl Filter {
         Filter::Anisotropic(8),
         Filter::Anisotropic(16),
         Filter::Ewa(16),
+        Filter::EwaGaussian(16),
+        Filter::Feline(2),
+        Filter::Feline(4),
+        Filter::Feline(8),
+        Filter::Feline(16),
     ];
 
     /// The sampler state of this preset (repeat addressing, default LOD settings).
@@ -69,14 +83,20 @@ impl Filter {
                 FilterMode::Nearest,
                 MipmapFilter::Linear,
             ),
-            Filter::Trilinear | Filter::Anisotropic(_) | Filter::Ewa(_) => {
-                (FilterMode::Linear, FilterMode::Linear, MipmapFilter::Linear)
-            }
+            Filter::Trilinear
+            | Filter::Anisotropic(_)
+            | Filter::Ewa(_)
+            | Filter::EwaGaussian(_)
+            | Filter::Feline(_) => (FilterMode::Linear, FilterMode::Linear, MipmapFilter::Linear),
         };
         let (anisotropy_clamp, ewa) = match self {
-            Filter::Anisotropic(n) => (n, false),
-            Filter::Ewa(n) => (n, true),
+            Filter::Anisotropic(n) | Filter::Feline(n) => (n, false),
+            Filter::Ewa(n) | Filter::EwaGaussian(n) => (n, true),
             _ => (1, false),
+        };
+        let ewa_kernel = match self {
+            Filter::EwaGaussian(_) => EwaKernel::PixelGaussian,
+            _ => EwaKernel::Pbrt,
         };
         SamplerDescriptor {
             mag_filter: mag,
@@ -84,6 +104,8 @@ impl Filter {
             mipmap_filter: mip,
             anisotropy_clamp,
             ewa,
+            ewa_kernel,
+            feline: matches!(self, Filter::Feline(_)),
             ..SamplerDescriptor::default()
         }
     }
@@ -111,7 +133,20 @@ impl std::str::FromStr for Filter {
             "nearest-mip-linear" | "nearest_mipmap_linear" => Filter::NearestMipLinear,
             "trilinear" | "linear_mipmap_linear" => Filter::Trilinear,
             "ewa" => Filter::Ewa(16),
+            "ewa-gaussian" => Filter::EwaGaussian(16),
+            "feline" => Filter::Feline(16),
             other => {
+                // (Before the `ewa` prefix: "ewa-gaussian8" is not "ewa" + a number.)
+                if let Some(n) = other.strip_prefix("ewa-gaussian") {
+                    if let Ok(n @ 1..=16) = n.parse::<u16>() {
+                        return Ok(Filter::EwaGaussian(n));
+                    }
+                }
+                if let Some(n) = other.strip_prefix("feline") {
+                    if let Ok(n @ 1..=16) = n.parse::<u16>() {
+                        return Ok(Filter::Feline(n));
+                    }
+                }
                 if let Some(n) = other.strip_prefix("aniso") {
                     if let Ok(n @ (2 | 4 | 8 | 16)) = n.parse::<u16>() {
                         return Ok(Filter::Anisotropic(n));
@@ -143,6 +178,9 @@ impl std::fmt::Display for Filter {
             Filter::Anisotropic(n) => write!(f, "aniso{n}"),
             Filter::Ewa(16) => write!(f, "ewa"),
             Filter::Ewa(n) => write!(f, "ewa{n}"),
+            Filter::EwaGaussian(16) => write!(f, "ewa-gaussian"),
+            Filter::EwaGaussian(n) => write!(f, "ewa-gaussian{n}"),
+            Filter::Feline(n) => write!(f, "feline{n}"),
         }
     }
 }

@@ -12,6 +12,7 @@
 //! | `Isotropic`   | rho = the longer derivative; lambda = log2 rho           | `isotropic.rs`   |
 //! | `Anisotropic` | Pmax, Pmin; lambda = log2 max(Pmin, Pmax / clamp)        | `anisotropic.rs` |
 //! | `Ewa`         | the ellipse's axes; lambda = log2 of the (clamped) minor | `ewa.rs`         |
+//! | `Feline`      | the Jacobian's singular values; lambda = log2 of the (clamped) minor | `feline.rs` |
 //!
 //! lambda is then biased and clamped by the sampler (`lod.rs`), and the levels filtered
 //! with nearest or bilinear lookups (`level.rs`), four or eight at a time where the texture
@@ -28,7 +29,9 @@
 
 mod anisotropic;
 mod descriptor;
+mod ellipse;
 mod ewa;
+mod feline;
 mod filter_name;
 mod format;
 mod isotropic;
@@ -45,8 +48,11 @@ use format::{with_format, TexelRead};
 pub use anisotropic::{anisotropic_probe_count, anisotropic_probes, AnisotropicProbes};
 use descriptor::NO_SAMPLE;
 pub use descriptor::{
-    AddressMode, FilterMode, Footprint, LodFormula, MipmapFilter, Sample, SamplerDescriptor,
+    AddressMode, EwaKernel, FilterMode, Footprint, LodFormula, MipmapFilter, Sample,
+    SamplerDescriptor,
 };
+pub use ellipse::{footprint_ellipse, FootprintEllipse};
+pub use feline::{feline_probes, FelineProbes};
 pub use filter_name::Filter;
 pub use level::{fetch, wrap_coordinate};
 pub use lod::{level_of_detail, log2, nearest_level, scale_factors};
@@ -82,10 +88,16 @@ pub enum Method {
         /// The sampler's `anisotropy_clamp`.
         max: u16,
     },
+    /// Feline (the sampler's `feline`): Gaussian-weighted isotropic probes along the
+    /// footprint ellipse's true major axis, its eccentricity and the probes clamped to `max`.
+    Feline {
+        /// The sampler's `anisotropy_clamp`.
+        max: u16,
+    },
 }
 
 impl SamplerDescriptor {
-    /// The filter this state selects. `ewa` overrides the other fields; then a sampler with
+    /// The filter this state selects. `ewa` overrides the other fields, then `feline`; then a sampler with
     /// no level choice to make (no mipmaps, the same filter both ways) skips the level of
     /// detail; then anisotropy applies to mipmapped samplers; the rest are isotropic.
     ///
@@ -95,11 +107,16 @@ impl SamplerDescriptor {
     /// assert_eq!(Filter::Trilinear.sampler().method(), Method::Isotropic { formula: LodFormula::Length });
     /// assert_eq!(Filter::Anisotropic(8).sampler().method(), Method::Anisotropic { max: 8 });
     /// assert_eq!(Filter::Ewa(16).sampler().method(), Method::Ewa { max: 16 });
+    /// assert_eq!(Filter::Feline(8).sampler().method(), Method::Feline { max: 8 });
     /// ```
     #[inline]
     pub fn method(&self) -> Method {
         if self.ewa {
             Method::Ewa {
+                max: self.anisotropy_clamp,
+            }
+        } else if self.feline {
+            Method::Feline {
                 max: self.anisotropy_clamp,
             }
         } else if self.mipmap_filter == MipmapFilter::None && self.mag_filter == self.min_filter {
@@ -182,6 +199,7 @@ fn sample_raw<F: TexelRead>(
             anisotropic::sample_anisotropic(texture, f, sampler, footprint)
         }
         Method::Ewa { .. } => ewa::sample_ewa(texture, f, sampler, footprint),
+        Method::Feline { .. } => feline::sample_feline(texture, f, sampler, footprint),
     }
 }
 
@@ -226,6 +244,8 @@ fn sample_quad_raw<F: TexelRead>(
             anisotropic::sample_quad_anisotropic(texture, f, sampler, footprints, mask)
         }
         Method::Ewa { .. } => ewa::sample_quad_ewa(texture, f, sampler, footprints, mask),
+        // No quad path: the probes' weights differ lane by lane.
+        Method::Feline { .. } => each_lane(&|fp| feline::sample_feline(texture, f, sampler, fp)),
     }
 }
 

@@ -13,6 +13,7 @@ use crate::texture::{DownsampleFilter, Level, Texture};
 
 mod anisotropic;
 mod ewa;
+mod feline;
 mod isotropic;
 mod properties;
 mod quad;

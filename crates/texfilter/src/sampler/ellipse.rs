@@ -1,0 +1,114 @@
+//! The footprint ellipse of a round pixel: the image of the unit circle under the footprint
+//! Jacobian J = [duv_dx duv_dy] (in texels per pixel). Its semi-axes are J's singular values
+//! sigma_major >= sigma_minor along the left singular vectors, the eigenvectors of
+//! J J^T = [[A, B], [B, C]]. A leaf module: it imports nothing else of `sampler`.
+//!
+//! Unlike the derivative vectors (conjugate semi-diameters of the same ellipse, and its
+//! axes only when they are perpendicular), the singular values are the ellipse's true
+//! axes whatever the camera's roll: the shorter derivative overestimates the minor axis of
+//! a sheared footprint, which then blurs.
+
+use glam::Vec2;
+
+/// The axes of the footprint ellipse, in the units of the Jacobian it came from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FootprintEllipse {
+    /// The larger singular value: the semi-major axis's length.
+    pub sigma_major: f32,
+    /// The smaller singular value (0 for a degenerate J): the semi-minor axis's length.
+    pub sigma_minor: f32,
+    /// Unit direction of the major axis.
+    pub major: Vec2,
+    /// Unit direction of the minor axis, `major.perp()`.
+    pub minor: Vec2,
+}
+
+impl FootprintEllipse {
+    /// What a Jacobian with a NaN or infinite entry gives: NaN axes along the coordinate
+    /// axes (the filters then magnify, as for a NaN level of detail).
+    pub const NON_FINITE: FootprintEllipse = FootprintEllipse {
+        sigma_major: f32::NAN,
+        sigma_minor: f32::NAN,
+        major: Vec2::X,
+        minor: Vec2::Y,
+    };
+
+    /// The semi-major axis as a vector.
+    pub fn major_axis(&self) -> Vec2 {
+        self.major * self.sigma_major
+    }
+
+    /// The semi-minor axis as a vector.
+    pub fn minor_axis(&self) -> Vec2 {
+        self.minor * self.sigma_minor
+    }
+}
+
+/// The ellipse that the unit circle of screen space maps to under J = [`dx` `dy`] (columns:
+/// the footprint's derivatives, in texels): J's singular values and left singular vectors.
+///
+/// Closed form, stable where it matters: J is first scaled by its largest entry (no
+/// overflow or underflow in the squares); sigma_major^2 = (A + C)/2 + hypot((A - C)/2, B);
+/// sigma_minor = |det J| / sigma_major (not the difference of the two nearly equal terms,
+/// which cancels for a degenerate J); the major direction from the eigenvector row
+/// without cancellation. A nearly isotropic J gives nearly equal values and some
+/// orthonormal pair; an isotropic one gives the coordinate axes; a zero J zero values.
+///
+/// ```
+/// use glam::Vec2;
+/// use texfilter::sampler::footprint_ellipse;
+/// let e = footprint_ellipse(Vec2::new(3.0, 0.0), Vec2::new(0.0, -1.0));
+/// assert!((e.sigma_major - 3.0).abs() < 1e-6 && (e.sigma_minor - 1.0).abs() < 1e-6);
+/// assert_eq!(e.major.abs(), Vec2::X);
+/// // A sheared J: the derivatives are 1 and 1.41 long, the true minor axis 0.62.
+/// let e = footprint_ellipse(Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0));
+/// assert!((e.sigma_minor - 0.618034).abs() < 1e-5 && (e.sigma_major - 1.618034).abs() < 1e-5);
+/// ```
+pub fn footprint_ellipse(dx: Vec2, dy: Vec2) -> FootprintEllipse {
+    if !(dx.is_finite() && dy.is_finite()) {
+        return FootprintEllipse::NON_FINITE;
+    }
+    let scale = dx.abs().max(dy.abs()).max_element();
+    if scale == 0.0 {
+        return FootprintEllipse {
+            sigma_major: 0.0,
+            sigma_minor: 0.0,
+            major: Vec2::X,
+            minor: Vec2::Y,
+        };
+    }
+    let (x, y) = (dx / scale, dy / scale);
+    // J J^T = dx dx^T + dy dy^T.
+    let a = x.x * x.x + y.x * y.x;
+    let b = x.x * x.y + y.x * y.y;
+    let c = x.y * x.y + y.y * y.y;
+    let half_diff = 0.5 * (a - c);
+    let d = half_diff.hypot(b);
+    let lambda_major = 0.5 * (a + c) + d;
+    let sigma_major = lambda_major.sqrt();
+    let det = (x.x * y.y - x.y * y.x).abs();
+    let sigma_minor = if sigma_major > 0.0 {
+        (det / sigma_major).min(sigma_major)
+    } else {
+        0.0
+    };
+    // (J J^T - lambda I) v = 0: v = (lambda - C, B) = (half_diff + d, B), or
+    // (B, lambda - A) = (B, d - half_diff); take the one whose first sum has no cancellation.
+    let v = if half_diff >= 0.0 {
+        Vec2::new(half_diff + d, b)
+    } else {
+        Vec2::new(b, d - half_diff)
+    };
+    let len = v.length();
+    let major = if len > 0.0 && len.is_finite() {
+        v / len
+    } else {
+        Vec2::X
+    };
+    FootprintEllipse {
+        sigma_major: sigma_major * scale,
+        sigma_minor: sigma_minor * scale,
+        major,
+        minor: major.perp(),
+    }
+}

@@ -1,0 +1,172 @@
+//! Feline, "Fast Elliptical Lines for Anisotropic Texture Mapping" (McCormack, Perry, Farkas
+//! and Jouppi 1999), the lecture's "line of blobs": the pixel is a Gaussian disc, which maps
+//! to an ellipse in texture space; a line of isotropic probes along the ellipse's major
+//! axis, each filtering the minor axis, approximates it.
+//!
+//! - The ellipse: the footprint Jacobian's singular values sigma_major >= sigma_minor and
+//!   left singular vectors (`ellipse.rs`), its true axes whatever the camera's roll.
+//! - The eccentricity is clamped to `anisotropy_clamp` (at most 16) by enlarging the minor
+//!   axis: m = max(sigma_minor, sigma_major / clamp); M = sigma_major.
+//! - Each probe is an isotropic (trilinear) lookup at lambda = log2(m) + bias, clamped as
+//!   every filter's: a trilinear lookup's kernel has a standard deviation of about m / 2
+//!   texels, the pixel's sigma (1/2 pixel) across the minor axis.
+//! - n = min(clamp, ceil(2 M / m - 1)) probes, evenly spaced on the segment of the major
+//!   axis where a disc of radius m fits in the ellipse, |d| <= M - m: probe spacing
+//!   2 (M - m) / (n - 1), at most m (overlapping probes, the paper's choice) while the
+//!   clamp allows, wider beyond (up to 2 m at the clamp). One probe where M = m.
+//! - Probe i at distance d_i from the centre weighs exp(-d_i^2 / (2 s^2)), s = sigma M
+//!   texels with sigma the reference pixel filter's (`PixelFilter::GAUSSIAN_SIGMA`): the
+//!   pixel's Gaussian along the major axis. The weights are normalized.
+//!
+//! Lane by lane in a quad (the probes' count and weights differ lane by lane).
+
+use glam::{Vec2, Vec4};
+
+use super::descriptor::{Footprint, Sample, SamplerDescriptor};
+use super::ellipse::footprint_ellipse;
+use super::format::TexelRead;
+use super::isotropic::LevelChoice;
+use super::lod;
+use crate::framebuffer::PixelFilter;
+use crate::texture::Texture;
+
+/// Most probes of a lookup (`anisotropy_clamp` is at most 16).
+const MAX_PROBES: usize = 16;
+
+/// Feline lookup: the Gaussian-weighted isotropic lookups at the probes of
+/// [`feline_probes`], all in the levels that lambda chooses.
+pub(super) fn sample_feline<F: TexelRead>(
+    texture: &Texture,
+    f: F,
+    sampler: &SamplerDescriptor,
+    footprint: &Footprint,
+) -> Sample {
+    let probes = feline_probes(texture, sampler, footprint);
+    let levels = LevelChoice::new(texture, sampler, probes.lambda);
+    if probes.count == 1 {
+        // Exactly the isotropic lookup at lambda.
+        return levels.sample(texture, f, sampler, probes.position(0));
+    }
+    let mut color = Vec4::ZERO;
+    let mut texels = 0;
+    for i in 0..probes.count {
+        let s = levels.sample(texture, f, sampler, probes.position(i));
+        color += s.color * probes.weights[i];
+        texels += s.texels;
+    }
+    Sample {
+        color,
+        texels,
+        lod: levels.lod,
+    }
+}
+
+/// Where a Feline lookup looks, with which weights, at which level of detail.
+#[derive(Clone, Copy, Debug)]
+pub struct FelineProbes {
+    center: Vec2,
+    /// The major axis's unit direction in uv per texel (the direction divided by the
+    /// texture's size), so that probe i lies at `center + direction * offsets[i]`.
+    direction: Vec2,
+    count: usize,
+    /// Distance of each probe from the centre along the major axis, in level-0 texels.
+    offsets: [f32; MAX_PROBES],
+    /// Normalized weights.
+    weights: [f32; MAX_PROBES],
+    /// The ellipse's semi-major axis M in level-0 texels.
+    pub sigma_major: f32,
+    /// The ellipse's semi-minor axis m in level-0 texels, after the eccentricity clamp.
+    pub sigma_minor: f32,
+    /// lambda = log2(m), biased and clamped.
+    pub lambda: f32,
+}
+
+impl FelineProbes {
+    /// How many probes there are.
+    pub fn count(&self) -> usize {
+        self.count
+    }
+
+    /// Probe `i`'s position in uv.
+    #[inline(always)]
+    pub fn position(&self, i: usize) -> Vec2 {
+        self.center + self.direction * self.offsets[i]
+    }
+
+    /// Probe `i`'s distance from the centre along the major axis, in level-0 texels.
+    pub fn offset(&self, i: usize) -> f32 {
+        self.offsets[i]
+    }
+
+    /// Probe `i`'s normalized weight.
+    pub fn weight(&self, i: usize) -> f32 {
+        self.weights[i]
+    }
+}
+
+/// The probes of a Feline lookup (the module's page gives the formulas).
+///
+/// ```
+/// use glam::Vec2;
+/// use texfilter::sampler::{feline_probes, Filter, Footprint};
+/// use texfilter::texture::Texture;
+/// let tex = Texture::checker_default(); // 512 x 512
+/// // 8 by 2 texels: M / m = 4, 2 * 4 - 1 = 7 probes 2 texels apart at level 1.
+/// let fp = Footprint { uv: Vec2::splat(0.5), duv_dx: Vec2::new(8.0 / 512.0, 0.0), duv_dy: Vec2::new(0.0, 2.0 / 512.0) };
+/// let p = feline_probes(&tex, &Filter::Feline(16).sampler(), &fp);
+/// assert_eq!(p.count(), 7);
+/// assert!((p.lambda - 1.0).abs() < 1e-6);
+/// assert!((p.offset(1) - p.offset(0) - 2.0).abs() < 1e-5);
+/// let total: f32 = (0..7).map(|i| p.weight(i)).sum();
+/// assert!((total - 1.0).abs() < 1e-6);
+/// ```
+pub fn feline_probes(
+    texture: &Texture,
+    sampler: &SamplerDescriptor,
+    footprint: &Footprint,
+) -> FelineProbes {
+    let size = Vec2::new(texture.width() as f32, texture.height() as f32);
+    let e = footprint_ellipse(footprint.duv_dx * size, footprint.duv_dy * size);
+    let max = sampler.anisotropy_clamp.clamp(1, MAX_PROBES as u16);
+    let big = e.sigma_major;
+    // Clamp the eccentricity (NaN stays NaN: f32::max of two NaNs).
+    let small = e.sigma_minor.max(big / max as f32);
+    let mut probes = FelineProbes {
+        center: footprint.uv,
+        direction: e.major / size,
+        count: 1,
+        offsets: [0.0; MAX_PROBES],
+        weights: [0.0; MAX_PROBES],
+        sigma_major: big,
+        sigma_minor: small,
+        lambda: lod::level_of_detail(small, sampler),
+    };
+    probes.weights[0] = 1.0;
+    if !(big.is_finite() && small > 0.0 && big > small) {
+        // Isotropic, degenerate or not finite: one probe at the centre.
+        return probes;
+    }
+    let ratio = big / small;
+    let n = (2.0 * ratio - 1.0).ceil().clamp(1.0, max as f32) as usize;
+    if n == 1 {
+        return probes;
+    }
+    // Probe i at d_i = h (2i - (n - 1)) / (n - 1), h = M - m; in units of the Gaussian's
+    // s = sigma M: d_i / s = (2i - (n - 1)) / (n - 1) * (1 - m / M) / sigma (no squares of
+    // huge axes).
+    let sigma = PixelFilter::GAUSSIAN_SIGMA;
+    let s = sigma * big;
+    let h_over_s = (1.0 - small / big) / sigma;
+    let mut sum = 0.0;
+    for i in 0..n {
+        let t = (2.0 * i as f32 - (n - 1) as f32) / (n - 1) as f32 * h_over_s;
+        probes.offsets[i] = t * s;
+        probes.weights[i] = (-0.5 * t * t).exp();
+        sum += probes.weights[i];
+    }
+    for w in &mut probes.weights[..n] {
+        *w /= sum;
+    }
+    probes.count = n;
+    probes
+}
