@@ -161,6 +161,13 @@ fn wild_footprints_never_panic_and_stay_bounded() {
                 let cap = 2.0 * n as f32 + 1.0;
                 (1.2 * std::f32::consts::PI * (cap * cap + 1.0)) as u32
             }
+            // The same, the capped axes then scaled to the pixel filter's radius 1.5.
+            Filter::EwaGaussian(n) => {
+                let cap = 1.5 * (2.0 * n as f32 + 1.0);
+                (1.2 * std::f32::consts::PI * (cap * cap + 1.0)) as u32
+            }
+            // At most `anisotropy_clamp` trilinear probes.
+            Filter::Feline(n) => 8 * n as u32,
             _ => 8,
         };
         for mode in [

@@ -37,9 +37,11 @@ fn quad_lookups_equal_single_lookups_bit_for_bit() {
         Filter::Trilinear,
         Filter::Anisotropic(4),
         Filter::Ewa(8),
+        Filter::EwaGaussian(8),
+        Filter::Feline(4),
     ];
     // [magnified, minified] lanes compared, per filter.
-    let mut seen = [[false; 2]; 8];
+    let mut seen = [[false; 2]; 10];
     for tex in &textures {
         for (i, filter) in filters.into_iter().enumerate() {
             for mode in [
