@@ -5,18 +5,27 @@
 //!
 //! - The ellipse: the footprint Jacobian's singular values sigma_major >= sigma_minor and
 //!   left singular vectors (`ellipse.rs`), its true axes whatever the camera's roll.
-//! - The eccentricity is clamped to `anisotropy_clamp` (at most 16) by enlarging the minor
-//!   axis: m = max(sigma_minor, sigma_major / clamp); M = sigma_major.
+//! - The eccentricity is clamped by enlarging the minor axis, so that `anisotropy_clamp`
+//!   (N, at most 16) probes spaced by at most m cover the line below:
+//!   m = max(sigma_minor, 2 sigma_major / (N + 1)) (M / m at most (N + 1) / 2, within the
+//!   clamp N); M = sigma_major. (Clamping M / m to N instead leaves probes up to 2 m apart
+//!   at the clamp, a comb; measured, 256x256 against the 512 spp Gaussian reference, PSNR
+//!   over covered pixels: grazing plane 25.48 -> 25.51 dB, rotated plane 25.21 -> 25.25.)
 //! - Each probe is an isotropic (trilinear) lookup at lambda = log2(m) + bias, clamped as
 //!   every filter's: a trilinear lookup's kernel has a standard deviation of about m / 2
 //!   texels, the pixel's sigma (1/2 pixel) across the minor axis.
-//! - n = min(clamp, ceil(2 M / m - 1)) probes, evenly spaced on the segment of the major
+//! - n = ceil(2 M / m - 1) probes (at most N), evenly spaced on the segment of the major
 //!   axis where a disc of radius m fits in the ellipse, |d| <= M - m: probe spacing
-//!   2 (M - m) / (n - 1), at most m (overlapping probes, the paper's choice) while the
-//!   clamp allows, wider beyond (up to 2 m at the clamp). One probe where M = m.
+//!   2 (M - m) / (n - 1), at most m (overlapping probes, the paper's choice). One probe
+//!   where M = m.
 //! - Probe i at distance d_i from the centre weighs exp(-d_i^2 / (2 s^2)), s = sigma M
 //!   texels with sigma the reference pixel filter's (`PixelFilter::GAUSSIAN_SIGMA`): the
 //!   pixel's Gaussian along the major axis. The weights are normalized.
+//!
+//! Measured (same setting): the trilinear probes are sharper across the minor axis than the
+//! pixel and alias on the checker planes; `lod_bias` +1 lifts feline16 from 25.5 to 36.1 dB
+//! on the grazing plane (+0.5: 32.1, +1.5: 26.5) and from 25.3 to 35.3 dB on the rotated
+//! plane. The default bias stays 0 (the lead chooses defaults).
 //!
 //! Lane by lane in a quad (the probes' count and weights differ lane by lane).
 
@@ -129,8 +138,8 @@ pub fn feline_probes(
     let e = footprint_ellipse(footprint.duv_dx * size, footprint.duv_dy * size);
     let max = sampler.anisotropy_clamp.clamp(1, MAX_PROBES as u16);
     let big = e.sigma_major;
-    // Clamp the eccentricity (NaN stays NaN: f32::max of two NaNs).
-    let small = e.sigma_minor.max(big / max as f32);
+    // Clamp the eccentricity to (N + 1) / 2 (NaN stays NaN: f32::max of two NaNs).
+    let small = e.sigma_minor.max(2.0 * big / (max as f32 + 1.0));
     let mut probes = FelineProbes {
         center: footprint.uv,
         direction: e.major / size,

@@ -304,14 +304,16 @@ fn ewa_gaussian_chooses_its_level_from_the_true_minor_axis() {
     assert!((lod(Filter::Ewa(16)) - 3.0).abs() < 1e-5);
     assert!((lod(Filter::EwaGaussian(16)) - expect).abs() < 1e-4);
     assert!((lod(Filter::Feline(16)) - expect).abs() < 1e-4);
-    // The eccentricity clamp enlarges the minor axis first: 64 x 1 texels at clamp 4.
+    // The eccentricity clamp enlarges the minor axis first: 64 x 1 texels at clamp 4 (for
+    // Feline 2 M / (N + 1) = 25.6 texels, so that 4 probes cover the line).
     let thin = Footprint {
         uv: Vec2::splat(0.3),
         duv_dx: Vec2::new(64.0, 0.0) / n,
         duv_dy: Vec2::new(0.0, 1.0) / n,
     };
     assert!((sample(&tex, &Filter::EwaGaussian(4).sampler(), &thin).lod - 4.0).abs() < 1e-5);
-    assert!((sample(&tex, &Filter::Feline(4).sampler(), &thin).lod - 4.0).abs() < 1e-5);
+    let feline = sample(&tex, &Filter::Feline(4).sampler(), &thin).lod;
+    assert!((feline - 25.6f32.log2()).abs() < 1e-5, "{feline}");
 }
 
 #[test]
@@ -319,7 +321,7 @@ fn feline_probes_lie_inside_the_scaled_ellipse() {
     // Every probe lies on the true major axis within the ellipse scaled to the pixel
     // filter's radius (in fact within M - m of the centre); the weights are positive,
     // normalized, symmetric and largest at the centre; at most `anisotropy_clamp` probes,
-    // spaced by at most the minor axis while the clamp allows ceil(2 M / m - 1) of them.
+    // ceil(2 M / m - 1) of them spaced by at most the minor axis (the clamp allows them).
     let tex = Texture::checker_default_in(ColorSpace::Linear);
     let size = Vec2::splat(512.0);
     let radius = PixelFilter::GAUSSIAN_RADIUS;
@@ -341,7 +343,10 @@ fn feline_probes_lie_inside_the_scaled_ellipse() {
                 continue;
             }
             let (big, small) = (p.sigma_major, p.sigma_minor);
-            assert!(small * max as f32 >= big * (1.0 - 1e-6), "{fp:?}: clamp");
+            assert!(
+                small * (max as f32 + 1.0) >= 2.0 * big * (1.0 - 1e-6),
+                "{fp:?}: clamp"
+            );
             for i in 0..n {
                 let d = (p.position(i) - fp.uv) * size;
                 let (a, b) = (d.dot(e.major), d.dot(e.minor));
@@ -355,7 +360,7 @@ fn feline_probes_lie_inside_the_scaled_ellipse() {
                     "{fp:?}: weights"
                 );
             }
-            if n > 1 && ((2.0 * big / small - 1.0).ceil() as usize) <= max as usize {
+            if n > 1 {
                 let spacing = p.offset(1) - p.offset(0);
                 let fewest = (n - 2) as f32 / (n - 1) as f32;
                 assert!(
