@@ -138,7 +138,7 @@ fn a_random_grid_mesh_covers_every_interior_pixel_exactly_once() {
     let mut tris = Vec::new();
     for j in 0..n {
         for i in 0..n {
-            let v = |a: u32, b: u32| (b * (n + 1) + a) as u32;
+            let v = |a: u32, b: u32| b * (n + 1) + a;
             let (a, b, c, d) = (v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1));
             // Random diagonal and random winding: both orientations must work.
             let (t1, t2) = if rng.next() < 0.5 {
