@@ -239,7 +239,8 @@ fn new_kernels_have_the_pixel_filters_standard_deviation() {
     // The pixel filter's per-axis standard deviation (the truncated, shifted, separable
     // Gaussian: 0.479 pixel, integrated by `PixelFilter::std_1d`), against each kernel's,
     // measured from a texture of moments in pixels along each axis of axis-aligned
-    // footprints 3 to 64 texels per pixel, ratios 1 to 16, at three sub-texel positions.
+    // footprints 3 to 64 texels per pixel, ratios 1 to 16 (to 8 for Feline, whose clamp is
+    // 8.5), at three sub-texel positions.
     //
     // Along the major axis, within 15 % (measured: ewa-gaussian 0.98 to 1.10 of the pixel's,
     // feline16 0.90 to 0.98; pbrt's `ewa` 0.77 to 0.90). Across the minor axis (and both
@@ -263,6 +264,10 @@ fn new_kernels_have_the_pixel_filters_standard_deviation() {
             (20.0, 10.0),
             (13.0, 5.0),
         ] {
+            if f == Filter::Feline(16) && major / minor > 8.5 {
+                // Beyond Feline's eccentricity clamp (N + 1) / 2: blurred across on purpose.
+                continue;
+            }
             for swap in [false, true] {
                 for offset in [Vec2::ZERO, Vec2::new(0.3, 0.6), Vec2::new(-0.45, 0.2)] {
                     let std = kernel_std(&tex, f, major, minor, swap, offset);
