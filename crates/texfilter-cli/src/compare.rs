@@ -21,7 +21,8 @@ pub struct CompareArgs {
     #[command(flatten)]
     pub sampling: SamplingArgs,
     /// Comma-separated filters [default: all: nearest, bilinear, nearest-mip-nearest,
-    /// bilinear-mip-nearest, nearest-mip-linear, trilinear, aniso2/4/8/16, ewa].
+    /// bilinear-mip-nearest, nearest-mip-linear, trilinear, aniso2/4/8/16, ewa, ewa-gaussian,
+    /// feline2/4/8/16].
     #[arg(long)]
     pub filters: Option<String>,
     /// Samples per pixel of the reference.

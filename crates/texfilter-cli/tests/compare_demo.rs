@@ -209,7 +209,8 @@ fn demo_writes_the_lecture_figures() {
         serde_json::from_str(&std::fs::read_to_string(out.0.join("metrics.json")).unwrap())
             .unwrap();
     assert_eq!(json["scene"], "grazing-plane");
-    assert_eq!(json["filters"].as_array().unwrap().len(), 11);
+    // Every filter of `Filter::ALL`.
+    assert_eq!(json["filters"].as_array().unwrap().len(), 16);
 }
 
 #[test]

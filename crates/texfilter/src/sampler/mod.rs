@@ -6,22 +6,22 @@
 //! filter's scale factors, they give the level of detail lambda, and lambda the levels it
 //! reads. Each filter measures the footprint its own way, so those steps are in its file:
 //!
-//! | [`Method`]    | scale factors -> lambda                                  | file             |
-//! |---------------|----------------------------------------------------------|------------------|
-//! | `Level0`      | none: level 0 whatever the footprint                     | `isotropic.rs`   |
-//! | `Isotropic`   | rho = the longer derivative; lambda = log2 rho           | `isotropic.rs`   |
-//! | `Anisotropic` | Pmax, Pmin; lambda = log2 max(Pmin, Pmax / clamp)        | `anisotropic.rs` |
-//! | `Ewa`         | the ellipse's axes; lambda = log2 of the (clamped) minor | `ewa.rs`         |
-//! | `Feline`      | the Jacobian's singular values; lambda = log2 of the (clamped) minor | `feline.rs` |
+//! | [`Method`]    | scale factors -> lambda                                     | file             |
+//! |---------------|-------------------------------------------------------------|------------------|
+//! | `Level0`      | none: level 0 whatever the footprint                        | `isotropic.rs`   |
+//! | `Isotropic`   | rho = the longer derivative; lambda = log2 rho              | `isotropic.rs`   |
+//! | `Anisotropic` | Pmax, Pmin; lambda = log2 max(Pmin, Pmax / clamp)           | `anisotropic.rs` |
+//! | `Ewa`         | the ellipse's axes; lambda = log2 of the (clamped) minor    | `ewa.rs`         |
+//! | `Feline`      | J's singular values; lambda = log2 of the (clamped) minor   | `feline.rs`      |
 //!
 //! lambda is then biased and clamped by the sampler (`lod.rs`), and the levels filtered
 //! with nearest or bilinear lookups (`level.rs`), four or eight at a time where the texture
 //! allows (`simd.rs`).
 //!
 //! Modules import downwards only: this page imports the filter families (`isotropic`,
-//! `anisotropic`, `ewa`; `anisotropic` also uses `isotropic`'s level choice), and they
-//! import the leaves (`descriptor`: the types; `lod`, `level`, `simd`, `format`,
-//! `quad_lanes`), never this page. The types are re-exported here.
+//! `anisotropic`, `ewa`, `feline`; `anisotropic` and `feline` also use `isotropic`'s level
+//! choice), and they import the leaves (`descriptor`: the types; `ellipse`, `lod`, `level`,
+//! `simd`, `format`, `quad_lanes`), never this page. The types are re-exported here.
 //!
 //! Conventions (`docs/design.md`): uv in `[0, 1]` maps to the image, (0,0) at the top-left
 //! texel's corner; the LOD rules follow the Vulkan "Texel Filtering" section; anisotropic
