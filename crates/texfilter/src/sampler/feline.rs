@@ -24,8 +24,9 @@
 //!
 //! Measured (same setting): the trilinear probes are sharper across the minor axis than the
 //! pixel and alias on the checker planes; `lod_bias` +1 lifts feline16 from 25.5 to 36.1 dB
-//! on the grazing plane (+0.5: 32.1, +1.5: 26.5) and from 25.3 to 35.3 dB on the rotated
-//! plane. The default bias stays 0 (the lead chooses defaults).
+//! on the grazing plane (+0.5: 32.1, +1.5: 26.5), from 25.3 to 35.3 dB on the rotated
+//! plane and from 26.8 to 37.0 dB in the tunnel (128x128, 256 spp). The default bias stays
+//! 0 (the lead chooses defaults).
 //!
 //! Lane by lane in a quad (the probes' count and weights differ lane by lane).
 
