@@ -8,7 +8,7 @@ use std::path::Path;
 use glam::Vec4;
 
 use crate::color::{linear_to_rgba8, ColorSpace};
-pub use crate::resolve::PixelFilter;
+pub use crate::pixel_filter::PixelFilter;
 use crate::{Error, Result};
 
 /// Largest framebuffer side accepted.

@@ -22,6 +22,7 @@ pub mod mesh;
 #[cfg(feature = "metrics")]
 pub mod metrics;
 pub mod pipeline;
+pub mod pixel_filter;
 pub mod program;
 pub mod raster;
 #[cfg(feature = "metrics")]

@@ -12,94 +12,11 @@ use glam::Vec4;
 use crate::raster::quads::PassBuffer;
 use crate::raster::ONE;
 use crate::tiling::TileRect;
-use crate::{Error, Result};
+
+pub use crate::pixel_filter::PixelFilter;
 
 /// Largest pixel-filter margin (pixels on each side whose samples reach a pixel).
 const MAX_MARGIN: usize = 2;
-
-/// How samples are weighted into pixels at resolve time.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-#[cfg_attr(
-    feature = "serde",
-    derive(serde::Serialize, serde::Deserialize),
-    serde(rename_all = "kebab-case")
-)]
-pub enum PixelFilter {
-    /// Every sample inside the pixel square counts equally (the lecture's supersampling).
-    #[default]
-    Box,
-    /// Separable tent of radius 1 pixel.
-    Tent,
-    /// Separable Gaussian, standard deviation 0.5 pixel, radius 1.5, shifted to reach zero
-    /// at the radius (pbrt-v4's default).
-    Gaussian,
-}
-
-impl std::str::FromStr for PixelFilter {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "box" => Ok(PixelFilter::Box),
-            "tent" | "triangle" => Ok(PixelFilter::Tent),
-            "gaussian" => Ok(PixelFilter::Gaussian),
-            other => Err(Error::invalid(format!(
-                "unknown pixel filter '{other}' (expected box, tent or gaussian)"
-            ))),
-        }
-    }
-}
-
-impl std::fmt::Display for PixelFilter {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            PixelFilter::Box => "box",
-            PixelFilter::Tent => "tent",
-            PixelFilter::Gaussian => "gaussian",
-        })
-    }
-}
-
-impl PixelFilter {
-    /// Support radius in pixels.
-    pub fn radius(self) -> f32 {
-        match self {
-            PixelFilter::Box => 0.5,
-            PixelFilter::Tent => 1.0,
-            PixelFilter::Gaussian => 1.5,
-        }
-    }
-
-    /// How many neighbouring pixels on each side can hold samples inside the support.
-    pub fn margin(self) -> i32 {
-        (self.radius() - 0.5).ceil() as i32
-    }
-
-    /// The 1D weight at distance `d` pixels from the pixel centre (separable filters).
-    ///
-    /// ```
-    /// use texfilter::framebuffer::PixelFilter;
-    /// assert_eq!(PixelFilter::Tent.weight_1d(0.5), 0.5);
-    /// assert_eq!(PixelFilter::Gaussian.weight_1d(1.5), 0.0);
-    /// assert!(PixelFilter::Gaussian.weight_1d(0.0) > PixelFilter::Gaussian.weight_1d(0.5));
-    /// ```
-    pub fn weight_1d(self, d: f32) -> f32 {
-        let d = d.abs();
-        match self {
-            PixelFilter::Box => {
-                if d <= 0.5 {
-                    1.0
-                } else {
-                    0.0
-                }
-            }
-            PixelFilter::Tent => (1.0 - d).max(0.0),
-            PixelFilter::Gaussian => {
-                let g = |x: f32| (-x * x / (2.0 * 0.25)).exp();
-                (g(d) - g(1.5)).max(0.0)
-            }
-        }
-    }
-}
 
 /// The pixel filter's 1D weight tabulated by signed distance in fixed-point units, made once
 /// per frame (positions are integers in those units, so the table is exact).
