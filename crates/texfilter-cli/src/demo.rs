@@ -43,12 +43,14 @@ pub struct DemoArgs {
 }
 
 /// The filters measured in motion: the lecture's steps from aliasing to EWA.
-const SHIMMER_FILTERS: [Filter; 5] = [
+const SHIMMER_FILTERS: [Filter; 7] = [
     Filter::Nearest,
     Filter::BilinearMipNearest,
     Filter::Trilinear,
     Filter::Anisotropic(16),
+    Filter::Feline(16),
     Filter::Ewa(16),
+    Filter::EwaGaussian(16),
 ];
 
 /// The high-resolution view is this many times the size of the others on each side.
