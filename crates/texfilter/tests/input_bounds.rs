@@ -5,6 +5,12 @@
 //! allocator. The rules are stated in `fuzz/README.md` and at `Texture::decode`,
 //! `scene::geometry_limit` and the loaders.
 
+/// The fuzz targets' shared fixtures (the quad's glTF buffer), included as the corpus
+/// replay includes them; only some are used here.
+#[path = "../../../fuzz/entry.rs"]
+#[allow(dead_code)]
+mod entry;
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
@@ -207,7 +213,7 @@ fn gltf_with(edit: impl FnOnce(&mut serde_json::Value)) -> MemoryFiles {
     let mut doc: serde_json::Value = serde_json::from_str(QUAD).unwrap();
     doc["buffers"][0]["uri"] = serde_json::json!(format!(
         "data:application/octet-stream;base64,{}",
-        base64(&quad_buffer())
+        base64(&entry::quad_buffer())
     ));
     edit(&mut doc);
     let mut files = MemoryFiles::new();
@@ -385,25 +391,6 @@ fn png_2x2() -> Vec<u8> {
     let mut out = std::io::Cursor::new(Vec::new());
     img.write_to(&mut out, image::ImageFormat::Png).unwrap();
     out.into_inner()
-}
-
-fn quad_buffer() -> Vec<u8> {
-    let positions = [
-        [-1.0f32, -1.0, 0.0],
-        [1.0, -1.0, 0.0],
-        [1.0, 1.0, 0.0],
-        [-1.0, 1.0, 0.0],
-    ];
-    let uvs = [[0.0f32, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]];
-    let mut bytes: Vec<u8> = positions
-        .iter()
-        .flatten()
-        .flat_map(|v| v.to_le_bytes())
-        .collect();
-    bytes.extend(uvs.iter().flatten().flat_map(|v| v.to_le_bytes()));
-    bytes.extend([0u16, 1, 2, 0, 2, 3].iter().flat_map(|v| v.to_le_bytes()));
-    bytes.extend([0; 4]);
-    bytes
 }
 
 const QUAD: &str = r#"{"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],
