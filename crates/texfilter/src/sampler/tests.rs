@@ -19,6 +19,14 @@ mod properties;
 mod quad;
 
 /// A linear texture from a function of the texel coordinates.
+/// Every address mode, for tests that run each.
+pub(super) const ADDRESS_MODES: [AddressMode; 4] = [
+    AddressMode::Repeat,
+    AddressMode::MirrorRepeat,
+    AddressMode::ClampToEdge,
+    AddressMode::ClampToBorder,
+];
+
 pub(super) fn texture_from_fn(w: u32, h: u32, f: impl Fn(u32, u32) -> f32) -> Texture {
     let texels = (0..h)
         .flat_map(|y| (0..w).map(move |x| (x, y)))

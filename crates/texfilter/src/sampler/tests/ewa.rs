@@ -3,7 +3,7 @@
 
 use glam::{Vec2, Vec4};
 
-use super::{footprints, hashed_pixels, rgba8_texture, texture_from_fn};
+use super::{footprints, hashed_pixels, rgba8_texture, texture_from_fn, ADDRESS_MODES};
 use crate::color::ColorSpace;
 use crate::sampler::{ewa, format, sample, AddressMode, Filter, Footprint, SamplerDescriptor};
 use crate::texture::Texture;
@@ -251,12 +251,7 @@ fn eight_lane_walk_equals_the_scalar_walk_bit_for_bit() {
     ];
     let (mut fewest, mut most) = (u32::MAX, 0);
     for tex in &textures {
-        for mode in [
-            AddressMode::Repeat,
-            AddressMode::MirrorRepeat,
-            AddressMode::ClampToEdge,
-            AddressMode::ClampToBorder,
-        ] {
+        for mode in ADDRESS_MODES {
             let s = SamplerDescriptor {
                 address_mode_u: mode,
                 address_mode_v: mode,

@@ -5,7 +5,9 @@
 
 use glam::{Vec2, Vec4};
 
-use super::{footprints, hashed_pixels, isotropic_footprint, random_footprint, rgba8_texture};
+use super::{
+    footprints, hashed_pixels, isotropic_footprint, random_footprint, rgba8_texture, ADDRESS_MODES,
+};
 use crate::color::ColorSpace;
 use crate::pixel_filter::PixelFilter;
 use crate::sampler::{
@@ -171,12 +173,7 @@ fn new_kernels_keep_a_constant_texture_constant_in_every_address_mode() {
             .filter(|fp| fp.duv_dx.is_finite()),
     );
     for f in new_filters() {
-        for mode in [
-            AddressMode::Repeat,
-            AddressMode::MirrorRepeat,
-            AddressMode::ClampToEdge,
-            AddressMode::ClampToBorder,
-        ] {
+        for mode in ADDRESS_MODES {
             let s = SamplerDescriptor {
                 address_mode_u: mode,
                 address_mode_v: mode,

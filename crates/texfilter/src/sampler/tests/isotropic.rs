@@ -3,7 +3,7 @@
 
 use glam::Vec2;
 
-use super::{isotropic_footprint, ramp4, red, sampler_with, texture_from_fn};
+use super::{isotropic_footprint, ramp4, red, sampler_with, texture_from_fn, ADDRESS_MODES};
 use crate::color::ColorSpace;
 use crate::sampler::{
     lod, sample, scale_factors, AddressMode, Filter, FilterMode, Footprint, LodFormula,
@@ -14,12 +14,7 @@ use crate::texture::Texture;
 #[test]
 fn nearest_reads_the_texel_containing_the_point() {
     let t = ramp4();
-    for mode in [
-        AddressMode::Repeat,
-        AddressMode::MirrorRepeat,
-        AddressMode::ClampToEdge,
-        AddressMode::ClampToBorder,
-    ] {
+    for mode in ADDRESS_MODES {
         let s = sampler_with(mode, FilterMode::Nearest);
         // Texel i covers u in [i/4, (i+1)/4).
         assert_eq!(red(&t, &s, 0.125), 0.0, "{mode:?}");

@@ -6,7 +6,7 @@ use glam::{Vec2, Vec4};
 
 use super::{
     footprints, hashed_pixels, isotropic_footprint, random_footprint, rgba8_texture,
-    texture_from_fn,
+    texture_from_fn, ADDRESS_MODES,
 };
 use crate::color::ColorSpace;
 use crate::sampler::descriptor::NO_SAMPLE;
@@ -170,12 +170,7 @@ fn wild_footprints_never_panic_and_stay_bounded() {
             Filter::Feline(n) => 8 * n as u32,
             _ => 8,
         };
-        for mode in [
-            AddressMode::Repeat,
-            AddressMode::MirrorRepeat,
-            AddressMode::ClampToEdge,
-            AddressMode::ClampToBorder,
-        ] {
+        for mode in ADDRESS_MODES {
             let s = SamplerDescriptor {
                 address_mode_u: mode,
                 address_mode_v: mode,
