@@ -135,7 +135,7 @@ pub fn compare(scene: &Scene, opts: &CompareOptions, progress: Progress) -> Resu
         filters.push(m);
     }
     progress("filters", total, total);
-    let curves = bias_curves(scene, opts, &reference, progress)?;
+    let curves = bias_curves(scene, opts, &reference, &filters, progress)?;
     let mip_level =
         scene.render(&opts.render_options(Filter::BilinearMipNearest, View::MipLevel))?;
     let mip_level_continuous =
@@ -164,11 +164,13 @@ pub fn compare(scene: &Scene, opts: &CompareOptions, progress: Progress) -> Resu
 }
 
 /// Each representative filter at each bias of `opts.lod_bias_curve` (added to
-/// `opts.lod_bias`): its PSNR against `reference` and its texels per pixel.
+/// `opts.lod_bias`): its PSNR against `reference` and its texels per pixel. Bias 0 is the
+/// render already `measured`, not rendered again.
 fn bias_curves(
     scene: &Scene,
     opts: &CompareOptions,
     reference: &RenderedImage,
+    measured: &[FilterMeasurement],
     progress: Progress,
 ) -> Result<Vec<BiasCurve>> {
     let filters = if opts.lod_bias_curve.is_empty() {
@@ -186,12 +188,16 @@ fn bias_curves(
         let mut points = Vec::new();
         for &bias in &opts.lod_bias_curve {
             progress("LOD bias curves", done, total);
+            done += 1;
+            if let Some(m) = measured.iter().find(|m| m.filter == filter && bias == 0.0) {
+                points.push((bias, m.errors.psnr_covered, m.texels_per_pixel));
+                continue;
+            }
             let mut render = opts.render_options(filter, View::Color);
             render.sampler.lod_bias = opts.lod_bias + bias;
             let image = scene.render(&render)?;
             let psnr = crate::metrics::psnr(&reference8, &image.to_rgba8(cs), Some(&covered))?;
             points.push((bias, psnr, image.mean_texels(Some(&covered))));
-            done += 1;
         }
         curves.push(BiasCurve { filter, points });
     }

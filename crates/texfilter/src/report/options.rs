@@ -80,16 +80,12 @@ impl CompareOptions {
         out
     }
 
-    /// The filters that stand for their family in verdicts and curves: the mipmapped ones
-    /// (nearest and bilinear alias against every reference alike), and of a family listed
-    /// more than once (`aniso2` to `aniso16`) the last one: the largest clamp.
+    /// The filters that stand for their family in verdicts and curves
+    /// ([`representatives`]).
     pub fn representative_filters(&self) -> Vec<Filter> {
-        let f = &self.filters;
-        let family = |i: usize| std::mem::discriminant(&f[i]);
-        (0..f.len())
-            .filter(|&i| f[i].sampler().mipmap_filter != crate::sampler::MipmapFilter::None)
-            .filter(|&i| !(i + 1..f.len()).any(|j| family(j) == family(i)))
-            .map(|i| f[i])
+        representatives(&self.filters)
+            .into_iter()
+            .map(|i| self.filters[i])
             .collect()
     }
 
@@ -114,4 +110,15 @@ impl CompareOptions {
         }
         Ok(())
     }
+}
+
+/// Indices of the filters that stand for their family: the mipmapped ones (nearest and
+/// bilinear alias against every reference alike), and of a family listed more than once
+/// (`aniso2` to `aniso16`) the last one: the largest clamp.
+pub(super) fn representatives(filters: &[Filter]) -> Vec<usize> {
+    let family = |i: usize| std::mem::discriminant(&filters[i]);
+    (0..filters.len())
+        .filter(|&i| filters[i].sampler().mipmap_filter != crate::sampler::MipmapFilter::None)
+        .filter(|&i| !(i + 1..filters.len()).any(|j| family(j) == family(i)))
+        .collect()
 }

@@ -6,6 +6,7 @@ use crate::{Error, Result};
 
 use super::comparison::Comparison;
 use super::measure::FilterMeasurement;
+use super::options::representatives;
 
 #[derive(serde::Serialize)]
 /// One row of `metrics.json` / `metrics.csv`.
@@ -211,19 +212,6 @@ pub(super) fn table_rows(c: &Comparison) -> (Vec<String>, Vec<Vec<String>>) {
     (header, rows)
 }
 
-/// The filters a verdict is about: the mipmapped ones (nearest and bilinear alias against
-/// every reference alike), one per family (of `aniso2` to `aniso16`, the last listed: the
-/// largest clamp), so the sentences compare kinds of filter, not clamps.
-fn verdict_filters(c: &Comparison) -> Vec<usize> {
-    let family = |i: usize| std::mem::discriminant(&c.filters[i].filter);
-    (0..c.filters.len())
-        .filter(|&i| {
-            c.filters[i].filter.sampler().mipmap_filter != crate::sampler::MipmapFilter::None
-        })
-        .filter(|&i| !(i + 1..c.filters.len()).any(|j| family(j) == family(i)))
-        .collect()
-}
-
 /// In words: which filter scores best against each reference, and which pairs of filters
 /// change order when the reference's pixel filter changes (a verdict that hinges on the
 /// kernel). Empty when there is no further reference.
@@ -231,7 +219,9 @@ pub fn verdicts(c: &Comparison) -> Vec<String> {
     if c.other_references.is_empty() {
         return Vec::new();
     }
-    let idx = verdict_filters(c);
+    // One filter per family, so the sentences compare kinds of filter, not clamps.
+    let kinds: Vec<_> = c.filters.iter().map(|f| f.filter).collect();
+    let idx = representatives(&kinds);
     if idx.len() < 2 {
         return Vec::new();
     }
