@@ -48,12 +48,18 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static ALLOCATOR: Counting = Counting;
 
-/// One measurement at a time (the tests of this file run in parallel threads otherwise).
-static MEASURING: Mutex<()> = Mutex::new(());
+/// One test at a time: the counters are global, so a test allocating on another thread
+/// (building its fixture, or a big image it loads on purpose) would count towards the peak
+/// being measured. Every test holds this for its whole body.
+static ONE_AT_A_TIME: Mutex<()> = Mutex::new(());
 
-/// What `f` allocated: (peak above the bytes live before, bytes allocated in all).
+fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// What `f` allocated: (peak above the bytes live before, bytes allocated in all). The
+/// caller holds `one_at_a_time()`.
 fn allocations<T>(f: impl FnOnce() -> T) -> (T, usize, usize) {
-    let _guard = MEASURING.lock().unwrap_or_else(|e| e.into_inner());
     let before = LIVE.load(Relaxed);
     PEAK.store(before, Relaxed);
     let total = TOTAL.load(Relaxed);
@@ -130,6 +136,7 @@ fn decode(bytes: &[u8]) -> texfilter::Result<Texture> {
 
 #[test]
 fn the_texel_budget_follows_the_file_size() {
+    let _serial = one_at_a_time();
     assert_eq!(texel_limit(0), TEXEL_FLOOR);
     assert_eq!(texel_limit(1024), 2048 * 2048);
     // A 16384x16384 texture needs a file of 256 KiB.
@@ -139,6 +146,7 @@ fn the_texel_budget_follows_the_file_size() {
 
 #[test]
 fn a_1_kb_png_claiming_16384_squared_is_refused_before_decoding() {
+    let _serial = one_at_a_time();
     for side in [16384, 4096] {
         let png = lying_png(side, side);
         assert!(png.len() < 1200);
@@ -162,6 +170,7 @@ fn a_1_kb_png_claiming_16384_squared_is_refused_before_decoding() {
 
 #[test]
 fn a_short_png_within_the_budget_is_a_decode_error() {
+    let _serial = one_at_a_time();
     // 2048x2048 is inside the floor: the decoder starts, allocates the 16 MiB image and
     // finds the data short.
     let png = lying_png(2048, 2048);
@@ -172,6 +181,7 @@ fn a_short_png_within_the_budget_is_a_decode_error() {
 
 #[test]
 fn an_image_above_the_floor_loads_when_its_file_is_big_enough() {
+    let _serial = one_at_a_time();
     // 2100x2100 texels, more than the 2048x2048 floor, from a PNG of noise (about 4 MB, so
     // far below 1024 texels a byte): real images are admitted.
     let img = image::GrayImage::from_fn(2100, 2100, |x, y| {
@@ -189,6 +199,7 @@ fn an_image_above_the_floor_loads_when_its_file_is_big_enough() {
 
 #[test]
 fn a_small_scene_file_cannot_ask_for_a_huge_checker() {
+    let _serial = one_at_a_time();
     for size in [16384, 4096] {
         let toml = format!("mesh = \"quad\"\ntexture = {{ checker = {{ size = {size} }} }}\n");
         let mut files = MemoryFiles::new();
@@ -228,12 +239,14 @@ fn load_gltf(files: &MemoryFiles) -> (texfilter::Result<scene::GltfScene>, usize
 
 #[test]
 fn the_gltf_quad_of_these_tests_loads() {
+    let _serial = one_at_a_time();
     let (result, _, _) = load_gltf(&gltf_with(|_| {}));
     assert!(result.is_ok(), "{}", error(result));
 }
 
 #[test]
 fn a_gltf_accessor_larger_than_its_view_is_refused() {
+    let _serial = one_at_a_time();
     let files = gltf_with(|doc| doc["accessors"][0]["count"] = serde_json::json!(1u64 << 31));
     let (result, peak, _) = load_gltf(&files);
     assert_mentions(
@@ -245,6 +258,7 @@ fn a_gltf_accessor_larger_than_its_view_is_refused() {
 
 #[test]
 fn a_gltf_buffer_shorter_than_its_byte_length_is_refused() {
+    let _serial = one_at_a_time();
     let files = gltf_with(|doc| doc["buffers"][0]["byteLength"] = serde_json::json!(1u64 << 40));
     let (result, peak, _) = load_gltf(&files);
     assert_mentions(&error(result), &["buffer 0", "fewer than its byteLength"]);
@@ -253,6 +267,7 @@ fn a_gltf_buffer_shorter_than_its_byte_length_is_refused() {
 
 #[test]
 fn a_sparse_gltf_accessor_without_view_is_bounded_by_the_geometry_limit() {
+    let _serial = one_at_a_time();
     // POSITION: 2^28 zero vertices with one sparse value (from the quad's own views): 3 GiB
     // of positions from 1 KB, were it read.
     let files = gltf_with(|doc| {
@@ -281,6 +296,7 @@ fn a_sparse_gltf_accessor_without_view_is_bounded_by_the_geometry_limit() {
 
 #[test]
 fn shared_gltf_nodes_are_refused_instead_of_drawn_per_path() {
+    let _serial = one_at_a_time();
     // 24 levels of nodes, each with the next as its child four times: 4^24 paths.
     let files = gltf_with(|doc| {
         let mut nodes: Vec<_> = (0..24)
@@ -299,6 +315,7 @@ fn shared_gltf_nodes_are_refused_instead_of_drawn_per_path() {
 
 #[test]
 fn a_gltf_data_uri_image_claiming_16384_squared_is_refused() {
+    let _serial = one_at_a_time();
     let files = gltf_with(|doc| {
         doc["images"][0]["uri"] = serde_json::json!(format!(
             "data:image/png;base64,{}",
@@ -315,6 +332,7 @@ fn a_gltf_data_uri_image_claiming_16384_squared_is_refused() {
 
 #[test]
 fn a_glb_chunk_length_lie_is_refused() {
+    let _serial = one_at_a_time();
     let mut glb = b"glTF".to_vec();
     glb.extend(2u32.to_le_bytes());
     glb.extend(1000u32.to_le_bytes());
@@ -341,6 +359,7 @@ const TRIANGLE: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\n";
 
 #[test]
 fn obj_indices_past_anything_are_refused() {
+    let _serial = one_at_a_time();
     for face in [
         "f 1/99999999999999999 2/2 3/3",
         "f 1/1 2/2 3/-9223372036854775808",
@@ -358,6 +377,7 @@ fn obj_indices_past_anything_are_refused() {
 
 #[test]
 fn an_mtl_colour_with_two_numbers_is_an_error() {
+    let _serial = one_at_a_time();
     let (result, _, _) = load_obj(
         &format!("mtllib o.mtl\n{TRIANGLE}f 1/1 2/2 3/3\n"),
         "newmtl a\nKd 1 1\n",
@@ -367,6 +387,7 @@ fn an_mtl_colour_with_two_numbers_is_an_error() {
 
 #[test]
 fn a_material_library_named_many_times_is_parsed_once() {
+    let _serial = one_at_a_time();
     // 10 000 `mtllib` lines (130 KB) naming one 130 KB library: parsed per line that
     // would be 1.3 GB of text.
     let mtl: String = (0..6000)
