@@ -1,5 +1,6 @@
 /*
- * glbench: the grazing-plane scene of docs/design.md through OpenGL, headless, timed per frame.
+ * glbench: the built-in planes and tunnel of docs/design.md through OpenGL, headless, timed
+ * per frame.
  *
  * EGL's surfaceless platform (EGL_MESA_platform_surfaceless) gives a context with no X
  * server and no window; the render target is a framebuffer object (RGBA8 colour + 24-bit
@@ -8,15 +9,22 @@
  * timed frames of clear + draw + glFinish. Prints one JSON object on stdout; with --out,
  * saves the last frame as PNG (rows flipped: GL's row 0 is the bottom, an image's the top).
  *
- * The scene, exactly as docs/design.md defines it:
- *   plane y = 0, x, z in [-50, 50], two triangles, uv = (x/2, z/2), GL_REPEAT;
- *   gluLookAt eye (0,1,0) target (0,0.5,-10) up (0,1,0); gluPerspective 60 deg, w/h, 0.1, 1000;
- *   clear colour (64,128,192,255); checker texel (x,y) white when ((x>>3)+(y>>3)) even.
+ * The scenes, exactly as docs/design.md (and crates/texfilter/src/scene/builtin.rs) define them:
+ *   grazing-plane: plane y = 0, x, z in [-50, 50], two triangles, uv = (x/2, z/2), GL_REPEAT;
+ *     gluLookAt eye (0,1,0) target (0,0.5,-10) up (0,1,0); gluPerspective 60 deg, w/h, 0.1, 1000;
+ *   rotated-plane: the same with the camera rolled 45 degrees (up turned by -45 degrees about
+ *     the view direction);
+ *   tunnel: the inside of a cylinder of radius 1 along -z from z = 0 to -100, 64 facets,
+ *     u = 4 turns round, v = -z / (2 pi / 4); eye (0,0,0) target (0,0,-10), same projection;
+ *   clear colour (64,128,192,255); default texture the 512x512 checker, texel (x,y) white when
+ *   ((x>>3)+(y>>3)) even; --texture FILE.png uploads a PNG instead (any PNG colour type,
+ *   expanded to RGBA8; its numbers are used as they are, as texfilter's --color linear does).
  * Texture rows are uploaded first row first, so t = v with v down, as texfilter's glTF
  * convention (docs/design.md: "Same as OpenGL when the image's first row is uploaded first").
  *
  * Build: cc -O2 -o glbench glbench.c -lEGL -lOpenGL -lpng -lm
- * Usage: glbench --mode MODE [--size WxH] [--frames N] [--warmup N] [--out FILE.png]
+ * Usage: glbench --mode MODE [--scene NAME] [--texture FILE.png] [--size WxH] [--frames N]
+ *                [--warmup N] [--out FILE.png]
  *   MODE: nearest | linear | linear_mipmap_nearest | linear_mipmap_linear | anisoN (N = 2..16)
  * The driver is Mesa's choice: set GALLIUM_DRIVER=llvmpipe or softpipe; the JSON says which
  * renderer GL reports, so a wrong driver cannot go unnoticed.
@@ -53,7 +61,7 @@ static void die(const char *what) {
 }
 
 struct options {
-    const char *mode;
+    const char *mode, *scene, *texture;
     int width, height, frames, warmup;
     const char *out;
 };
@@ -74,20 +82,24 @@ static int parse_count(const char *s, int lo, int *out) {
 }
 
 static struct options parse_args(int argc, char **argv) {
-    struct options o = {NULL, 1024, 1024, 10, 2, NULL};
+    struct options o = {NULL, "grazing-plane", NULL, 1024, 1024, 10, 2, NULL};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!v) die("every option takes a value (see the header of glbench.c)");
         if (!strcmp(a, "--mode")) o.mode = v;
+        else if (!strcmp(a, "--scene")) o.scene = v;
+        else if (!strcmp(a, "--texture")) o.texture = v;
         else if (!strcmp(a, "--size")) { if (parse_size(v, &o.width, &o.height)) die("--size must be WxH"); }
         else if (!strcmp(a, "--frames")) { if (parse_count(v, 1, &o.frames)) die("--frames must be >= 1"); }
         else if (!strcmp(a, "--warmup")) { if (parse_count(v, 0, &o.warmup)) die("--warmup must be >= 0"); }
         else if (!strcmp(a, "--out")) o.out = v;
-        else die("unknown option (expected --mode, --size, --frames, --warmup, --out)");
+        else die("unknown option (expected --mode, --scene, --texture, --size, --frames, --warmup, --out)");
         i++;
     }
     if (!o.mode) die("--mode is required");
+    if (strcmp(o.scene, "grazing-plane") && strcmp(o.scene, "rotated-plane") && strcmp(o.scene, "tunnel"))
+        die("unknown --scene (grazing-plane, rotated-plane, tunnel)");
     return o;
 }
 
@@ -211,8 +223,32 @@ static const char *FS =
     "out vec4 color;\n"
     "void main() { color = texture(tex, v_uv); }\n";
 
+/* v turned by `degrees` about the unit axis a (Rodrigues' formula). */
+static void rotate3(float v[3], const float a[3], float degrees) {
+    float t = degrees * (float)M_PI / 180.0f, c = cosf(t), s = sinf(t);
+    float axv[3], d = a[0] * v[0] + a[1] * v[1] + a[2] * v[2], r[3];
+    cross3(a, v, axv);
+    for (int i = 0; i < 3; i++) r[i] = v[i] * c + axv[i] * s + a[i] * d * (1.0f - c);
+    memcpy(v, r, sizeof r);
+}
+
+/* The scene's camera: eye, target and up. */
+static void scene_camera(const char *scene, float eye[3], float target[3], float up[3]) {
+    const float grazing_eye[3] = {0, 1, 0}, grazing_target[3] = {0, 0.5f, -10};
+    const float tunnel_eye[3] = {0, 0, 0}, tunnel_target[3] = {0, 0, -10};
+    int tunnel = !strcmp(scene, "tunnel");
+    memcpy(eye, tunnel ? tunnel_eye : grazing_eye, 3 * sizeof(float));
+    memcpy(target, tunnel ? tunnel_target : grazing_target, 3 * sizeof(float));
+    up[0] = 0, up[1] = 1, up[2] = 0;
+    if (!strcmp(scene, "rotated-plane")) {
+        float axis[3] = {target[0] - eye[0], target[1] - eye[1], target[2] - eye[2]};
+        normalize3(axis);
+        rotate3(up, axis, -45.0f);
+    }
+}
+
 /* The program with the scene's transform set. */
-static void setup_program(int w, int h) {
+static void setup_program(const char *scene, int w, int h) {
     GLuint prog = glCreateProgram();
     glAttachShader(prog, compile(GL_VERTEX_SHADER, VS));
     glAttachShader(prog, compile(GL_FRAGMENT_SHADER, FS));
@@ -221,53 +257,117 @@ static void setup_program(int w, int h) {
     glGetProgramiv(prog, GL_LINK_STATUS, &ok);
     if (!ok) die("program does not link");
     glUseProgram(prog);
-    const float eye[3] = {0, 1, 0}, target[3] = {0, 0.5f, -10}, up[3] = {0, 1, 0};
+    float eye[3], target[3], up[3];
+    scene_camera(scene, eye, target, up);
     mat4 t = mat_mul(perspective(60.0f, (float)w / (float)h, 0.1f, 1000.0f), look_at(eye, target, up));
     glUniformMatrix4fv(glGetUniformLocation(prog, "transform"), 1, GL_FALSE, t.m);
     glUniform1i(glGetUniformLocation(prog, "tex"), 0);
 }
 
-/* The plane's two triangles in a VAO. */
-static void setup_geometry(void) {
-    const float corners[4][2] = {{-50, -50}, {50, -50}, {50, 50}, {-50, 50}};
-    float vertices[4 * 5];
-    for (int i = 0; i < 4; i++) {
-        float x = corners[i][0], z = corners[i][1];
-        float v[5] = {x, 0.0f, z, x / 2.0f, z / 2.0f};
-        memcpy(&vertices[i * 5], v, sizeof v);
+#define TUNNEL_SIDES 64
+#define MAX_VERTICES (2 * (TUNNEL_SIDES + 1))
+#define MAX_INDICES (6 * TUNNEL_SIDES)
+
+/* The scene's triangles in a VAO (x y z u v per vertex); returns the index count. */
+static int setup_geometry(const char *scene) {
+    static float vertices[MAX_VERTICES * 5];
+    static GLuint indices[MAX_INDICES];
+    int nv = 0, ni = 0;
+    if (!strcmp(scene, "tunnel")) {
+        const float length = 100.0f, repeats = 4.0f, period = 2.0f * (float)M_PI / repeats;
+        for (int i = 0; i <= TUNNEL_SIDES; i++) {
+            float t = (float)i / TUNNEL_SIDES, s = sinf(t * 2.0f * (float)M_PI), c = cosf(t * 2.0f * (float)M_PI);
+            for (int k = 0; k < 2; k++) {
+                float z = k ? -length : 0.0f;
+                float v[5] = {c, s, z, t * repeats, -z / period};
+                memcpy(&vertices[nv++ * 5], v, sizeof v);
+            }
+        }
+        for (int i = 0; i < TUNNEL_SIDES; i++) {
+            GLuint a = 2 * i, b = 2 * i + 2;
+            GLuint tri[6] = {a, a + 1, b + 1, a, b + 1, b};
+            memcpy(&indices[ni], tri, sizeof tri);
+            ni += 6;
+        }
+    } else {
+        const float corners[4][2] = {{-50, -50}, {50, -50}, {50, 50}, {-50, 50}};
+        for (int i = 0; i < 4; i++) {
+            float x = corners[i][0], z = corners[i][1];
+            float v[5] = {x, 0.0f, z, x / 2.0f, z / 2.0f};
+            memcpy(&vertices[nv++ * 5], v, sizeof v);
+        }
+        const GLuint quad[6] = {0, 1, 2, 0, 2, 3};
+        memcpy(indices, quad, sizeof quad);
+        ni = 6;
     }
-    const GLuint indices[6] = {0, 1, 2, 0, 2, 3};
     GLuint vao, vbo, ibo;
     glGenVertexArrays(1, &vao);
     glBindVertexArray(vao);
     glGenBuffers(1, &vbo);
     glBindBuffer(GL_ARRAY_BUFFER, vbo);
-    glBufferData(GL_ARRAY_BUFFER, sizeof vertices, vertices, GL_STATIC_DRAW);
+    glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)nv * 5 * sizeof(float), vertices, GL_STATIC_DRAW);
     glGenBuffers(1, &ibo);
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo);
-    glBufferData(GL_ELEMENT_ARRAY_BUFFER, sizeof indices, indices, GL_STATIC_DRAW);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, (GLsizeiptr)ni * sizeof(GLuint), indices, GL_STATIC_DRAW);
     glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 5 * sizeof(float), (void *)0);
     glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, 5 * sizeof(float), (void *)(3 * sizeof(float)));
     glEnableVertexAttribArray(0);
     glEnableVertexAttribArray(1);
+    return ni;
 }
 
-/* The checker, uploaded first row first, mipmapped by GL; filters per the mode. */
-static void setup_texture(GLint min, GLint mag, float aniso) {
-    static unsigned char texels[TEX_SIDE * TEX_SIDE * 4];
+/* A PNG file as RGBA8, first row first; exits with a message naming the file on failure. */
+static unsigned char *read_png(const char *path, int *w, int *h) {
+    FILE *f = fopen(path, "rb");
+    if (!f) { fprintf(stderr, "glbench: %s: cannot open\n", path); exit(2); }
+    png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, NULL, NULL, NULL);
+    png_infop info = png ? png_create_info_struct(png) : NULL;
+    if (!info || setjmp(png_jmpbuf(png))) { fprintf(stderr, "glbench: %s: not a readable PNG\n", path); exit(2); }
+    png_init_io(png, f);
+    png_read_info(png, info);
+    png_set_expand(png);
+    png_set_strip_16(png);
+    png_set_gray_to_rgb(png);
+    png_set_filler(png, 0xff, PNG_FILLER_AFTER);
+    png_read_update_info(png, info);
+    *w = (int)png_get_image_width(png, info);
+    *h = (int)png_get_image_height(png, info);
+    if (*w > 16384 || *h > 16384 || png_get_rowbytes(png, info) != (size_t)*w * 4) {
+        fprintf(stderr, "glbench: %s: unsupported PNG size or layout\n", path);
+        exit(2);
+    }
+    unsigned char *px = malloc((size_t)*w * *h * 4);
+    png_bytep *rows = malloc(sizeof(png_bytep) * *h);
+    if (!px || !rows) die("out of memory");
+    for (int y = 0; y < *h; y++) rows[y] = px + (size_t)y * *w * 4;
+    png_read_image(png, rows);
+    png_destroy_read_struct(&png, &info, NULL);
+    free(rows);
+    fclose(f);
+    return px;
+}
+
+/* The checker or the --texture file, uploaded first row first, mipmapped by GL; filters
+ * per the mode. */
+static void setup_texture(const char *file, GLint min, GLint mag, float aniso) {
+    static unsigned char checker[TEX_SIDE * TEX_SIDE * 4];
+    unsigned char *texels = checker;
+    int tw = TEX_SIDE, th = TEX_SIDE;
     for (int y = 0; y < TEX_SIDE; y++)
         for (int x = 0; x < TEX_SIDE; x++) {
             unsigned char c = (((x >> 3) + (y >> 3)) % 2 == 0) ? 255 : 0;
-            unsigned char *p = &texels[(y * TEX_SIDE + x) * 4];
+            unsigned char *p = &checker[(y * TEX_SIDE + x) * 4];
             p[0] = p[1] = p[2] = c;
             p[3] = 255;
         }
+    if (file) texels = read_png(file, &tw, &th);
     GLuint tex;
     glGenTextures(1, &tex);
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D, tex);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, TEX_SIDE, TEX_SIDE, 0, GL_RGBA, GL_UNSIGNED_BYTE, texels);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, tw, th, 0, GL_RGBA, GL_UNSIGNED_BYTE, texels);
+    if (texels != checker) free(texels);
     glGenerateMipmap(GL_TEXTURE_2D);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
@@ -295,9 +395,9 @@ static void setup_framebuffer(int w, int h) {
     glClearColor(64 / 255.0f, 128 / 255.0f, 192 / 255.0f, 1.0f);
 }
 
-static void draw_frame(void) {
+static void draw_frame(int index_count) {
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    glDrawElements(GL_TRIANGLES, 6, GL_UNSIGNED_INT, (void *)0);
+    glDrawElements(GL_TRIANGLES, index_count, GL_UNSIGNED_INT, (void *)0);
     glFinish();
 }
 
@@ -358,17 +458,17 @@ int main(int argc, char **argv) {
         die("unknown --mode (nearest, linear, linear_mipmap_nearest, linear_mipmap_linear, aniso2..16)");
     make_context();
     setup_framebuffer(o.width, o.height);
-    setup_program(o.width, o.height);
-    setup_geometry();
-    setup_texture(min, mag, aniso);
+    setup_program(o.scene, o.width, o.height);
+    int index_count = setup_geometry(o.scene);
+    setup_texture(o.texture, min, mag, aniso);
     if (glGetError() != GL_NO_ERROR) die("GL error during setup");
 
-    for (int i = 0; i < o.warmup; i++) draw_frame();
+    for (int i = 0; i < o.warmup; i++) draw_frame(index_count);
     double *times = malloc(sizeof(double) * o.frames);
     if (!times) die("out of memory");
     for (int i = 0; i < o.frames; i++) {
         double t0 = now_ms();
-        draw_frame();
+        draw_frame(index_count);
         times[i] = now_ms() - t0;
     }
     double min_ms = times[0];
@@ -382,9 +482,9 @@ int main(int argc, char **argv) {
     GLfloat max_aniso = 0;
     glGetFloatv(GL_MAX_TEXTURE_MAX_ANISOTROPY, &max_aniso);
     if (glGetError() != GL_NO_ERROR) max_aniso = 0; /* not supported: report 0 */
-    printf("{\"mode\": \"%s\", \"renderer\": \"%s\", \"version\": \"%s\", \"width\": %d, \"height\": %d, "
+    printf("{\"mode\": \"%s\", \"scene\": \"%s\", \"renderer\": \"%s\", \"version\": \"%s\", \"width\": %d, \"height\": %d, "
            "\"frames\": %d, \"warmup\": %d, \"median_ms\": %.4f, \"min_ms\": %.4f, \"max_anisotropy\": %.0f}\n",
-           o.mode, (const char *)glGetString(GL_RENDERER), (const char *)glGetString(GL_VERSION), o.width,
+           o.mode, o.scene, (const char *)glGetString(GL_RENDERER), (const char *)glGetString(GL_VERSION), o.width,
            o.height, o.frames, o.warmup, med, min_ms, max_aniso);
     return 0;
 }

@@ -21,7 +21,7 @@ pub struct CompareArgs {
     #[command(flatten)]
     pub sampling: SamplingArgs,
     /// Comma-separated filters [default: all: nearest, bilinear, nearest-mip-nearest,
-    /// bilinear-mip-nearest, nearest-mip-linear, trilinear, aniso2/4/8/16, ewa, ewa-gaussian,
+    /// bilinear-mip-nearest, nearest-mip-linear, trilinear, aniso2/4/8/16, ewa, ewa-pbrt,
     /// feline2/4/8/16].
     #[arg(long)]
     pub filters: Option<String>,

@@ -50,7 +50,7 @@ const SHIMMER_FILTERS: [Filter; 7] = [
     Filter::Anisotropic(16),
     Filter::Feline(16),
     Filter::Ewa(16),
-    Filter::EwaGaussian(16),
+    Filter::EwaPbrt(16),
 ];
 
 /// The high-resolution view is this many times the size of the others on each side.

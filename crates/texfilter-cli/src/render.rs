@@ -16,8 +16,9 @@ pub struct RenderArgs {
     #[command(flatten)]
     pub sampling: SamplingArgs,
     /// Texture filter: nearest, bilinear, nearest-mip-nearest, bilinear-mip-nearest,
-    /// nearest-mip-linear, trilinear, aniso2/4/8/16, ewa, ewa-gaussian, feline2/4/8/16
-    /// (feline = feline16; OpenGL names accepted).
+    /// nearest-mip-linear, trilinear, aniso2/4/8/16, ewa (the pixel's Gaussian; also
+    /// ewa-gaussian), ewa-pbrt (pbrt-v4's kernel), feline2/4/8/16 (feline = feline16; OpenGL
+    /// names accepted).
     #[arg(long, default_value = "trilinear")]
     pub filter: String,
     /// Samples per pixel (supersampling; the fragment stage runs per sample).

@@ -97,14 +97,15 @@ impl std::str::FromStr for LodFormula {
 pub enum EwaKernel {
     /// pbrt-v4's: the ellipse of the derivative vectors (the pixel as a disc of radius
     /// 1 pixel), weights exp(-2 r^2) - exp(-2): a per-axis standard deviation of 0.37 pixel,
-    /// sharper than the reference's pixel.
-    #[default]
+    /// sharper than the reference's pixel. Filter `ewa-pbrt`.
     Pbrt,
     /// The reference's own pixel filter ([`crate::framebuffer::PixelFilter::Gaussian`],
     /// sigma 0.5 pixel truncated at 1.5): the footprint's true ellipse (the Jacobian's
     /// singular values) scaled to the filter's radius, weights
     /// exp(-R^2 r^2 / (2 sigma^2)) - exp(-R^2 / (2 sigma^2)), the level from the true minor
-    /// axis.
+    /// axis, half a level finer (`ewa.rs`: `PIXEL_GAUSSIAN_LEVEL_OFFSET`). The default, and
+    /// filter `ewa` (docs/design.md says which measurements chose it).
+    #[default]
     PixelGaussian,
 }
 
@@ -173,7 +174,7 @@ impl Default for SamplerDescriptor {
             border_color: [0.0, 0.0, 0.0, 0.0],
             lod_formula: LodFormula::Length,
             ewa: false,
-            ewa_kernel: EwaKernel::Pbrt,
+            ewa_kernel: EwaKernel::PixelGaussian,
             feline: false,
         }
     }

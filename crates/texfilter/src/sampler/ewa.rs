@@ -35,6 +35,15 @@ use crate::lanes::lanes;
 use crate::pixel_filter::PixelFilter;
 use crate::texture::{Level, Texture};
 
+/// The Gaussian kernel's level offset: its level is log2 of the true minor axis, minus half a
+/// level, plus `lod_bias`. Chosen from the curves of quality against cost (256x256,
+/// `--color linear`, PSNR over covered pixels against the 512 spp Gaussian reference,
+/// `bench/mesa/quality.sh`): from offset 0 to -0.5 the two photographs gain 3.3 and 6.0 dB
+/// (the pyramid's box blur is the larger error for them) and the checker scenes lose 0.5 to
+/// 0.7 dB, for 1.7 times the texels; -1 gains little more (1 dB on one photograph, -0.4 on the
+/// other) for another 1.7 times. docs/design.md gives the table.
+pub const PIXEL_GAUSSIAN_LEVEL_OFFSET: f32 = -0.5;
+
 /// Entries of the weight table over r^2 in [0, 1).
 const WEIGHT_TABLE_SIZE: usize = 128;
 /// Gaussian falloff exp(-alpha r^2): alpha 2 makes the pixel-space standard deviation 1/2
@@ -59,12 +68,13 @@ static PIXEL_GAUSSIAN_WEIGHTS: LazyLock<[f32; WEIGHT_TABLE_SIZE]> = LazyLock::ne
     })
 });
 
-/// A kernel's weight table and how much its ellipse is scaled from the footprint's
-/// (radius 1 pixel) to the kernel's support.
+/// A kernel's weight table, how much its ellipse is scaled from the footprint's (radius 1
+/// pixel) to the kernel's support, and the offset of its level from log2 of the minor axis.
 #[derive(Clone, Copy)]
 pub(super) struct Kernel {
     table: &'static [f32; WEIGHT_TABLE_SIZE],
     scale: f32,
+    level_offset: f32,
 }
 
 impl Kernel {
@@ -75,10 +85,12 @@ impl Kernel {
             EwaKernel::Pbrt => Kernel {
                 table: &WEIGHTS,
                 scale: 1.0,
+                level_offset: 0.0,
             },
             EwaKernel::PixelGaussian => Kernel {
                 table: &PIXEL_GAUSSIAN_WEIGHTS,
                 scale: PixelFilter::GAUSSIAN_RADIUS,
+                level_offset: PIXEL_GAUSSIAN_LEVEL_OFFSET,
             },
         }
     }
@@ -173,7 +185,7 @@ fn prepare(texture: &Texture, sampler: &SamplerDescriptor, fp: &Footprint) -> Pr
         }
     };
     // Choose the level from the minor axis, then filter two levels and blend.
-    let lod = super::lod::bias_and_clamp(minor_len.log2(), sampler).max(0.0);
+    let lod = super::lod::bias_and_clamp(minor_len.log2() + kernel.level_offset, sampler).max(0.0);
     let last = texture.level_count() - 1;
     let (hi, lo, delta) = super::lod::linear_levels(lod, last);
     // Both levels' geometry first: two independent chains of divisions and square roots
@@ -393,10 +405,14 @@ impl LevelWalk {
         let (mut axis0, mut axis1) = (major_uv * res, minor_uv * res);
         // Bound the work where the level was clamped (the top of the pyramid,
         // lod_max_clamp): after the eccentricity clamp the major axis spans at most
-        // 2 * anisotropy_clamp texels at the level chosen from the minor axis; cap the axes
-        // just above that. (The axes of the footprint's pixel of radius 1; the kernel's
-        // scale to its own radius comes after.)
-        let cap = 2.0 * sampler.anisotropy_clamp.max(1) as f32 + 1.0;
+        // 2 * anisotropy_clamp texels at the level chosen from the minor axis, and 2^-b
+        // times that at a level b finer (b = the kernel's level offset + lod_bias < 0);
+        // cap the axes just above that, following b up to one level finer. (The axes of the
+        // footprint's pixel of radius 1; the kernel's scale to its own radius comes after.)
+        // A cap that ignored b clipped the kernel of the finer levels where the eccentricity
+        // clamp holds, at the horizon, and aliased there.
+        let finer = (-(kernel.level_offset + sampler.lod_bias)).clamp(0.0, 1.0);
+        let cap = (2.0 * sampler.anisotropy_clamp.max(1) as f32 + 1.0) * finer.exp2();
         let longest = axis0.length().max(axis1.length());
         if longest > cap {
             axis0 *= cap / longest;

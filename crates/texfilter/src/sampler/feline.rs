@@ -26,7 +26,9 @@
 //! pixel and alias on the checker planes; `lod_bias` +1 lifts feline16 from 25.5 to 36.1 dB
 //! on the grazing plane (+0.5: 32.1, +1.5: 26.5), from 25.3 to 35.3 dB on the rotated
 //! plane and from 26.8 to 37.0 dB in the tunnel (128x128, 256 spp). The default bias stays
-//! 0 (the lead chooses defaults).
+//! 0: on photographs +1 costs far more than it gains on checkers (`bench/mesa/quality.sh`,
+//! 256x256, `--color linear`: +1 moves the astronaut photograph from 38.7 to 31.7 dB and
+//! the brick photograph from 45.1 to 33.6, the checker planes up by 7 to 8 dB).
 //!
 //! Lane by lane in a quad (the probes' count and weights differ lane by lane).
 

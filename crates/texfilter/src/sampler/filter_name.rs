@@ -11,7 +11,8 @@ use crate::{Error, Result};
 /// assert_eq!("linear_mipmap_linear".parse::<Filter>().unwrap(), Filter::Trilinear);
 /// assert_eq!("aniso16".parse::<Filter>().unwrap(), Filter::Anisotropic(16));
 /// assert_eq!(Filter::Anisotropic(8).to_string(), "aniso8");
-/// assert_eq!("ewa-gaussian".parse::<Filter>().unwrap(), Filter::EwaGaussian(16));
+/// assert_eq!("ewa-gaussian".parse::<Filter>().unwrap(), Filter::Ewa(16)); // the same filter
+/// assert_eq!("ewa-pbrt".parse::<Filter>().unwrap(), Filter::EwaPbrt(16));
 /// assert_eq!("feline".parse::<Filter>().unwrap(), Filter::Feline(16));
 /// assert_eq!(Filter::Feline(4).to_string(), "feline4");
 /// assert!("bicubic".parse::<Filter>().is_err());
@@ -32,11 +33,14 @@ pub enum Filter {
     Trilinear,
     /// Trilinear probes along the major axis, up to this many (2, 4, 8 or 16).
     Anisotropic(u16),
-    /// Elliptical weighted average with this eccentricity clamp.
-    Ewa(u16),
     /// Elliptical weighted average with the reference's pixel filter as its kernel
-    /// ([`EwaKernel::PixelGaussian`]), this eccentricity clamp.
-    EwaGaussian(u16),
+    /// ([`EwaKernel::PixelGaussian`]), this eccentricity clamp. Also named
+    /// `ewa-gaussian`, its name while it was not yet the default.
+    Ewa(u16),
+    /// Elliptical weighted average with pbrt-v4's kernel ([`EwaKernel::Pbrt`], the
+    /// default `ewa` before the measurements of `docs/design.md` chose the Gaussian), this
+    /// eccentricity clamp.
+    EwaPbrt(u16),
     /// Feline: Gaussian-weighted trilinear probes along the true major axis, up to this
     /// many (and this eccentricity).
     Feline(u16),
@@ -56,7 +60,7 @@ impl Filter {
         Filter::Anisotropic(8),
         Filter::Anisotropic(16),
         Filter::Ewa(16),
-        Filter::EwaGaussian(16),
+        Filter::EwaPbrt(16),
         Filter::Feline(2),
         Filter::Feline(4),
         Filter::Feline(8),
@@ -86,17 +90,17 @@ impl Filter {
             Filter::Trilinear
             | Filter::Anisotropic(_)
             | Filter::Ewa(_)
-            | Filter::EwaGaussian(_)
+            | Filter::EwaPbrt(_)
             | Filter::Feline(_) => (FilterMode::Linear, FilterMode::Linear, MipmapFilter::Linear),
         };
         let (anisotropy_clamp, ewa) = match self {
             Filter::Anisotropic(n) | Filter::Feline(n) => (n, false),
-            Filter::Ewa(n) | Filter::EwaGaussian(n) => (n, true),
+            Filter::Ewa(n) | Filter::EwaPbrt(n) => (n, true),
             _ => (1, false),
         };
         let ewa_kernel = match self {
-            Filter::EwaGaussian(_) => EwaKernel::PixelGaussian,
-            _ => EwaKernel::Pbrt,
+            Filter::EwaPbrt(_) => EwaKernel::Pbrt,
+            _ => EwaKernel::PixelGaussian,
         };
         SamplerDescriptor {
             mag_filter: mag,
@@ -133,13 +137,19 @@ impl std::str::FromStr for Filter {
             "nearest-mip-linear" | "nearest_mipmap_linear" => Filter::NearestMipLinear,
             "trilinear" | "linear_mipmap_linear" => Filter::Trilinear,
             "ewa" => Filter::Ewa(16),
-            "ewa-gaussian" => Filter::EwaGaussian(16),
+            "ewa-gaussian" => Filter::Ewa(16),
+            "ewa-pbrt" => Filter::EwaPbrt(16),
             "feline" => Filter::Feline(16),
             other => {
-                // (Before the `ewa` prefix: "ewa-gaussian8" is not "ewa" + a number.)
+                // (Before the `ewa` prefix: "ewa-pbrt8" is not "ewa" + a number.)
                 if let Some(n) = other.strip_prefix("ewa-gaussian") {
                     if let Ok(n @ 1..=16) = n.parse::<u16>() {
-                        return Ok(Filter::EwaGaussian(n));
+                        return Ok(Filter::Ewa(n));
+                    }
+                }
+                if let Some(n) = other.strip_prefix("ewa-pbrt") {
+                    if let Ok(n @ 1..=16) = n.parse::<u16>() {
+                        return Ok(Filter::EwaPbrt(n));
                     }
                 }
                 if let Some(n) = other.strip_prefix("feline") {
@@ -178,8 +188,8 @@ impl std::fmt::Display for Filter {
             Filter::Anisotropic(n) => write!(f, "aniso{n}"),
             Filter::Ewa(16) => write!(f, "ewa"),
             Filter::Ewa(n) => write!(f, "ewa{n}"),
-            Filter::EwaGaussian(16) => write!(f, "ewa-gaussian"),
-            Filter::EwaGaussian(n) => write!(f, "ewa-gaussian{n}"),
+            Filter::EwaPbrt(16) => write!(f, "ewa-pbrt"),
+            Filter::EwaPbrt(n) => write!(f, "ewa-pbrt{n}"),
             Filter::Feline(n) => write!(f, "feline{n}"),
         }
     }

@@ -16,10 +16,16 @@ fn ewa_on_a_linear_ramp_returns_the_ramp_at_the_centre() {
     let t = texture_from_fn(w, h, |x, y| {
         (x as f32 + 0.5) / w as f32 + 0.5 * (y as f32 + 0.5) / h as f32
     });
+    for filter in [Filter::Ewa(16), Filter::EwaPbrt(16)] {
+        ramp_at_the_centre(&t, w, filter);
+    }
+}
+
+fn ramp_at_the_centre(t: &Texture, w: u32, filter: Filter) {
     let s = SamplerDescriptor {
         address_mode_u: AddressMode::ClampToEdge,
         address_mode_v: AddressMode::ClampToEdge,
-        ..Filter::Ewa(16).sampler()
+        ..filter.sampler()
     };
     for fp in footprints() {
         // Keep the ellipse away from the edges, where clamping breaks the ramp.
@@ -29,14 +35,17 @@ fn ewa_on_a_linear_ramp_returns_the_ramp_at_the_centre() {
             duv_dy: fp.duv_dy * 0.25,
         };
         let expect = fp.uv.x + 0.5 * fp.uv.y;
-        let result = sample(&t, &s, &fp);
+        let result = sample(t, &s, &fp);
         // Symmetric weights on a discrete texel lattice: the weights' centroid can sit off
-        // the centre by a small fraction of a texel of the level used. Allow 0.05 texel.
+        // the centre by a fraction of a texel of the level used, most where the ellipse
+        // holds a few texel centres (measured: 0.11 texel for the Gaussian kernel's thin
+        // ellipse of about 2 by 1 texels). Allow 0.15 texel: an ellipse centred half a
+        // texel off would fail.
         let texel = 2f32.powf(result.lod.ceil()) / w as f32;
-        let tolerance = 0.05 * texel * 1.5 + 1e-5;
+        let tolerance = 0.15 * texel * 1.5 + 1e-5;
         assert!(
             (result.color.x - expect).abs() < tolerance,
-            "{fp:?}: {} vs {expect}",
+            "{filter} {fp:?}: {} vs {expect}",
             result.color.x
         );
     }
@@ -48,7 +57,7 @@ fn ewa_weights_integrate_to_the_gaussian_over_the_ellipse() {
     // the integral of exp(-2 r^2) - exp(-2) over the ellipse: pi a b ((1 - e^-2)/2 - e^-2),
     // where a and b are the semi-axes including the +1 texel reconstruction term.
     let t = texture_from_fn(512, 512, |_, _| 1.0);
-    let s = Filter::Ewa(16).sampler();
+    let s = Filter::EwaPbrt(16).sampler();
     let (a_len, b_len) = (30.0f32, 12.0f32);
     let angle = 0.6f32;
     let major = Vec2::new(angle.cos(), angle.sin()) * a_len / 512.0;
@@ -86,7 +95,7 @@ fn ewa_walk_visits_every_texel_inside_the_ellipse() {
         hashed_pixels(w * h, 2_654_435_761),
         ColorSpace::Linear,
     );
-    let s = Filter::Ewa(16).sampler();
+    let s = Filter::EwaPbrt(16).sampler();
     let l = t.level(0);
     let table_weight = |r2: f32| {
         let i = ((r2 * 128.0) as i32).clamp(0, 127) as f32;
@@ -146,7 +155,7 @@ fn ewa_walk_visits_every_texel_inside_the_ellipse() {
 #[test]
 fn ewa_eccentricity_clamp_bounds_the_texels_fetched() {
     let t = Texture::checker_default_in(ColorSpace::Linear);
-    let s = Filter::Ewa(16).sampler();
+    let s = Filter::EwaPbrt(16).sampler();
     let fp = |ratio: f32| Footprint {
         uv: Vec2::splat(0.5),
         duv_dx: Vec2::new(2.0 * ratio, 0.0) / 512.0,
@@ -195,10 +204,12 @@ fn ewa_falls_back_to_bilinear_when_magnifying() {
         duv_dx: Vec2::new(0.5, 0.2) / 512.0,
         duv_dy: Vec2::new(-0.1, 0.7) / 512.0,
     };
-    let e = sample(&t, &Filter::Ewa(16).sampler(), &fp);
     let b = sample(&t, &Filter::Bilinear.sampler(), &fp);
-    assert_eq!(e, b);
-    assert_eq!(e.texels, 4);
+    for filter in [Filter::Ewa(16), Filter::EwaPbrt(16)] {
+        let e = sample(&t, &filter.sampler(), &fp);
+        assert_eq!(e, b, "{filter}");
+        assert_eq!(e.texels, 4);
+    }
 }
 
 #[test]
@@ -219,6 +230,7 @@ fn ewa_weights_clamp_every_lane_to_the_table() {
     let t = Texture::checker_default_in(ColorSpace::Linear);
     let s = SamplerDescriptor {
         ewa: true,
+        ewa_kernel: crate::sampler::EwaKernel::Pbrt,
         anisotropy_clamp: u16::MAX,
         lod_max_clamp: 0.0,
         ..SamplerDescriptor::default()
@@ -256,7 +268,7 @@ fn eight_lane_walk_equals_the_scalar_walk_bit_for_bit() {
                 address_mode_u: mode,
                 address_mode_v: mode,
                 border_color: [0.25, 0.5, 0.75, 1.0],
-                ..Filter::Ewa(16).sampler()
+                ..Filter::EwaPbrt(16).sampler()
             };
             for level in [0, 1, 3] {
                 let l = tex.level(level);

@@ -142,8 +142,8 @@ fn ellipse_of_degenerate_and_non_finite_jacobians_is_defined() {
 /// The filters of this file.
 fn new_filters() -> [Filter; 6] {
     [
-        Filter::EwaGaussian(16),
-        Filter::EwaGaussian(4),
+        Filter::Ewa(16),
+        Filter::Ewa(4),
         Filter::Feline(2),
         Filter::Feline(4),
         Filter::Feline(8),
@@ -248,7 +248,7 @@ fn new_kernels_have_the_pixel_filters_standard_deviation() {
     let target = PixelFilter::Gaussian.std_1d();
     assert!((target - 0.479).abs() < 1e-3, "{target}");
     let tex = moment_texture();
-    for f in [Filter::EwaGaussian(16), Filter::Feline(16)] {
+    for f in [Filter::Ewa(16), Filter::Feline(16)] {
         for (major, minor) in [
             (4.0f32, 4.0f32),
             (8.0, 8.0),
@@ -293,7 +293,8 @@ fn new_kernels_have_the_pixel_filters_standard_deviation() {
 fn ewa_gaussian_chooses_its_level_from_the_true_minor_axis() {
     // A sheared footprint (camera rolled): derivatives 8 and 8 sqrt 2 texels long, true
     // minor axis 8 / phi = 4.94 texels. pbrt's kernel takes the shorter derivative (lambda
-    // 3), the Gaussian one the singular value (lambda log2 4.94 = 2.30), as does Feline.
+    // 3), the Gaussian one the singular value (lambda log2 4.94 = 2.30, then its half-level
+    // offset), as does Feline (no offset).
     let tex = Texture::checker_default_in(ColorSpace::Linear);
     let n = 512.0;
     let fp = Footprint {
@@ -303,8 +304,9 @@ fn ewa_gaussian_chooses_its_level_from_the_true_minor_axis() {
     };
     let expect = (8.0f32 / 1.618_034).log2();
     let lod = |f: Filter| sample(&tex, &f.sampler(), &fp).lod;
-    assert!((lod(Filter::Ewa(16)) - 3.0).abs() < 1e-5);
-    assert!((lod(Filter::EwaGaussian(16)) - expect).abs() < 1e-4);
+    assert!((lod(Filter::EwaPbrt(16)) - 3.0).abs() < 1e-5);
+    let offset = crate::sampler::ewa::PIXEL_GAUSSIAN_LEVEL_OFFSET;
+    assert!((lod(Filter::Ewa(16)) - (expect + offset)).abs() < 1e-4);
     assert!((lod(Filter::Feline(16)) - expect).abs() < 1e-4);
     // The eccentricity clamp enlarges the minor axis first: 64 x 1 texels at clamp 4 (for
     // Feline 2 M / (N + 1) = 25.6 texels, so that 4 probes cover the line).
@@ -313,7 +315,8 @@ fn ewa_gaussian_chooses_its_level_from_the_true_minor_axis() {
         duv_dx: Vec2::new(64.0, 0.0) / n,
         duv_dy: Vec2::new(0.0, 1.0) / n,
     };
-    assert!((sample(&tex, &Filter::EwaGaussian(4).sampler(), &thin).lod - 4.0).abs() < 1e-5);
+    let ewa = sample(&tex, &Filter::Ewa(4).sampler(), &thin).lod;
+    assert!((ewa - (4.0 + offset)).abs() < 1e-5, "{ewa}");
     let feline = sample(&tex, &Filter::Feline(4).sampler(), &thin).lod;
     assert!((feline - 25.6f32.log2()).abs() < 1e-5, "{feline}");
 }
@@ -438,7 +441,7 @@ fn gaussian_eight_lane_walk_equals_the_scalar_walk_bit_for_bit() {
                 address_mode_u: mode,
                 address_mode_v: mode,
                 border_color: [0.25, 0.5, 0.75, 1.0],
-                ..Filter::EwaGaussian(16).sampler()
+                ..Filter::Ewa(16).sampler()
             };
             for level in [0, 2] {
                 let l = tex.level(level);
@@ -477,26 +480,35 @@ fn gaussian_eight_lane_walk_equals_the_scalar_walk_bit_for_bit() {
 }
 
 #[test]
-fn defaults_and_presets_keep_the_pbrt_kernel() {
-    // The new fields default so that existing states and files filter as before.
+fn ewa_defaults_to_the_pixel_gaussian_and_ewa_pbrt_keeps_pbrts_kernel() {
+    // The measurements of docs/design.md chose the Gaussian kernel for `ewa` and for a
+    // state that names no kernel; `ewa-pbrt` is the kernel `ewa` had before.
     let d = SamplerDescriptor::default();
-    assert_eq!((d.ewa_kernel, d.feline), (EwaKernel::Pbrt, false));
+    assert_eq!((d.ewa_kernel, d.feline), (EwaKernel::PixelGaussian, false));
     for f in Filter::ALL {
         let s = f.sampler();
         assert_eq!(
-            s.ewa_kernel == EwaKernel::PixelGaussian,
-            matches!(f, Filter::EwaGaussian(_))
+            s.ewa_kernel == EwaKernel::Pbrt,
+            matches!(f, Filter::EwaPbrt(_)),
+            "{f}"
         );
         assert_eq!(s.feline, matches!(f, Filter::Feline(_)));
     }
-    // Sampler states written before the new fields read as before (serde_json comes with
-    // the report feature).
+    assert_eq!("ewa-gaussian".parse::<Filter>().unwrap(), Filter::Ewa(16));
+    assert_eq!("ewa-gaussian8".parse::<Filter>().unwrap(), Filter::Ewa(8));
+    assert_eq!("ewa-pbrt4".parse::<Filter>().unwrap(), Filter::EwaPbrt(4));
+    assert_eq!(Filter::EwaPbrt(4).to_string(), "ewa-pbrt4");
+    // A state without the field takes the default kernel; either can be named (serde_json
+    // comes with the report feature).
     #[cfg(feature = "report")]
     {
         let old: SamplerDescriptor = serde_json::from_str(r#"{"ewa": true}"#).unwrap();
-        assert_eq!((old.ewa_kernel, old.feline), (EwaKernel::Pbrt, false));
-        let new: SamplerDescriptor =
-            serde_json::from_str(r#"{"ewa": true, "ewa_kernel": "pixel-gaussian"}"#).unwrap();
-        assert_eq!(new.ewa_kernel, EwaKernel::PixelGaussian);
+        assert_eq!(
+            (old.ewa_kernel, old.feline),
+            (EwaKernel::PixelGaussian, false)
+        );
+        let pbrt: SamplerDescriptor =
+            serde_json::from_str(r#"{"ewa": true, "ewa_kernel": "pbrt"}"#).unwrap();
+        assert_eq!(pbrt.ewa_kernel, EwaKernel::Pbrt);
     }
 }

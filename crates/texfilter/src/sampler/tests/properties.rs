@@ -157,13 +157,14 @@ fn wild_footprints_never_panic_and_stay_bounded() {
             // At most a circle of radius sqrt(cap^2 + 1) texels (the axes capped, plus the
             // +1 of reconstruction) in one level, the top one (lower, the minor axis spans
             // 1 to 2 texels and two levels' ellipses hold far fewer); 20 % lattice slack.
-            Filter::Ewa(n) => {
+            Filter::EwaPbrt(n) => {
                 let cap = 2.0 * n as f32 + 1.0;
                 (1.2 * std::f32::consts::PI * (cap * cap + 1.0)) as u32
             }
-            // The same, the capped axes then scaled to the pixel filter's radius 1.5.
-            Filter::EwaGaussian(n) => {
-                let cap = 1.5 * (2.0 * n as f32 + 1.0);
+            // The same, the cap widened for the kernel's half-level-finer level (2^0.5),
+            // the capped axes then scaled to the pixel filter's radius 1.5.
+            Filter::Ewa(n) => {
+                let cap = 1.5 * (2.0 * n as f32 + 1.0) * std::f32::consts::SQRT_2;
                 (1.2 * std::f32::consts::PI * (cap * cap + 1.0)) as u32
             }
             // At most `anisotropy_clamp` trilinear probes.

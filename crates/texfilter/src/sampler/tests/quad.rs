@@ -37,7 +37,7 @@ fn quad_lookups_equal_single_lookups_bit_for_bit() {
         Filter::Trilinear,
         Filter::Anisotropic(4),
         Filter::Ewa(8),
-        Filter::EwaGaussian(8),
+        Filter::EwaPbrt(8),
         Filter::Feline(4),
     ];
     // [magnified, minified] lanes compared, per filter.
