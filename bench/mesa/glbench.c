@@ -19,12 +19,15 @@
  *   clear colour (64,128,192,255); default texture the 512x512 checker, texel (x,y) white when
  *   ((x>>3)+(y>>3)) even; --texture FILE.png uploads a PNG instead (any PNG colour type,
  *   expanded to RGBA8; its numbers are used as they are, as texfilter's --color linear does).
+ * --srgb: texture and render target are GL_SRGB8_ALPHA8 with GL_FRAMEBUFFER_SRGB, so filtering
+ *   happens in linear light as in texfilter's default --color srgb (the clear colour is
+ *   given decoded, so that the stored sky is the same (64,128,192)).
  * Texture rows are uploaded first row first, so t = v with v down, as texfilter's glTF
  * convention (docs/design.md: "Same as OpenGL when the image's first row is uploaded first").
  *
  * Build: cc -O2 -o glbench glbench.c -lEGL -lOpenGL -lpng -lm
- * Usage: glbench --mode MODE [--scene NAME] [--texture FILE.png] [--size WxH] [--frames N]
- *                [--warmup N] [--out FILE.png]
+ * Usage: glbench --mode MODE [--scene NAME] [--texture FILE.png] [--srgb] [--size WxH]
+ *                [--frames N] [--warmup N] [--out FILE.png]
  *   MODE: nearest | linear | linear_mipmap_nearest | linear_mipmap_linear | anisoN (N = 2..16)
  * The driver is Mesa's choice: set GALLIUM_DRIVER=llvmpipe or softpipe; the JSON says which
  * renderer GL reports, so a wrong driver cannot go unnoticed.
@@ -64,6 +67,7 @@ struct options {
     const char *mode, *scene, *texture;
     int width, height, frames, warmup;
     const char *out;
+    int srgb;
 };
 
 /* Parses "WxH" into *w, *h; returns 0 on success. */
@@ -82,9 +86,10 @@ static int parse_count(const char *s, int lo, int *out) {
 }
 
 static struct options parse_args(int argc, char **argv) {
-    struct options o = {NULL, "grazing-plane", NULL, 1024, 1024, 10, 2, NULL};
+    struct options o = {NULL, "grazing-plane", NULL, 1024, 1024, 10, 2, NULL, 0};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
+        if (!strcmp(a, "--srgb")) { o.srgb = 1; continue; }
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!v) die("every option takes a value (see the header of glbench.c)");
         if (!strcmp(a, "--mode")) o.mode = v;
@@ -94,7 +99,7 @@ static struct options parse_args(int argc, char **argv) {
         else if (!strcmp(a, "--frames")) { if (parse_count(v, 1, &o.frames)) die("--frames must be >= 1"); }
         else if (!strcmp(a, "--warmup")) { if (parse_count(v, 0, &o.warmup)) die("--warmup must be >= 0"); }
         else if (!strcmp(a, "--out")) o.out = v;
-        else die("unknown option (expected --mode, --scene, --texture, --size, --frames, --warmup, --out)");
+        else die("unknown option (expected --mode, --scene, --texture, --srgb, --size, --frames, --warmup, --out)");
         i++;
     }
     if (!o.mode) die("--mode is required");
@@ -349,7 +354,7 @@ static unsigned char *read_png(const char *path, int *w, int *h) {
 
 /* The checker or the --texture file, uploaded first row first, mipmapped by GL; filters
  * per the mode. */
-static void setup_texture(const char *file, GLint min, GLint mag, float aniso) {
+static void setup_texture(const char *file, int srgb, GLint min, GLint mag, float aniso) {
     static unsigned char checker[TEX_SIDE * TEX_SIDE * 4];
     unsigned char *texels = checker;
     int tw = TEX_SIDE, th = TEX_SIDE;
@@ -366,7 +371,8 @@ static void setup_texture(const char *file, GLint min, GLint mag, float aniso) {
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_2D, tex);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, tw, th, 0, GL_RGBA, GL_UNSIGNED_BYTE, texels);
+    glTexImage2D(GL_TEXTURE_2D, 0, srgb ? GL_SRGB8_ALPHA8 : GL_RGBA8, tw, th, 0, GL_RGBA, GL_UNSIGNED_BYTE,
+                 texels);
     if (texels != checker) free(texels);
     glGenerateMipmap(GL_TEXTURE_2D);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
@@ -377,13 +383,19 @@ static void setup_texture(const char *file, GLint min, GLint mag, float aniso) {
 }
 
 /* An RGBA8 + depth FBO of the image size, bound for drawing and reading. */
-static void setup_framebuffer(int w, int h) {
+/* An sRGB-encoded 8-bit value decoded to linear light. */
+static float srgb_decode(int v) {
+    float c = v / 255.0f;
+    return c <= 0.04045f ? c / 12.92f : powf((c + 0.055f) / 1.055f, 2.4f);
+}
+
+static void setup_framebuffer(int w, int h, int srgb) {
     GLuint fbo, rb[2];
     glGenFramebuffers(1, &fbo);
     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
     glGenRenderbuffers(2, rb);
     glBindRenderbuffer(GL_RENDERBUFFER, rb[0]);
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
+    glRenderbufferStorage(GL_RENDERBUFFER, srgb ? GL_SRGB8_ALPHA8 : GL_RGBA8, w, h);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, rb[0]);
     glBindRenderbuffer(GL_RENDERBUFFER, rb[1]);
     glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, w, h);
@@ -392,7 +404,12 @@ static void setup_framebuffer(int w, int h) {
     glViewport(0, 0, w, h);
     glEnable(GL_DEPTH_TEST);
     glDepthFunc(GL_LESS);
-    glClearColor(64 / 255.0f, 128 / 255.0f, 192 / 255.0f, 1.0f);
+    if (srgb) {
+        glEnable(GL_FRAMEBUFFER_SRGB);
+        glClearColor(srgb_decode(64), srgb_decode(128), srgb_decode(192), 1.0f);
+    } else {
+        glClearColor(64 / 255.0f, 128 / 255.0f, 192 / 255.0f, 1.0f);
+    }
 }
 
 static void draw_frame(int index_count) {
@@ -457,10 +474,10 @@ int main(int argc, char **argv) {
     if (mode_filters(o.mode, &min, &mag, &aniso))
         die("unknown --mode (nearest, linear, linear_mipmap_nearest, linear_mipmap_linear, aniso2..16)");
     make_context();
-    setup_framebuffer(o.width, o.height);
+    setup_framebuffer(o.width, o.height, o.srgb);
     setup_program(o.scene, o.width, o.height);
     int index_count = setup_geometry(o.scene);
-    setup_texture(o.texture, min, mag, aniso);
+    setup_texture(o.texture, o.srgb, min, mag, aniso);
     if (glGetError() != GL_NO_ERROR) die("GL error during setup");
 
     for (int i = 0; i < o.warmup; i++) draw_frame(index_count);

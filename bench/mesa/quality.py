@@ -15,7 +15,8 @@ Prints one Markdown table per case and the checks of issue 11 ("ewa at its defau
 least as good as Mesa's best anisotropic mode everywhere, >= 3 dB better on the checker;
 somewhere on its curve >= 6 dB better everywhere; feline16 beats trilinear and aniso16
 everywhere at fewer texels per pixel than ewa"), and writes OUT/quality.md and
-OUT/quality.json. Run through quality.sh, which installs Mesa, builds glbench and
+OUT/quality.json. It also draws Mesa's images of the demo's own scene (grazing plane,
+256x256, sRGB: --srgb) into DEMO_OUT, for `texfilter demo --mesa-images DEMO_OUT`. Run through quality.sh, which installs Mesa, builds glbench and
 texfilter and fetches the photographs. Standard library only.
 """
 
@@ -50,10 +51,15 @@ def scene_flags(scene, texture):
         ["--texture", texture] if texture else [])
 
 
-def mesa_image(a, scene, texture, driver, mode, png):
+# Mesa's modes in the demo's table.
+DEMO_MODES = ["linear_mipmap_nearest", "linear_mipmap_linear", "aniso16"]
+
+
+def mesa_image(a, scene, texture, driver, mode, png, srgb=False):
     env = dict(os.environ, GALLIUM_DRIVER=driver)
     cmd = [a.glbench, "--mode", mode, "--scene", scene, "--size", "256x256", "--frames", "1",
            "--warmup", "0", "--out", png] + (["--texture", texture] if texture else [])
+    cmd += ["--srgb"] if srgb else []
     r = run_json(cmd, env)
     if driver not in r["renderer"]:
         fail(f"asked Mesa for {driver} but GL_RENDERER is '{r['renderer']}'")
@@ -152,14 +158,23 @@ def main():
     p.add_argument("--photos", required=True, help="directory holding astronaut.png and brick.png")
     p.add_argument("--spp", type=int, default=512, help="samples per pixel of the reference (default 512)")
     p.add_argument("--out", default="out/quality", help="directory for images, quality.md and quality.json")
+    p.add_argument("--demo-out", default="out/demo-mesa",
+                   help="directory for Mesa's images of the demo's scene (for demo --mesa-images)")
     a = p.parse_args()
     if a.spp < 1:
         fail("--spp must be >= 1")
     os.makedirs(a.out, exist_ok=True)
     started = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     cases = [measure_case(a, *c) for c in CASES]
+    os.makedirs(a.demo_out, exist_ok=True)
+    for driver in DRIVERS:
+        for mode in DEMO_MODES:
+            print(f"  demo scene (sRGB): Mesa {driver} {mode}", file=sys.stderr)
+            mesa_image(a, "grazing-plane", None, driver, mode,
+                       os.path.join(a.demo_out, f"mesa-{driver}-{mode}.png"), srgb=True)
     header = (f"256x256, --color linear, every image scored by `texfilter score` against one reference per "
-              f"case ({a.spp} spp, Gaussian pixel filter); PSNR over fully covered pixels\n"
+              f"case ({a.spp} spp, Gaussian pixel filter); PSNR over fully covered pixels; texels/px: "
+              f"texfilter's texels fetched per image pixel (the sky included), as `render` prints it\n"
               f"date: {started}; machine: {machine()}; texfilter commit {git_commit()}\n"
               f"photographs: astronaut.png and brick.png from the scikit-image wheel (skimage/data)")
     parts = [header] + [f"## {c['case']}\n\n{case_table(c)}" for c in cases]

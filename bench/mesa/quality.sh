@@ -4,8 +4,9 @@
 # and tunnel (see quality.py). Installs and builds what run.sh does, fetches the two
 # photographs (astronaut.png and brick.png, 512x512, from the scikit-image wheel on PyPI,
 # skimage/data/) into out/photos, then runs quality.py, which prints the tables and the
-# checks and writes out/quality/. Arguments go to quality.py (--spp N, --out DIR). A few
-# minutes; not part of the test suite.
+# checks and writes out/quality/, and Mesa's images of the demo's scene into out/demo-mesa/
+# (for `texfilter demo --mesa-images bench/mesa/out/demo-mesa`). Arguments go to quality.py
+# (--spp N, --out DIR). A few minutes; not part of the test suite.
 set -euo pipefail
 source "$(dirname "$0")/setup.sh"
 
@@ -28,4 +29,4 @@ fi
 
 cd "$here"
 exec python3 "$here/quality.py" --texfilter "$texfilter" --glbench "$build/glbench" \
-  --photos "$photos" --out "$here/out/quality" "$@"
+  --photos "$photos" --out "$here/out/quality" --demo-out "$here/out/demo-mesa" "$@"

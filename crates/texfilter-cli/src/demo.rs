@@ -2,16 +2,17 @@
 //! `compare` report with the lecture's extra figures (the high-resolution view, the box
 //! reference) and a first section that shows them in the lecture's order.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Result;
 use clap::Args;
+use image::RgbaImage;
 use texfilter::color::ColorSpace;
 use texfilter::framebuffer::PixelFilter;
 use texfilter::metrics;
 use texfilter::report::{
-    render_file, CameraPath, CompareOptions, Comparison, ExtraFigure, FigureRef,
+    render_file, score_outside, CameraPath, CompareOptions, Comparison, ExtraFigure, FigureRef,
     MIP_LEVEL_CONTINUOUS_FILE, MIP_LEVEL_FILE, REFERENCE_FILE,
 };
 use texfilter::sampler::Filter;
@@ -40,6 +41,37 @@ pub struct DemoArgs {
     /// Samples per pixel of the reference frames along the path.
     #[arg(long, default_value_t = 128)]
     pub path_spp: u32,
+    /// A directory of images another renderer drew of the demo's scene (every *.png in it,
+    /// the demo's size, sRGB): each is scored against the same references and listed under
+    /// the filters, named by its file name. `bench/mesa/quality.sh` writes Mesa's into
+    /// bench/mesa/out/demo-mesa.
+    #[arg(long)]
+    pub mesa_images: Option<PathBuf>,
+}
+
+/// The `*.png` files of `dir`, by name, each read and checked to be `w` x `h`.
+fn read_outside_images(dir: &Path, w: u32, h: u32) -> Result<Vec<(String, RgbaImage)>> {
+    let entries = std::fs::read_dir(dir)
+        .map_err(|e| texfilter::Error::file(dir, format!("cannot read the directory: {e}")))?;
+    let mut paths: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x.eq_ignore_ascii_case("png")))
+        .collect();
+    paths.sort();
+    if paths.is_empty() {
+        anyhow::bail!(texfilter::Error::file(dir, "holds no .png image"));
+    }
+    paths
+        .iter()
+        .map(|p| {
+            let label = p
+                .file_stem()
+                .unwrap_or_default()
+                .to_string_lossy()
+                .into_owned();
+            Ok((label, crate::score::read_image(p, w, h)?))
+        })
+        .collect()
 }
 
 /// The filters measured in motion: the lecture's steps from aliasing to EWA.
@@ -71,8 +103,15 @@ pub fn run(a: DemoArgs) -> Result<()> {
         check_camera_path(&scene, CameraPath::Dolly, a.frames)?;
     }
     check_out_dir(&a.out)?;
+    let outside = match &a.mesa_images {
+        Some(dir) => read_outside_images(dir, w, h)?,
+        None => Vec::new(),
+    };
 
     let mut c = compare_with_progress(&scene, &options)?;
+    for (label, image) in &outside {
+        c.outside.push(score_outside(&c, label, image)?);
+    }
     if a.frames != 0 {
         let mut path_options = options.clone();
         path_options.filters = SHIMMER_FILTERS.to_vec();

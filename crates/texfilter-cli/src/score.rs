@@ -71,7 +71,7 @@ impl Scored {
 }
 
 /// Reads `path` as 8-bit RGBA of size `w` x `h`.
-fn read_image(path: &PathBuf, w: u32, h: u32) -> Result<RgbaImage> {
+pub(crate) fn read_image(path: &PathBuf, w: u32, h: u32) -> Result<RgbaImage> {
     let img = image::open(path)
         .map_err(|e| texfilter::Error::file(path, format!("cannot read the image: {e}")))?
         .to_rgba8();

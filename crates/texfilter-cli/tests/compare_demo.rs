@@ -181,7 +181,32 @@ fn compare_refuses_an_output_path_that_is_a_file() {
 #[test]
 fn demo_writes_the_lecture_figures() {
     let out = TempDir::new("demo");
-    let o = texfilter(&["demo", "--out", out.arg(), "--spp", "4", "--size", "32x32"]);
+    // An image "from another renderer": texfilter's own trilinear render of the demo's
+    // scene, which must score exactly what the demo measures for trilinear.
+    let outside = TempDir::new("demo-outside");
+    std::fs::create_dir_all(&outside.0).unwrap();
+    let png = outside.0.join("other-trilinear.png");
+    let r = texfilter(&[
+        "render",
+        "--size",
+        "32x32",
+        "--filter",
+        "trilinear",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let o = texfilter(&[
+        "demo",
+        "--out",
+        out.arg(),
+        "--spp",
+        "4",
+        "--size",
+        "32x32",
+        "--mesa-images",
+        outside.arg(),
+    ]);
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{stderr}");
     assert!(stderr.contains("demo finished in"), "{stderr}");
@@ -210,7 +235,47 @@ fn demo_writes_the_lecture_figures() {
             .unwrap();
     assert_eq!(json["scene"], "grazing-plane");
     // Every filter of `Filter::ALL`.
-    assert_eq!(json["filters"].as_array().unwrap().len(), 16);
+    let filters = json["filters"].as_array().unwrap();
+    assert_eq!(filters.len(), 16);
+    // The outside image, listed by its file name, scores what the same render scores.
+    let outside = &json["outside_images"][0];
+    assert_eq!(outside["label"], "other-trilinear");
+    let trilinear = filters.iter().find(|f| f["filter"] == "trilinear").unwrap();
+    for key in ["psnr_covered", "ssim", "flip"] {
+        assert_eq!(outside[key], trilinear[key], "{key}");
+    }
+    assert_eq!(
+        outside["psnr_covered_vs"]["box"],
+        trilinear["psnr_covered_vs"]["box"]
+    );
+    assert!(html.contains("other-trilinear (outside)"));
+}
+
+#[test]
+fn demo_refuses_bad_outside_images_before_rendering() {
+    let out = TempDir::new("demo-bad-outside");
+    let dir = TempDir::new("demo-outside-bad");
+    std::fs::create_dir_all(&dir.0).unwrap();
+    let run = || texfilter(&["demo", "--out", out.arg(), "--mesa-images", dir.arg()]);
+    let o = run();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains(dir.arg()) && stderr.contains("no .png"),
+        "{stderr}"
+    );
+    // An image of the wrong size is named with its size.
+    let png = dir.0.join("small.png");
+    let r = texfilter(&["render", "--size", "8x8", "-o", png.to_str().unwrap()]);
+    assert!(r.status.success());
+    let o = run();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("small.png") && stderr.contains("8x8"),
+        "{stderr}"
+    );
+    assert!(!out.0.exists());
 }
 
 #[test]

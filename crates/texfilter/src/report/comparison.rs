@@ -12,7 +12,7 @@ use crate::sampler::{Filter, MipmapFilter};
 use crate::scene::{Scene, View};
 use crate::Result;
 
-use super::measure::{measure_filter, FilterMeasurement};
+use super::measure::{measure_filter, FilterMeasurement, OutsideImage};
 use super::options::CompareOptions;
 use super::shimmer::Shimmer;
 
@@ -81,6 +81,9 @@ pub struct Comparison {
     pub curves: Vec<BiasCurve>,
     /// The filters along a camera path, if measured (`report::measure_shimmer`).
     pub shimmer: Option<Shimmer>,
+    /// Images rendered elsewhere, scored against the same references
+    /// (`report::score_outside`), listed under the filters.
+    pub outside: Vec<OutsideImage>,
 }
 
 /// One filter measured at several LOD biases.
@@ -160,6 +163,7 @@ pub fn compare(scene: &Scene, opts: &CompareOptions, progress: Progress) -> Resu
         notes: Vec::new(),
         curves,
         shimmer: None,
+        outside: Vec::new(),
     })
 }
 

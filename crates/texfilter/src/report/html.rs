@@ -375,7 +375,8 @@ fn section_metrics(h: &mut String, c: &Comparison, files: &[String]) {
            over the fully covered pixels (cov) and the whole image (all); SSIM, mean absolute \
            error (8-bit levels) and mean FLIP over the fully covered pixels; texels fetched per \
            fully covered pixel; milliseconds per frame (median of the timed renders). Best in \
-           bold.</p>\n<table>\n<tr>";
+           bold. Rows marked (outside) are images another renderer drew of the same scene \
+           (Mesa's, from bench/mesa), scored against the same references.</p>\n<table>\n<tr>";
     for col in &header {
         let _ = write!(h, "<th>{}</th>", esc(col));
     }

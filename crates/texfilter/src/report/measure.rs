@@ -4,6 +4,8 @@
 
 use std::time::Instant;
 
+use image::RgbaImage;
+
 use crate::framebuffer::RenderedImage;
 use crate::metrics::{compare_images, ErrorMetrics};
 use crate::sampler::Filter;
@@ -62,5 +64,42 @@ pub fn measure_filter(
         flip_map,
         image,
         psnr_other: Vec::new(),
+    })
+}
+
+/// An image rendered elsewhere (Mesa's `bench/mesa` output, a GPU's screenshot), scored
+/// against the comparison's references like a filter: the report lists it under the
+/// filters, with no cost (its renderer's count of texels is unknown).
+#[derive(Clone, Debug)]
+pub struct OutsideImage {
+    /// What rendered it, as the table shows it (e.g. "mesa-llvmpipe aniso16").
+    pub label: String,
+    /// Its errors against the main reference.
+    pub errors: ErrorMetrics,
+    /// PSNR (dB, fully covered pixels) against each further reference.
+    pub psnr_other: Vec<f64>,
+}
+
+/// Scores `image` (8-bit, encoded in the comparison's colour space, the reference's size)
+/// against `c`'s references, as [`measure_filter`] scores a render.
+pub fn score_outside(
+    c: &super::Comparison,
+    label: &str,
+    image: &RgbaImage,
+) -> Result<OutsideImage> {
+    let covered = c.reference.fully_covered();
+    let cs = c.color_space;
+    let (errors, _) = compare_images(&c.reference.to_rgba8(cs), image, &covered)?;
+    // Each further reference over its own fully covered pixels, as `compare` scores the
+    // filters.
+    let psnr_other = c
+        .other_references
+        .iter()
+        .map(|(_, r)| crate::metrics::psnr(&r.to_rgba8(cs), image, Some(&r.fully_covered())))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(OutsideImage {
+        label: label.to_string(),
+        errors,
+        psnr_other,
     })
 }

@@ -17,7 +17,7 @@ mod tables;
 
 pub use comparison::{compare, BiasCurve, Comparison, ExtraFigure, FigureRef};
 pub use files::*;
-pub use measure::{measure_filter, FilterMeasurement};
+pub use measure::{measure_filter, score_outside, FilterMeasurement, OutsideImage};
 pub use options::CompareOptions;
 pub use shimmer::{
     animated_png, measure_shimmer, temporal_error, CameraPath, FilterShimmer, Shimmer,

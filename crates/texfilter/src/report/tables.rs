@@ -72,6 +72,17 @@ pub fn metrics_json(c: &Comparison) -> Result<String> {
             "covered_pixels": covered,
         },
         "filters": c.filters.iter().map(|f| MetricsRow::new(f, c)).collect::<Vec<_>>(),
+        "outside_images": c.outside.iter().map(|o| serde_json::json!({
+            "label": o.label,
+            "psnr_covered": finite(o.errors.psnr_covered),
+            "psnr_all": finite(o.errors.psnr_all),
+            "ssim": finite(o.errors.ssim_covered),
+            "mae": finite(o.errors.mae_covered),
+            "flip": finite(o.errors.flip_covered),
+            "psnr_covered_vs": c.other_references.iter().zip(&o.psnr_other)
+                .map(|((pf, _), &v)| (pf.to_string(), serde_json::json!(finite(v))))
+                .collect::<serde_json::Map<_, _>>(),
+        })).collect::<Vec<_>>(),
         "verdicts": verdicts(c),
         "lod_bias_curves": c.curves.iter().map(|k| serde_json::json!({
             "filter": k.filter.to_string(),
@@ -208,6 +219,21 @@ pub(super) fn table_rows(c: &Comparison) -> (Vec<String>, Vec<Vec<String>>) {
             row.extend(f.psnr_other.iter().map(|&v| cell(v, 2)));
             row
         })
+        .chain(c.outside.iter().map(|o| {
+            let e = &o.errors;
+            let mut row = vec![
+                format!("{} (outside)", o.label),
+                cell(e.psnr_covered, 2),
+                cell(e.psnr_all, 2),
+                cell(e.ssim_covered, 4),
+                cell(e.mae_covered, 2),
+                cell(e.flip_covered, 4),
+                "-".into(),
+                "-".into(),
+            ];
+            row.extend(o.psnr_other.iter().map(|&v| cell(v, 2)));
+            row
+        }))
         .collect();
     (header, rows)
 }
