@@ -192,7 +192,8 @@ fn lecture_figures(c: &Comparison, high: (u32, u32), spp: u32) -> Vec<FigureRef>
         filter_fig(Filter::BilinearMipNearest, "nearest-level mipmapping"),
         filter_fig(Filter::Trilinear, "trilinear"),
         filter_fig(Filter::Anisotropic(16), "anisotropic 16x"),
-        filter_fig(Filter::Ewa(16), "EWA"),
+        filter_fig(Filter::Feline(16), "line of Gaussian blobs (Feline)"),
+        filter_fig(Filter::Ewa(16), "EWA, the pixel's Gaussian"),
     ]
 }
 
