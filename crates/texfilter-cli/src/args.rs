@@ -92,7 +92,9 @@ pub struct SamplingArgs {
     /// Derivatives for the level of detail: quad (GPU-style differences) or analytic.
     #[arg(long, default_value = "quad")]
     pub derivatives: String,
-    /// Scale-factor formula: length (the specification's) or max-abs (the lecture's other).
+    /// Scale-factor formula: length (the specification's: the longer direction), max-abs
+    /// (the lecture's other: the largest component), min (the shorter direction) or mean
+    /// (of the two directions' lengths); min and mean answer the lecture's "why max?".
     #[arg(long, default_value = "length")]
     pub lod_formula: String,
     /// Level-of-detail bias added to lambda.

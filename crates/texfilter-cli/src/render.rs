@@ -21,6 +21,11 @@ pub struct RenderArgs {
     /// names accepted).
     #[arg(long, default_value = "trilinear")]
     pub filter: String,
+    /// Every lookup at this mip level (textureLod: bilinear in the level, a fractional level
+    /// blends two; 0 is the full-size level; beyond the last level reads the last), instead
+    /// of the filter's own choice: the lecture's "everything at level k".
+    #[arg(long, conflicts_with = "filter", allow_negative_numbers = true)]
+    pub mip_level: Option<f32>,
     /// Samples per pixel (supersampling; the fragment stage runs per sample).
     #[arg(long, default_value_t = 1)]
     pub spp: u32,
@@ -41,17 +46,30 @@ pub fn run(a: RenderArgs) -> Result<()> {
     let view: View = a.view.parse()?;
     let pixel_filter = parse_pixel_filter(&a.pixel_filter)?;
     let sampling = a.sampling.parse()?;
+    let fixed_level = a
+        .mip_level
+        .map(texfilter::sampler::SamplerDescriptor::at_mip_level)
+        .transpose()
+        .map_err(|e| anyhow::anyhow!("--mip-level: {e}"))?;
     let (scene, (w, h)) = a.scene.load()?;
+    let sampler = match fixed_level {
+        Some(s) => s,
+        None => sampler_for(filter, &sampling),
+    };
+    let label = match a.mip_level {
+        Some(k) => format!("mip level {k}"),
+        None => filter.to_string(),
+    };
     let opts = RenderOptions {
         samples_per_pixel: a.spp,
         pixel_filter,
         derivatives: sampling.derivatives,
         seed: sampling.seed,
         view,
-        ..RenderOptions::new(w, h, sampler_for(filter, &sampling))
+        ..RenderOptions::new(w, h, sampler)
     };
     let frame = scene.frame(&opts)?;
-    let bar = progress_bar(&format!("{} {}", scene.name, filter), 0);
+    let bar = progress_bar(&format!("{} {label}", scene.name), 0);
     let image = frame.render_with_progress(&|done, total| {
         bar.set_length(total);
         bar.set_position(done);
@@ -71,7 +89,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
         a.output.display(),
         w,
         h,
-        filter,
+        label,
         image.mean_texels(None)
     );
     Ok(())

@@ -72,6 +72,12 @@ pub enum LodFormula {
     Length,
     /// rho = max(|du/dx|, |dv/dx|, |du/dy|, |dv/dy|) in texels (the lecture's first formula).
     MaxAbs,
+    /// rho = min(|(du/dx, dv/dx)|, |(du/dy, dv/dy)|): the shorter direction's length, the
+    /// lecture's "why not min?" (aliases along the longer direction; for the figure).
+    Min,
+    /// rho = (|(du/dx, dv/dx)| + |(du/dy, dv/dy)|) / 2: the mean of the two directions'
+    /// lengths, the lecture's "or average?" (for the figure).
+    Mean,
 }
 
 impl std::str::FromStr for LodFormula {
@@ -80,8 +86,10 @@ impl std::str::FromStr for LodFormula {
         match s {
             "length" => Ok(LodFormula::Length),
             "max-abs" | "max_abs" => Ok(LodFormula::MaxAbs),
+            "min" => Ok(LodFormula::Min),
+            "mean" => Ok(LodFormula::Mean),
             other => Err(crate::Error::invalid(format!(
-                "unknown lod formula '{other}' (expected length or max-abs)"
+                "unknown lod formula '{other}' (expected length, max-abs, min or mean)"
             ))),
         }
     }
@@ -181,6 +189,33 @@ impl Default for SamplerDescriptor {
 }
 
 impl SamplerDescriptor {
+    /// Every lookup at mip level `k`, as GLSL's `textureLod(k)` with a trilinear sampler
+    /// (the lecture's "everything at level k"): bilinear within the level, a fractional `k`
+    /// blended between the two levels around it, and `k` = 0 is exactly bilinear at level
+    /// 0. Both lod clamps are `k`, so lambda is `k` whatever the footprint. A `k` beyond the
+    /// texture's last level reads the last level, as GL clamps; NaN, infinite or negative
+    /// `k` is an error.
+    ///
+    /// ```
+    /// use texfilter::sampler::SamplerDescriptor;
+    /// let s = SamplerDescriptor::at_mip_level(2.5).unwrap();
+    /// assert_eq!((s.lod_min_clamp, s.lod_max_clamp), (2.5, 2.5));
+    /// assert!(SamplerDescriptor::at_mip_level(-1.0).is_err());
+    /// assert!(SamplerDescriptor::at_mip_level(f32::NAN).is_err());
+    /// ```
+    pub fn at_mip_level(k: f32) -> crate::Result<Self> {
+        if !(k.is_finite() && k >= 0.0) {
+            return Err(crate::Error::invalid(format!(
+                "mip level {k}: must be a finite number >= 0 (0 is the full-size level)"
+            )));
+        }
+        Ok(SamplerDescriptor {
+            lod_min_clamp: k,
+            lod_max_clamp: k,
+            ..SamplerDescriptor::default()
+        })
+    }
+
     /// Checks the ranges that the filters rely on.
     pub fn validate(&self) -> crate::Result<()> {
         if !(1..=16).contains(&self.anisotropy_clamp) {

@@ -34,9 +34,9 @@ pub(super) fn lambda(
             let rho2 = dx.length_squared().max(dy.length_squared());
             lod::bias_and_clamp(0.5 * lod::log2(rho2), sampler)
         }
-        LodFormula::MaxAbs => {
+        LodFormula::MaxAbs | LodFormula::Min | LodFormula::Mean => {
             let (rho_x, rho_y) = lod::scale_factors(texture, footprint, formula);
-            lod::level_of_detail(rho_x.max(rho_y), sampler)
+            lod::level_of_detail(lod::combined_scale_factor(formula, rho_x, rho_y), sampler)
         }
     }
 }

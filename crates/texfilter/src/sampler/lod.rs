@@ -5,13 +5,31 @@
 use super::descriptor::{Footprint, LodFormula, SamplerDescriptor};
 use crate::texture::Texture;
 
-/// The scale factors (rho_x, rho_y) of the footprint in level-0 texels.
+/// The scale factors (rho_x, rho_y) of the footprint in level-0 texels: each direction's
+/// length, or its largest component for `MaxAbs`.
 pub fn scale_factors(texture: &Texture, fp: &Footprint, formula: LodFormula) -> (f32, f32) {
     let size = glam::Vec2::new(texture.width() as f32, texture.height() as f32);
     let (dx, dy) = (fp.duv_dx * size, fp.duv_dy * size);
     match formula {
-        LodFormula::Length => (dx.length(), dy.length()),
+        LodFormula::Length | LodFormula::Min | LodFormula::Mean => (dx.length(), dy.length()),
         LodFormula::MaxAbs => (dx.abs().max_element(), dy.abs().max_element()),
+    }
+}
+
+/// The scale factor rho that `formula` makes of the two directions' factors: the larger
+/// (`Length`, `MaxAbs`), the smaller (`Min`) or their mean (`Mean`).
+///
+/// ```
+/// use texfilter::sampler::{combined_scale_factor, LodFormula};
+/// assert_eq!(combined_scale_factor(LodFormula::Length, 2.0, 8.0), 8.0);
+/// assert_eq!(combined_scale_factor(LodFormula::Min, 2.0, 8.0), 2.0);
+/// assert_eq!(combined_scale_factor(LodFormula::Mean, 2.0, 8.0), 5.0);
+/// ```
+pub fn combined_scale_factor(formula: LodFormula, rho_x: f32, rho_y: f32) -> f32 {
+    match formula {
+        LodFormula::Length | LodFormula::MaxAbs => rho_x.max(rho_y),
+        LodFormula::Min => rho_x.min(rho_y),
+        LodFormula::Mean => 0.5 * (rho_x + rho_y),
     }
 }
 

@@ -56,7 +56,7 @@ pub use ellipse::{footprint_ellipse, FootprintEllipse};
 pub use feline::{feline_probes, FelineProbes};
 pub use filter_name::Filter;
 pub use level::{fetch, wrap_coordinate};
-pub use lod::{level_of_detail, log2, nearest_level, scale_factors};
+pub use lod::{combined_scale_factor, level_of_detail, log2, nearest_level, scale_factors};
 
 /// The filter that a sampler state selects ([`SamplerDescriptor::method`]): decided from
 /// the state alone, once per call, and matched by both [`sample`] and [`sample_quad`].
@@ -236,7 +236,7 @@ fn sample_quad_raw<F: TexelRead>(
         Method::Isotropic {
             formula: LodFormula::Length,
         } => isotropic::sample_quad(texture, f, sampler, footprints, mask),
-        // The max-abs formula has no four-lane form.
+        // The max-abs, min and mean formulas have no four-lane form.
         Method::Isotropic { formula } => {
             each_lane(&|fp| isotropic::sample(texture, f, sampler, formula, fp))
         }

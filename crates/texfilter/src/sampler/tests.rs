@@ -15,6 +15,7 @@ mod anisotropic;
 mod ewa;
 mod feline;
 mod isotropic;
+mod mip_level;
 mod properties;
 mod quad;
 
