@@ -15,8 +15,8 @@ use texfilter::report::{
     render_file, score_outside, CameraPath, CompareOptions, Comparison, ExtraFigure, FigureRef,
     MIP_LEVEL_CONTINUOUS_FILE, MIP_LEVEL_FILE, REFERENCE_FILE,
 };
-use texfilter::sampler::Filter;
-use texfilter::scene::{self, RenderOptions, Scene};
+use texfilter::sampler::{Filter, LodFormula, SamplerDescriptor};
+use texfilter::scene::{self, RenderOptions, Scene, View};
 
 use crate::args::parse_size;
 use crate::compare::{
@@ -88,6 +88,30 @@ const SHIMMER_FILTERS: [Filter; 7] = [
 /// The high-resolution view is this many times the size of the others on each side.
 const HIGH_RES_SCALE: u32 = 5;
 const HIGH_RES_FILE: &str = "high-resolution.png";
+const PYRAMID_FILE: &str = "pyramid.png";
+/// The lecture's "everything at level k" figures.
+const SINGLE_LEVELS: [u32; 3] = [0, 2, 4];
+
+fn level_file(k: u32) -> String {
+    format!("level-{k}.png")
+}
+
+fn formula_file(formula: LodFormula) -> String {
+    match formula {
+        LodFormula::Min => "trilinear-lod-min.png".into(),
+        LodFormula::Mean => "trilinear-lod-mean.png".into(),
+        _ => render_file(Filter::Trilinear),
+    }
+}
+
+/// One of the lecture's last two figures, measured: the file it is written as, its PSNR
+/// (fully covered pixels) against the reference and, with a camera path, its temporal
+/// error.
+struct Measured {
+    file: String,
+    psnr: f64,
+    temporal_error: Option<f64>,
+}
 const BOX_REFERENCE_FILE: &str = "reference-box.png";
 
 pub fn run(a: DemoArgs) -> Result<()> {
@@ -145,12 +169,212 @@ pub fn run(a: DemoArgs) -> Result<()> {
             image: box_ref.to_rgba8(cs),
         },
     ];
+    let (levels, level_figures) = single_level_figures(&scene, &options, &c)?;
+    let (formulas, formula_figures) = lod_formula_figures(&scene, &options, &c)?;
+    c.extras.push(ExtraFigure {
+        file: PYRAMID_FILE.into(),
+        label: "the mip pyramid".into(),
+        caption: format!(
+            "the texture's {} levels, each half the size of the one before",
+            scene.texture.level_count()
+        ),
+        image: texfilter::viz::pyramid_image(&scene.texture, cs),
+    });
+    c.extras.extend(level_figures);
+    c.extras.extend(formula_figures);
     c.title = "texfilter demo: the lecture's texture filtering figures".into();
     c.lecture = lecture_figures(&c, high, a.spp);
+    c.lecture.extend(last_two_figures(&levels, &formulas));
     c.notes = notes(&scene, &c, &box_ref)?;
+    c.notes.extend(last_two_notes(&levels, &formulas));
     write_and_print(&a.out, &c)?;
     eprintln!("demo finished in {:.1} s", start.elapsed().as_secs_f64());
     Ok(())
+}
+
+/// PSNR (fully covered pixels) of `image` against `c`'s reference.
+fn psnr_of(c: &Comparison, cs: ColorSpace, image: &RgbaImage) -> Result<f64> {
+    let mask = c.reference.fully_covered();
+    Ok(metrics::psnr(
+        &c.reference.to_rgba8(cs),
+        image,
+        Some(&mask),
+    )?)
+}
+
+/// "Everything at level k" for each of `SINGLE_LEVELS`: the render (every lookup at level
+/// k, as textureLod) and its PSNR.
+fn single_level_figures(
+    scene: &Scene,
+    options: &CompareOptions,
+    c: &Comparison,
+) -> Result<(Vec<(u32, Measured)>, Vec<ExtraFigure>)> {
+    let cs = scene.color_space();
+    let (mut measured, mut figures) = (Vec::new(), Vec::new());
+    for k in SINGLE_LEVELS {
+        let opts = RenderOptions {
+            sampler: SamplerDescriptor::at_mip_level(k as f32)?,
+            ..options.render_options(Filter::Trilinear, View::Color)
+        };
+        let image = scene.render(&opts)?.to_rgba8(cs);
+        let psnr = psnr_of(c, cs, &image)?;
+        let downsampled = 1u32 << k;
+        figures.push(ExtraFigure {
+            file: level_file(k),
+            label: format!("everything at level {k}"),
+            caption: format!(
+                "every lookup at level {k} (downsampled {downsampled}x): PSNR {psnr:.2} dB"
+            ),
+            image,
+        });
+        measured.push((
+            k,
+            Measured {
+                file: level_file(k),
+                psnr,
+                temporal_error: None,
+            },
+        ));
+    }
+    Ok((measured, figures))
+}
+
+/// Trilinear with the level from the max (the default `length`), the mean and the min of
+/// the two directions' lengths: the renders, PSNR and, along the demo's path, shimmer.
+fn lod_formula_figures(
+    scene: &Scene,
+    options: &CompareOptions,
+    c: &Comparison,
+) -> Result<(Vec<(LodFormula, Measured)>, Vec<ExtraFigure>)> {
+    let cs = scene.color_space();
+    let trilinear = c
+        .filters
+        .iter()
+        .find(|m| m.filter == Filter::Trilinear)
+        .ok_or_else(|| anyhow::anyhow!("the demo measures trilinear"))?;
+    let shimmer_of_trilinear = c.shimmer.as_ref().and_then(|s| {
+        s.filters
+            .iter()
+            .find(|f| f.filter == Filter::Trilinear)
+            .map(|f| f.temporal_error)
+    });
+    let mut measured = vec![(
+        LodFormula::Length,
+        Measured {
+            file: render_file(Filter::Trilinear),
+            psnr: trilinear.errors.psnr_covered,
+            temporal_error: shimmer_of_trilinear,
+        },
+    )];
+    let mut figures = Vec::new();
+    for formula in [LodFormula::Mean, LodFormula::Min] {
+        let mut opts = options.render_options(Filter::Trilinear, View::Color);
+        opts.sampler.lod_formula = formula;
+        let image = scene.render(&opts)?.to_rgba8(cs);
+        let psnr = psnr_of(c, cs, &image)?;
+        let temporal_error = match &c.shimmer {
+            Some(s) => {
+                let mut path_opts = opts.clone();
+                path_opts.sampler.lod_formula = formula;
+                Some(texfilter::report::measure_along(scene, s, &path_opts)?.0)
+            }
+            None => None,
+        };
+        let name = if formula == LodFormula::Min {
+            "min"
+        } else {
+            "mean"
+        };
+        let shimmer = temporal_error.map_or(String::new(), |t| format!(", shimmer {t:.1}"));
+        figures.push(ExtraFigure {
+            file: formula_file(formula),
+            label: format!("trilinear, D = {name} of the two directions"),
+            caption: format!("--lod-formula {name}: PSNR {psnr:.2} dB{shimmer}"),
+            image,
+        });
+        measured.push((
+            formula,
+            Measured {
+                file: formula_file(formula),
+                psnr,
+                temporal_error,
+            },
+        ));
+    }
+    Ok((measured, figures))
+}
+
+/// The lecture's last two figures for the first section: the pyramid and the scene at
+/// levels 0, 2 and 4; trilinear with max, mean and min.
+fn last_two_figures(
+    levels: &[(u32, Measured)],
+    formulas: &[(LodFormula, Measured)],
+) -> Vec<FigureRef> {
+    let mut out = vec![FigureRef {
+        file: PYRAMID_FILE.into(),
+        label: "the mip pyramid".into(),
+        caption: "level 0 at the left, each level half the size of the one before".into(),
+    }];
+    for (k, m) in levels {
+        out.push(FigureRef {
+            file: m.file.clone(),
+            label: format!("everything at level {k}"),
+            caption: format!("downsampled {}x: PSNR {:.2} dB", 1u32 << k, m.psnr),
+        });
+    }
+    for (formula, m) in formulas {
+        let name = match formula {
+            LodFormula::Min => "min",
+            LodFormula::Mean => "mean",
+            _ => "max",
+        };
+        let shimmer = m
+            .temporal_error
+            .map_or(String::new(), |t| format!(", shimmer {t:.1}"));
+        out.push(FigureRef {
+            file: m.file.clone(),
+            label: format!("trilinear, D = {name}"),
+            caption: format!("PSNR {:.2} dB{shimmer}", m.psnr),
+        });
+    }
+    out
+}
+
+/// The sentences under the last two figures, with their numbers.
+fn last_two_notes(levels: &[(u32, Measured)], formulas: &[(LodFormula, Measured)]) -> Vec<String> {
+    let level_numbers: Vec<String> = levels
+        .iter()
+        .map(|(k, m)| format!("level {k} {:.2} dB", m.psnr))
+        .collect();
+    let of = |f: LodFormula| formulas.iter().find(|(g, _)| *g == f).map(|(_, m)| m);
+    let describe = |f: LodFormula| {
+        of(f).map_or(String::new(), |m| match m.temporal_error {
+            Some(t) => format!("{:.2} dB, shimmer {t:.1}", m.psnr),
+            None => format!("{:.2} dB", m.psnr),
+        })
+    };
+    vec![
+        format!(
+            "Everything at one level (every lookup at level k, as GLSL's textureLod): {}. \
+             Level 0 aliases in the distance, where a pixel covers many texels; coarser levels \
+             blur the near rows, where a texel already covers a pixel; level 4 of this \
+             checkerboard, whose squares are 8 texels wide, is a uniform grey. No single level \
+             serves the whole image, so the level must follow the footprint, pixel by pixel.",
+            level_numbers.join(", ")
+        ),
+        format!(
+            "Why D = max and not min or average? Trilinear with D the max of the two \
+             directions' lengths (the default): {}; their mean: {}; their min: {} (PSNR against \
+             the reference; shimmer: the temporal error along the dolly path, lower is \
+             steadier). Min aliases along the stretched direction, since one isotropic level \
+             fine enough for the short direction under-filters the long one; max blurs across \
+             it instead; mean sits between and does both a little. Only anisotropic filtering \
+             (Feline, EWA) escapes the choice, by filtering each direction at its own size.",
+            describe(LodFormula::Length),
+            describe(LodFormula::Mean),
+            describe(LodFormula::Min)
+        ),
+    ]
 }
 
 /// The lecture's figures in its order.

@@ -221,11 +221,24 @@ fn demo_writes_the_lecture_figures() {
         "ewa.png",
         "mip-level.png",
         "mip-level-continuous.png",
+        "level-0.png",
+        "level-2.png",
+        "level-4.png",
+        "trilinear-lod-min.png",
+        "trilinear-lod-mean.png",
     ] {
         assert_eq!(png_size(&out.0.join(f)), (32, 32), "{f}");
     }
+    // The pyramid of the 512x512 checker: 512 + 256 + ... + 1 wide, 512 high.
+    assert_eq!(png_size(&out.0.join("pyramid.png")), (1023, 512));
+    // "Everything at level 0" is bilinear without mipmaps: the same image.
+    assert_eq!(
+        std::fs::read(out.0.join("level-0.png")).unwrap(),
+        std::fs::read(out.0.join("bilinear.png")).unwrap()
+    );
     let html = std::fs::read_to_string(out.0.join("index.html")).unwrap();
     assert!(html.contains("The lecture's figures"));
+    assert!(html.contains("Everything at one level") && html.contains("Why D = max"));
     assert!(
         html.contains("signal, not noise"),
         "the box reference's moire is explained"

@@ -68,6 +68,43 @@ pub fn heat_map(values: &[f32], width: u32, height: u32, max: f32) -> image::Rgb
     })
 }
 
+/// The texture's mip pyramid as one picture, the lecture's way: level 0 at the left, each
+/// next level half the size to its right, bottoms aligned, on white; encoded in `space`.
+/// The picture is as high as level 0 and as wide as all levels side by side (about twice
+/// level 0).
+///
+/// ```
+/// use texfilter::texture::Texture;
+/// let tex = Texture::checker_default(); // 512 x 512, 10 levels
+/// let img = texfilter::viz::pyramid_image(&tex, texfilter::color::ColorSpace::Srgb);
+/// assert_eq!(img.dimensions(), (512 + 256 + 128 + 64 + 32 + 16 + 8 + 4 + 2 + 1, 512));
+/// ```
+pub fn pyramid_image(
+    texture: &crate::texture::Texture,
+    space: crate::color::ColorSpace,
+) -> image::RgbaImage {
+    let levels: Vec<_> = (0..texture.level_count())
+        .map(|i| texture.level(i))
+        .collect();
+    let width = levels.iter().map(|l| l.width()).sum();
+    let height = levels[0].height();
+    let mut img = image::RgbaImage::from_pixel(width, height, image::Rgba([255; 4]));
+    let mut x0 = 0;
+    for l in levels {
+        let top = height - l.height();
+        for y in 0..l.height() {
+            for x in 0..l.width() {
+                let c = l.texel(x, y);
+                let px = [c.x, c.y, c.z].map(|v| crate::color::encode_u8(v, space));
+                let a = crate::color::encode_u8(c.w, crate::color::ColorSpace::Linear);
+                img.put_pixel(x0 + x, top + y, image::Rgba([px[0], px[1], px[2], a]));
+            }
+        }
+        x0 += l.width();
+    }
+    img
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -93,5 +130,41 @@ mod tests {
     fn heat_map_ends() {
         assert_eq!(heat_color(0.0), [68, 1, 84]);
         assert_eq!(heat_color(1.0), [253, 231, 37]);
+    }
+}
+
+#[cfg(test)]
+mod pyramid_tests {
+    use super::*;
+    use crate::color::ColorSpace;
+    use crate::texture::{DownsampleFilter, Level, Texture};
+
+    #[test]
+    fn the_pyramid_picture_holds_every_level_bottom_aligned() {
+        // A 4x2 float texture: levels 4x2, 2x1, 1x1 side by side, 7 wide, 2 high.
+        let texels = (0..8)
+            .map(|i| Vec4::new(i as f32 / 8.0, 0.5, 1.0, 1.0))
+            .collect();
+        let t = Texture::from_level(
+            Level::new(4, 2, texels).unwrap(),
+            ColorSpace::Linear,
+            DownsampleFilter::Box,
+        );
+        let img = pyramid_image(&t, ColorSpace::Linear);
+        assert_eq!(img.dimensions(), (7, 2));
+        let byte = |v: f32| crate::color::encode_u8(v, ColorSpace::Linear);
+        for k in 0..3 {
+            let l = t.level(k);
+            let x0: u32 = (0..k).map(|j| t.level(j).width()).sum();
+            for y in 0..l.height() {
+                for x in 0..l.width() {
+                    let c = l.texel(x, y);
+                    let p = img.get_pixel(x0 + x, 2 - l.height() + y).0;
+                    assert_eq!(p, [byte(c.x), byte(c.y), byte(c.z), 255], "level {k}");
+                }
+            }
+        }
+        // Above the smaller levels: white.
+        assert_eq!(img.get_pixel(4, 0).0, [255; 4]);
     }
 }

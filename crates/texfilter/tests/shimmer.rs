@@ -4,9 +4,9 @@
 
 use glam::Vec3;
 use texfilter::color::ColorSpace;
-use texfilter::report::{animated_png, measure_shimmer, CameraPath, CompareOptions};
-use texfilter::sampler::Filter;
-use texfilter::scene::{self, Camera};
+use texfilter::report::{animated_png, measure_along, measure_shimmer, CameraPath, CompareOptions};
+use texfilter::sampler::{Filter, LodFormula};
+use texfilter::scene::{self, Camera, View};
 
 fn start() -> Camera {
     Camera {
@@ -95,6 +95,36 @@ fn point_sampling_shimmers_more_than_trilinear_on_the_grazing_plane() {
     assert!(trilinear.mean_psnr > nearest.mean_psnr + 5.0);
     // The frames really move: consecutive reference frames differ.
     assert_ne!(s.reference[0], s.reference[1]);
+}
+
+#[test]
+fn trilinear_from_the_min_direction_shimmers_more_than_from_the_max() {
+    // The lecture's "why max, not min or average?": a level from the shorter direction
+    // under-filters the longer one and aliases, which moves. `measure_along` measures a
+    // sampler setting against a measured path's reference, as the path's own filters are
+    // measured: the default (length = max) reproduces trilinear's own number.
+    let scene = scene::builtin("grazing-plane", ColorSpace::Srgb).unwrap();
+    let mut opts = CompareOptions::new(96, 96);
+    opts.filters = vec![Filter::Trilinear];
+    opts.reference.samples_per_pixel = 32;
+    let s = measure_shimmer(&scene, &opts, CameraPath::Dolly, 4, &|_, _| {}).unwrap();
+    let with = |formula| {
+        let mut r = opts.render_options(Filter::Trilinear, View::Color);
+        r.sampler.lod_formula = formula;
+        measure_along(&scene, &s, &r).unwrap()
+    };
+    let max = with(LodFormula::Length);
+    assert_eq!(max.0, s.filters[0].temporal_error);
+    assert_eq!(max.1, s.filters[0].mean_psnr);
+    let (mean, min) = (with(LodFormula::Mean), with(LodFormula::Min));
+    assert!(
+        min.0 > mean.0 && mean.0 > max.0,
+        "temporal error: min {} mean {} max {}",
+        min.0,
+        mean.0,
+        max.0
+    );
+    assert!(min.1 < max.1, "mean PSNR: min {} max {}", min.1, max.1);
 }
 
 #[test]

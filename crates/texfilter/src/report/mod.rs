@@ -20,7 +20,8 @@ pub use files::*;
 pub use measure::{measure_filter, score_outside, FilterMeasurement, OutsideImage};
 pub use options::CompareOptions;
 pub use shimmer::{
-    animated_png, measure_shimmer, temporal_error, CameraPath, FilterShimmer, Shimmer,
+    animated_png, measure_along, measure_shimmer, temporal_error, CameraPath, FilterShimmer,
+    Shimmer,
 };
 pub use tables::{
     format_table, metrics_csv, metrics_json, reference_summary, verdicts, CSV_COLUMNS,

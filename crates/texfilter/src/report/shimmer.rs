@@ -16,7 +16,7 @@ use image::RgbaImage;
 use crate::metrics;
 use crate::reference;
 use crate::sampler::Filter;
-use crate::scene::{Camera, Scene, View};
+use crate::scene::{Camera, RenderOptions, Scene, View};
 use crate::{Error, Result};
 
 use super::options::CompareOptions;
@@ -136,8 +136,32 @@ pub struct Shimmer {
     pub path: CameraPath,
     /// The reference's frames.
     pub reference: Vec<RgbaImage>,
+    /// Each reference frame's fully covered pixels.
+    pub masks: Vec<Vec<bool>>,
     /// Each filter, in the order of the options.
     pub filters: Vec<FilterShimmer>,
+}
+
+/// One more sampler setting along a measured path (`shimmer`'s cameras, reference frames and
+/// masks): renders `scene` with `opts` at each camera of the path and returns (temporal
+/// error, mean PSNR over the fully covered pixels), as [`measure_shimmer`] measures its
+/// filters. The demo measures trilinear with the min and mean LOD formulas this way.
+pub fn measure_along(scene: &Scene, shimmer: &Shimmer, opts: &RenderOptions) -> Result<(f64, f64)> {
+    let start = scene.camera().ok_or_else(|| {
+        Error::invalid(format!("scene '{}' has no perspective camera", scene.name))
+    })?;
+    let cameras = shimmer.path.cameras(start, shimmer.reference.len() as u32);
+    let cs = scene.color_space();
+    let mut images = Vec::new();
+    for &camera in &cameras {
+        images.push(scene.clone().with_camera(camera).render(opts)?.to_rgba8(cs));
+    }
+    let mut psnr_sum = 0.0;
+    for ((r, f), m) in shimmer.reference.iter().zip(&images).zip(&shimmer.masks) {
+        psnr_sum += metrics::psnr(r, f, Some(m))?;
+    }
+    let temporal = temporal_error(&images, &shimmer.reference, &shimmer.masks)?;
+    Ok((temporal, psnr_sum / images.len().max(1) as f64))
 }
 
 /// Renders the reference and every filter of `opts` along `path` in `frames` frames
@@ -202,6 +226,7 @@ pub fn measure_shimmer(
     Ok(Shimmer {
         path,
         reference,
+        masks,
         filters,
     })
 }
