@@ -112,6 +112,9 @@ struct Measured {
     psnr: f64,
     temporal_error: Option<f64>,
 }
+
+/// Each setting (a level, a formula) measured, and the pictures to add to the report.
+type Figures<K> = (Vec<(K, Measured)>, Vec<ExtraFigure>);
 const BOX_REFERENCE_FILE: &str = "reference-box.png";
 
 pub fn run(a: DemoArgs) -> Result<()> {
@@ -208,7 +211,7 @@ fn single_level_figures(
     scene: &Scene,
     options: &CompareOptions,
     c: &Comparison,
-) -> Result<(Vec<(u32, Measured)>, Vec<ExtraFigure>)> {
+) -> Result<Figures<u32>> {
     let cs = scene.color_space();
     let (mut measured, mut figures) = (Vec::new(), Vec::new());
     for k in SINGLE_LEVELS {
@@ -245,7 +248,7 @@ fn lod_formula_figures(
     scene: &Scene,
     options: &CompareOptions,
     c: &Comparison,
-) -> Result<(Vec<(LodFormula, Measured)>, Vec<ExtraFigure>)> {
+) -> Result<Figures<LodFormula>> {
     let cs = scene.color_space();
     let trilinear = c
         .filters
@@ -273,11 +276,7 @@ fn lod_formula_figures(
         let image = scene.render(&opts)?.to_rgba8(cs);
         let psnr = psnr_of(c, cs, &image)?;
         let temporal_error = match &c.shimmer {
-            Some(s) => {
-                let mut path_opts = opts.clone();
-                path_opts.sampler.lod_formula = formula;
-                Some(texfilter::report::measure_along(scene, s, &path_opts)?.0)
-            }
+            Some(s) => Some(texfilter::report::measure_along(scene, s, &opts)?.0),
             None => None,
         };
         let name = if formula == LodFormula::Min {
