@@ -30,15 +30,19 @@
 //! 256x256, `--color linear`: +1 moves the astronaut photograph from 38.7 to 31.7 dB and
 //! the brick photograph from 45.1 to 33.6, the checker planes up by 7 to 8 dB).
 //!
-//! Lane by lane in a quad (the probes' count and weights differ lane by lane).
+//! Lane by lane in a quad (the probes' count and weights differ lane by lane); within a
+//! lookup, where the levels are filtered bilinearly in a power-of-two texture under
+//! `Repeat`, the probes' coordinates eight at a time as the anisotropic filter's, tested
+//! bit for bit against the probe-by-probe loop ([`sample_feline_scalar`]).
 
 use glam::{Vec2, Vec4};
+use wide::f32x8;
 
-use super::descriptor::{Footprint, Sample, SamplerDescriptor};
+use super::descriptor::{FilterMode, Footprint, Sample, SamplerDescriptor};
 use super::ellipse::footprint_ellipse;
 use super::format::TexelRead;
 use super::isotropic::LevelChoice;
-use super::lod;
+use super::{lod, simd};
 use crate::pixel_filter::PixelFilter;
 use crate::texture::Texture;
 
@@ -59,6 +63,67 @@ pub(super) fn sample_feline<F: TexelRead>(
         // Exactly the isotropic lookup at lambda.
         return levels.sample(texture, f, sampler, probes.position(0));
     }
+    if levels.filter == FilterMode::Linear && simd::applies(texture, sampler) {
+        return sample_feline_eight(texture, f, &levels, &probes);
+    }
+    sample_feline_scalar(texture, f, sampler, &levels, &probes)
+}
+
+/// The weighted probes with their coordinates eight at a time (bilinear levels, a
+/// power-of-two texture, `Repeat`), each probe's texels and lerps in probe order as
+/// [`sample_feline_scalar`] adds them: the same bits.
+#[inline(always)]
+fn sample_feline_eight<F: TexelRead>(
+    texture: &Texture,
+    f: F,
+    levels: &LevelChoice,
+    probes: &FelineProbes,
+) -> Sample {
+    let hi = simd::RepeatLevel::new(texture.level(levels.hi));
+    let lo = simd::RepeatLevel::new(texture.level(levels.lo));
+    let mut color = Vec4::ZERO;
+    for chunk in 0..probes.count.div_ceil(8) {
+        let mut offsets = [0.0f32; 8];
+        let n = (probes.count - 8 * chunk).min(8);
+        offsets[..n].copy_from_slice(&probes.offsets[8 * chunk..8 * chunk + n]);
+        // Probe i at center + direction * offset i, as `FelineProbes::position`.
+        let offset = f32x8::from(offsets);
+        let u = f32x8::splat(probes.center.x) + f32x8::splat(probes.direction.x) * offset;
+        let v = f32x8::splat(probes.center.y) + f32x8::splat(probes.direction.y) * offset;
+        let c_hi = hi.corners8(u, v);
+        if levels.blends() {
+            let c_lo = lo.corners8(u, v);
+            // Vec4::lerp's arithmetic, its 1 - delta worked out once.
+            let (delta, one_delta) = (levels.delta, 1.0 - levels.delta);
+            for k in 0..n {
+                let (a, b) = (hi.bilinear_at(f, &c_hi, k), lo.bilinear_at(f, &c_lo, k));
+                color += (a * one_delta + b * delta) * probes.weights[8 * chunk + k];
+            }
+        } else {
+            for k in 0..n {
+                color += hi.bilinear_at(f, &c_hi, k) * probes.weights[8 * chunk + k];
+            }
+        }
+    }
+    let per_probe = if levels.blends() { 8 } else { 4 };
+    Sample {
+        color,
+        texels: per_probe * probes.count as u32,
+        lod: levels.lod,
+    }
+}
+
+/// The weighted probes one by one, each an isotropic lookup in `levels`, summed in probe
+/// order: the readable reference of [`sample_feline_eight`] and the path for any other
+/// filter, texture or address mode.
+#[inline(always)]
+pub(super) fn sample_feline_scalar<F: TexelRead>(
+    texture: &Texture,
+    f: F,
+    sampler: &SamplerDescriptor,
+    levels: &LevelChoice,
+    probes: &FelineProbes,
+) -> Sample {
     let mut color = Vec4::ZERO;
     let mut texels = 0;
     for i in 0..probes.count {

@@ -512,3 +512,60 @@ fn ewa_defaults_to_the_pixel_gaussian_and_ewa_pbrt_keeps_pbrts_kernel() {
         assert_eq!(pbrt.ewa_kernel, EwaKernel::Pbrt);
     }
 }
+
+#[test]
+fn feline_eight_probes_at_a_time_equal_the_probe_by_probe_loop_bit_for_bit() {
+    // Where the eight-probe path applies (power-of-two texture, Repeat, bilinear levels)
+    // `sample` takes it; the loop is `sample_feline_scalar`, one isotropic lookup a probe.
+    use crate::sampler::feline::sample_feline_scalar;
+    use crate::sampler::format::{with_format, TexelRead};
+    use crate::sampler::isotropic::LevelChoice;
+    let pixels = hashed_pixels(64 * 32, 2_246_822_519);
+    let textures = [
+        rgba8_texture(64, 32, pixels.clone(), ColorSpace::Srgb),
+        rgba8_texture(64, 32, pixels, ColorSpace::Linear),
+        super::texture_from_fn(32, 64, |x, y| ((x * 7 + y * 3) % 13) as f32 / 13.0),
+    ];
+    let bits = |s: crate::sampler::Sample| {
+        (
+            s.color.to_array().map(f32::to_bits),
+            s.texels,
+            s.lod.to_bits(),
+        )
+    };
+    let mut many_probes = 0;
+    for tex in &textures {
+        for f in [Filter::Feline(16), Filter::Feline(8), Filter::Feline(2)] {
+            for bias in [0.0, 0.7, -0.6] {
+                let s = SamplerDescriptor {
+                    lod_bias: bias,
+                    ..f.sampler()
+                };
+                for i in 0..300 {
+                    let fp = random_footprint(i);
+                    let probes = feline_probes(tex, &s, &fp);
+                    if probes.count() == 1 {
+                        continue; // the isotropic lookup, tested above
+                    }
+                    many_probes += (probes.count() > 8) as u32;
+                    let levels = LevelChoice::new(tex, &s, probes.lambda);
+                    // The loop's raw sum, finished as the dispatcher finishes a lookup.
+                    let expect = with_format!(tex, t => {
+                        let mut raw = sample_feline_scalar(tex, t, &s, &levels, &probes);
+                        raw.color = t.finish(raw.color);
+                        raw
+                    });
+                    assert_eq!(
+                        bits(sample(tex, &s, &fp)),
+                        bits(expect),
+                        "{f} bias {bias} {fp:?}"
+                    );
+                }
+            }
+        }
+    }
+    assert!(
+        many_probes > 50,
+        "two chunks of eight probes were reached {many_probes} times"
+    );
+}
