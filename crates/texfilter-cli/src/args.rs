@@ -49,41 +49,88 @@ impl SceneArgs {
     /// The scene with every override applied, and the image size.
     pub fn load(&self) -> Result<(Scene, (u32, u32))> {
         let color: ColorSpace = self.color.parse()?;
-        let mut scene = scene::open(&self.scene, color)?;
-        if let Some(path) = &self.texture {
-            let kernel: DownsampleFilter = self.mip_filter_kernel.parse()?;
-            let limits = TextureLimits {
-                max_side: self.max_texture_size,
-            };
-            scene = scene.with_texture(Texture::load(path, color, kernel, limits)?);
-        } else if self.mip_filter_kernel != "box" {
-            let kernel: DownsampleFilter = self.mip_filter_kernel.parse()?;
-            let base = scene.texture.level(0).clone();
-            scene = scene.with_texture(Texture::from_level(base, color, kernel));
-        }
-        if self.eye.is_some() || self.target.is_some() || self.fov.is_some() {
-            let mut cam = scene
-                .camera()
-                .with_context(|| format!("scene '{}' has no camera to override", self.scene))?;
-            if let Some(e) = &self.eye {
-                cam.eye = parse_vec3(e).context("--eye")?;
+        let scene = scene::open(&self.scene, color)?;
+        let kernel: DownsampleFilter = self.mip_filter_kernel.parse()?;
+        let texture = match &self.texture {
+            Some(path) => {
+                let limits = TextureLimits {
+                    max_side: self.max_texture_size,
+                };
+                Some(Texture::load(path, color, kernel, limits)?)
             }
-            if let Some(t) = &self.target {
-                cam.target = parse_vec3(t).context("--target")?;
-            }
-            if let Some(f) = self.fov {
-                cam.fov_y_degrees = f;
-            }
-            cam.validate()?;
-            scene = scene.with_camera(cam);
-        }
-        let size = match &self.size {
-            Some(s) => parse_size(s)?,
-            None => scene.default_size,
+            None => None,
         };
-        texfilter::framebuffer::check_size(size.0, size.1)?;
-        Ok((scene, size))
+        let camera = CameraOverride {
+            eye: self
+                .eye
+                .as_deref()
+                .map(parse_vec3)
+                .transpose()
+                .context("--eye")?,
+            target: self
+                .target
+                .as_deref()
+                .map(parse_vec3)
+                .transpose()
+                .context("--target")?,
+            fov: self.fov,
+        };
+        let size = self.size.as_deref().map(parse_size).transpose()?;
+        customize_scene(scene, color, texture, kernel, &camera, size)
     }
+}
+
+/// Camera values that replace the scene's (`--eye`, `--target`, `--fov`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CameraOverride {
+    pub eye: Option<Vec3>,
+    pub target: Option<Vec3>,
+    pub fov: Option<f32>,
+}
+
+impl CameraOverride {
+    fn is_empty(&self) -> bool {
+        self.eye.is_none() && self.target.is_none() && self.fov.is_none()
+    }
+}
+
+/// The overrides of [`SceneArgs`] applied to a scene opened in `color`: the texture (already decoded
+/// with `kernel`), or the scene's own texture rebuilt with `kernel` when that is not box;
+/// the camera; the size (the scene's default when `None`). `texfilter render` and
+/// `texfilter serve` both go through here, which is what makes their images identical.
+pub fn customize_scene(
+    mut scene: Scene,
+    color: ColorSpace,
+    texture: Option<Texture>,
+    kernel: DownsampleFilter,
+    camera: &CameraOverride,
+    size: Option<(u32, u32)>,
+) -> Result<(Scene, (u32, u32))> {
+    if let Some(texture) = texture {
+        scene = scene.with_texture(texture);
+    } else if kernel != DownsampleFilter::Box {
+        let base = scene.texture.level(0).clone();
+        scene = scene.with_texture(Texture::from_level(base, color, kernel));
+    }
+    if !camera.is_empty() {
+        let mut cam = scene
+            .camera()
+            .with_context(|| format!("scene '{}' has no camera to override", scene.name))?;
+        if let Some(e) = camera.eye {
+            cam.eye = e;
+        }
+        if let Some(t) = camera.target {
+            cam.target = t;
+        }
+        if let Some(f) = camera.fov {
+            cam.fov_y_degrees = f;
+        }
+        cam.validate()?;
+        scene = scene.with_camera(cam);
+    }
+    let size = size.unwrap_or(scene.default_size);
+    texfilter::framebuffer::check_size(size.0, size.1)?;
+    Ok((scene, size))
 }
 
 /// How fragments are shaded and resolved.
@@ -107,6 +154,7 @@ pub struct SamplingArgs {
 }
 
 /// The validated sampling flags.
+#[derive(Clone, Debug)]
 pub struct Sampling {
     pub derivatives: Derivatives,
     pub lod_formula: LodFormula,

@@ -8,6 +8,7 @@ mod compare;
 mod demo;
 mod render;
 mod score;
+mod serve;
 
 use std::process::ExitCode;
 
@@ -35,6 +36,8 @@ enum Command {
     /// Score images rendered elsewhere (a GPU, Mesa, another renderer) against the
     /// supersampled reference of the same scene, with compare's metrics.
     Score(score::ScoreArgs),
+    /// The interactive explorer in the browser: drag the camera, switch filters, compare.
+    Serve(serve::ServeArgs),
 }
 
 fn main() -> ExitCode {
@@ -45,6 +48,7 @@ fn main() -> ExitCode {
         Command::Demo(a) => demo::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Score(a) => score::run(a),
+        Command::Serve(a) => serve::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -4,10 +4,13 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
+use texfilter::framebuffer::{PixelFilter, RenderedImage};
 use texfilter::sampler::Filter;
-use texfilter::scene::{RenderOptions, View};
+use texfilter::scene::{RenderOptions, Scene, View};
 
-use crate::args::{parse_pixel_filter, progress_bar, sampler_for, SamplingArgs, SceneArgs};
+use crate::args::{
+    parse_pixel_filter, progress_bar, sampler_for, Sampling, SamplingArgs, SceneArgs,
+};
 
 #[derive(Args, Debug)]
 pub struct RenderArgs {
@@ -41,14 +44,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
     let pixel_filter = parse_pixel_filter(&a.pixel_filter)?;
     let sampling = a.sampling.parse()?;
     let (scene, (w, h)) = a.scene.load()?;
-    let opts = RenderOptions {
-        samples_per_pixel: a.spp,
-        pixel_filter,
-        derivatives: sampling.derivatives,
-        seed: sampling.seed,
-        view,
-        ..RenderOptions::new(w, h, sampler_for(filter, &sampling))
-    };
+    let opts = render_options(filter, view, a.spp, pixel_filter, &sampling, (w, h));
     let frame = scene.frame(&opts)?;
     let bar = progress_bar(&format!("{} {}", scene.name, filter), 0);
     let image = frame.render_with_progress(&|done, total| {
@@ -56,15 +52,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
         bar.set_position(done);
     });
     bar.finish_and_clear();
-    match view {
-        View::Cost => {
-            let texels: Vec<f32> = image.texels.iter().map(|&t| t as f32).collect();
-            let max = texels.iter().copied().fold(1.0, f32::max);
-            let map = texfilter::viz::heat_map(&texels, w, h, max);
-            texfilter::framebuffer::save_png(&map, &a.output)?;
-        }
-        _ => image.save_png(&a.output, scene.color_space())?,
-    }
+    texfilter::framebuffer::save_png(&picture(&scene, view, &image), &a.output)?;
     eprintln!(
         "wrote {} ({}x{}, {}, {:.1} texels per pixel)",
         a.output.display(),
@@ -74,4 +62,38 @@ pub fn run(a: RenderArgs) -> Result<()> {
         image.mean_texels(None)
     );
     Ok(())
+}
+
+/// The render options of `texfilter render` for these validated flags (shared with
+/// `texfilter serve`, so both render the same image for the same settings).
+pub fn render_options(
+    filter: Filter,
+    view: View,
+    spp: u32,
+    pixel_filter: PixelFilter,
+    sampling: &Sampling,
+    (w, h): (u32, u32),
+) -> RenderOptions {
+    RenderOptions {
+        samples_per_pixel: spp,
+        pixel_filter,
+        derivatives: sampling.derivatives,
+        seed: sampling.seed,
+        view,
+        ..RenderOptions::new(w, h, sampler_for(filter, sampling))
+    }
+}
+
+/// The 8-bit picture of a render as `texfilter render` writes it: the cost view as a heat
+/// map of texels per pixel (scaled to the image's maximum), every other view encoded in
+/// the scene's colour space.
+pub fn picture(scene: &Scene, view: View, image: &RenderedImage) -> image::RgbaImage {
+    match view {
+        View::Cost => {
+            let texels: Vec<f32> = image.texels.iter().map(|&t| t as f32).collect();
+            let max = texels.iter().copied().fold(1.0, f32::max);
+            texfilter::viz::heat_map(&texels, image.width, image.height, max)
+        }
+        _ => image.to_rgba8(scene.color_space()),
+    }
 }
