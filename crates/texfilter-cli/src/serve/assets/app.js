@@ -391,7 +391,7 @@ function scheduleReference() {
   clearTimeout(referenceTimer);
   const token = ++referenceToken;
   for (const n of ["a", "b"]) for (const k of ["psnr", "flip"]) $(`${k}-${n}`).textContent = "…";
-  referenceTimer = setTimeout(() => pollReference(token), 150);
+  referenceTimer = setTimeout(() => pollReference(token), 500);
 }
 
 async function pollReference(token) {
