@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
+use texfilter::color::{linear_to_rgba8, ColorSpace};
 use texfilter::framebuffer::{PixelFilter, RenderedImage};
 use texfilter::sampler::Filter;
 use texfilter::scene::{RenderOptions, Scene, View};
@@ -94,6 +95,42 @@ pub fn picture(scene: &Scene, view: View, image: &RenderedImage) -> image::RgbaI
             let max = texels.iter().copied().fold(1.0, f32::max);
             texfilter::viz::heat_map(&texels, image.width, image.height, max)
         }
-        _ => image.to_rgba8(scene.color_space()),
+        _ => encode_parallel(image, scene.color_space()),
+    }
+}
+
+/// [`RenderedImage::to_rgba8`] with the rows encoded in parallel: the same per-pixel
+/// function ([`linear_to_rgba8`]), so the same bytes; sRGB encoding is a `powf` per
+/// channel, a third of the explorer's time per 512x512 trilinear frame on one core.
+pub fn encode_parallel(image: &RenderedImage, encoding: ColorSpace) -> image::RgbaImage {
+    use rayon::prelude::*;
+    let mut bytes = vec![0u8; image.pixels.len() * 4];
+    bytes
+        .par_chunks_mut(4 * image.width.max(1) as usize)
+        .zip(image.pixels.par_chunks(image.width.max(1) as usize))
+        .for_each(|(out, row)| {
+            for (o, &c) in out.chunks_exact_mut(4).zip(row) {
+                o.copy_from_slice(&linear_to_rgba8(c, encoding));
+            }
+        });
+    image::RgbaImage::from_raw(image.width, image.height, bytes).expect("w * h * 4 bytes")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parallel_encoding_equals_the_library_s() {
+        let scene = texfilter::scene::builtin("grazing-plane", ColorSpace::Srgb).unwrap();
+        for (w, h) in [(67, 45), (1, 9), (128, 1)] {
+            let opts = RenderOptions::new(w, h, Filter::Trilinear.sampler());
+            let image = scene.render(&opts).unwrap();
+            for cs in [ColorSpace::Srgb, ColorSpace::Linear] {
+                let expected = image.to_rgba8(cs);
+                assert!(encode_parallel(&image, cs) == expected, "{w}x{h} {cs:?}");
+            }
+            assert!(picture(&scene, View::Color, &image) == image.to_rgba8(ColorSpace::Srgb));
+        }
     }
 }

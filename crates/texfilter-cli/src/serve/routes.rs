@@ -136,6 +136,8 @@ pub fn scene_json(id: &str, s: &Scene) -> serde_json::Value {
 /// One frame: the picture and what it cost.
 struct Frame {
     png: Vec<u8>,
+    /// Milliseconds to encode the PNG.
+    encode_ms: f64,
     size: (u32, u32),
     ms: f64,
     texels_per_pixel: f64,
@@ -163,6 +165,7 @@ async fn render(
         }
     };
     put("x-render-ms", format!("{:.2}", frame.ms));
+    put("x-encode-ms", format!("{:.2}", frame.encode_ms));
     put(
         "x-texels-per-pixel",
         format!("{:.3}", frame.texels_per_pixel),
@@ -205,8 +208,11 @@ fn render_frame(app: &AppState, req: &RenderRequest) -> ApiResult<Frame> {
             (map, ms, image.mean_texels(None))
         }
     };
+    let start = Instant::now();
+    let png = encode_png(&pixels)?;
     Ok(Frame {
-        png: encode_png(&pixels)?,
+        png,
+        encode_ms: start.elapsed().as_secs_f64() * 1e3,
         size,
         ms,
         texels_per_pixel,

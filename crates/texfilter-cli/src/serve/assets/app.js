@@ -336,6 +336,7 @@ async function send(name, job) {
     const r = await fetch("/api/render?" + job.query, { signal: controller.signal });
     if (r.ok) {
       const blob = await r.blob();
+      job.received = performance.now();
       await show(name, blob, job, r.headers);
     } else {
       const body = await r.json().catch(() => ({ error: r.statusText }));
@@ -360,6 +361,7 @@ async function show(name, blob, job, headers) {
   const loaded = new Promise((res, rej) => { img.onload = res; img.onerror = rej; });
   img.src = url;
   await loaded;
+  job.loaded = performance.now();
   await new Promise((res) => requestAnimationFrame(() => res()));
   if (p.url) URL.revokeObjectURL(p.url);
   p.url = url;
@@ -370,7 +372,8 @@ async function show(name, blob, job, headers) {
   const ms = performance.now() - job.input;
   explorer.frames += 1;
   explorer.roundTrips.push({ pane: name, filter: job.query.get("filter"), size: job.query.get("size"),
-    view: job.query.get("view"), kind: job.kind, ms });
+    view: job.query.get("view"), kind: job.kind, ms, renderMs: Number(headers.get("x-render-ms")),
+    receivedMs: job.received - job.input, loadedMs: job.loaded - job.input });
   if (explorer.roundTrips.length > 1000) explorer.roundTrips.shift();
   $(`rt-${name}`).textContent = ms.toFixed(0);
   $(`ms-${name}`).textContent = Number(headers.get("x-render-ms")).toFixed(1);
