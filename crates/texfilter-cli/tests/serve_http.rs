@@ -2,6 +2,9 @@
 //! endpoint is exercised with a plain HTTP/1.1 client. Renders are checked pixel for
 //! pixel against `texfilter render` run with the same settings, metrics against
 //! `texfilter compare`, errors for their status and JSON body.
+//!
+//! Why this file is long: one file per server keeps one HTTP client; it is the client
+//! (about 150 lines) and a test per endpoint group.
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpStream;

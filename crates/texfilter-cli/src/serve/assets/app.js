@@ -1,7 +1,9 @@
 // texfilter explorer: the page's state lives in its URL; every frame is rendered by the
 // server (/api/render) with the command line's pipeline. Sections: state and URL, controls,
 // camera, requests (newest wins, preview while dragging), reference and metrics, split
-// view and magnifier, uploads, camera paths, downloads.
+// view and magnifier, uploads, camera paths, downloads. Why this file is long: the page is
+// one script so that it needs no build step and no module loader; the sections keep it
+// navigable.
 "use strict";
 
 const $ = (id) => document.getElementById(id);
