@@ -245,6 +245,30 @@ class Checks:
         assert self.b.js("return document.getElementById('error').hidden;")
         self.shot("06-texture-upload")
 
+    def mesh_upload_becomes_the_scene(self):
+        self.open("?size=128x128")
+        before = self.image()["hash"]
+        scenes = os.path.join(ROOT, "examples", "scenes")
+        paths = "\n".join(os.path.join(scenes, n) for n in ("quad.obj", "quad.mtl", "tiles.png"))
+        self.b.send_keys("#upload-mesh", paths)
+        self.b.wait("explorer.state.scene.startsWith('upload-')", what="mesh uploaded")
+        self.settle()
+        assert self.image()["hash"] != before
+        label = self.b.js("const s = document.getElementById('scene');"
+                          "return s.options[s.selectedIndex].textContent;")
+        assert "2 triangles" in label, label
+        assert self.b.js("return document.getElementById('error').hidden;")
+        self.shot("06b-mesh-upload")
+
+    def error_view_waits_for_the_reference(self):
+        self.open("?size=96x96&ref_spp=32&view=error&fov=47")
+        self.b.wait("explorer.roundTrips.some(r => r.view === 'error' && r.kind === 'full')",
+                    timeout=120, what="error view after the reference")
+        assert self.b.js("return explorer.reference.state;") == "ready"
+        self.settle()
+        img = self.image()
+        assert (img["w"], img["h"]) == (96, 96) and img["colours"] > 3, img
+
     def bad_uploads_show_their_error(self):
         self.open("?size=128x128")
         big = os.path.join(self.tmp, "big.png")

@@ -612,3 +612,20 @@ fn loopback_by_default_warning_otherwise_and_clean_ctrl_c() {
     assert!(status.success(), "{status:?}");
     assert!(server.stderr().contains("stopping"));
 }
+
+#[test]
+fn a_client_that_never_finishes_its_headers_is_disconnected() {
+    let server = Server::start(&[]);
+    let mut s = TcpStream::connect(&server.addr).unwrap();
+    s.write_all(b"GET / HTTP/1.1\r\nHost: x\r\n").unwrap();
+    s.set_read_timeout(Some(Duration::from_secs(60))).unwrap();
+    let mut buf = [0u8; 64];
+    // The server closes the connection (a read of 0 bytes, or a reset) instead of waiting.
+    match s.read(&mut buf) {
+        Ok(0) => {}
+        Ok(n) => panic!("answered {:?}", String::from_utf8_lossy(&buf[..n])),
+        Err(e) => assert_eq!(e.kind(), std::io::ErrorKind::ConnectionReset, "{e}"),
+    }
+    // And it still serves others.
+    assert_eq!(server.get("/api/info").status, 200);
+}

@@ -303,6 +303,9 @@ function bindCamera() {
 
 // ---------- requests: newest wins, preview while moving ----------
 
+const NEEDS_REFERENCE = ["error", "flip", "reference"];
+let retryAfterReference = false;
+
 const panes = {
   a: { img: () => $("view-a"), seq: 0, inFlight: null, pending: null, url: null, shown: null },
   b: { img: () => $("view-b"), seq: 0, inFlight: null, pending: null, url: null, shown: null },
@@ -318,7 +321,10 @@ function requestFrames(kind, cancel) {
   const names = state.split === "1" ? ["a", "b"] : ["a"];
   for (const name of names) {
     const p = panes[name];
-    const job = { query: params(name, size), kind, input: explorer.inputTime ?? performance.now() };
+    const query = params(name, size);
+    // The error views need the reference of the exact view: while moving, show colour.
+    if (kind === "preview" && NEEDS_REFERENCE.includes(state.view)) query.set("view", "color");
+    const job = { query, kind, input: explorer.inputTime ?? performance.now() };
     if (cancel && p.inFlight) { p.inFlight.controller.abort(); p.inFlight = null; }
     if (p.inFlight) { p.pending = job; continue; }
     send(name, job);
@@ -342,7 +348,7 @@ async function send(name, job) {
       await show(name, blob, job, r.headers);
     } else {
       const body = await r.json().catch(() => ({ error: r.statusText }));
-      if (r.status === 409 && body.reference) waitForReference(body.reference);
+      if (r.status === 409 && body.reference) { retryAfterReference = true; waitForReference(body.reference); }
       else if (r.status !== 409) showError(`render: ${body.error}`);
     }
   } catch (e) {
@@ -414,8 +420,9 @@ async function pollReference(token) {
       (ref.state === "running" ? ` ${(100 * ref.progress).toFixed(0)} %` : "");
     if (ref.state === "ready") {
       await fetchMetrics(token);
-      if (state.view === "error" || state.view === "flip" || state.view === "reference") {
-        if (!panes.a.shown || panes.a.shown.query.get("view") !== state.view) requestFrames("full", true);
+      if (retryAfterReference) {
+        retryAfterReference = false;
+        requestFrames("full", true);
       }
     } else {
       referenceTimer = setTimeout(() => pollReference(token), 400);
