@@ -262,6 +262,15 @@ fn renders_are_bit_identical_to_the_cli() {
             "{case:?}: the server's image differs from the CLI's"
         );
     }
+    // The cost view's legend names the top of its scale: one texel a pixel for nearest,
+    // two bilinear lookups of four for trilinear.
+    for (filter, top) in [("nearest", 1), ("trilinear", 8)] {
+        let r = server.get(&format!("/api/render?size=32x32&view=cost&filter={filter}"));
+        assert_eq!(r.status, 200);
+        let legend = r.header("x-legend").unwrap();
+        assert_eq!(legend, format!("texels per pixel 0 to {top}"), "{filter}");
+    }
+    assert!(server.get("/api/render?size=32x32").header("x-legend").is_none());
     // The settings matter (the comparison above could not pass on constant images).
     let a = server.get("/api/render?size=48x48&filter=nearest").png();
     let b = server.get("/api/render?size=48x48&filter=ewa").png();

@@ -141,6 +141,8 @@ struct Frame {
     size: (u32, u32),
     ms: f64,
     texels_per_pixel: f64,
+    /// What the heat map's top colour stands for, for the page's legend.
+    legend: Option<String>,
 }
 
 async fn render(
@@ -170,6 +172,9 @@ async fn render(
         "x-texels-per-pixel",
         format!("{:.3}", frame.texels_per_pixel),
     );
+    if let Some(legend) = frame.legend {
+        put("x-legend", legend);
+    }
     put("x-image-size", format!("{}x{}", frame.size.0, frame.size.1));
     Ok(response)
 }
@@ -180,9 +185,18 @@ fn render_frame(app: &AppState, req: &RenderRequest) -> ApiResult<Frame> {
         return Err(superseded());
     }
     let (scene, size) = app.scenes.resolve(&req.choice, &req.camera, req.size)?;
+    let mut legend = match req.shown {
+        Shown::Error => Some(format!("mean |error| 0 to {ERROR_VIEW_MAX} levels of 255")),
+        Shown::Flip => Some("FLIP 0 to 1".to_string()),
+        _ => None,
+    };
     let (pixels, ms, texels_per_pixel) = match req.shown {
         Shown::Render(view) => {
             let (image, ms) = render_view(app, req, &scene, size, view)?;
+            if view == View::Cost {
+                let max = image.texels.iter().copied().max().unwrap_or(0).max(1);
+                legend = Some(format!("texels per pixel 0 to {max}"));
+            }
             (picture(&scene, view, &image), ms, image.mean_texels(None))
         }
         Shown::Reference => {
@@ -216,6 +230,7 @@ fn render_frame(app: &AppState, req: &RenderRequest) -> ApiResult<Frame> {
         size,
         ms,
         texels_per_pixel,
+        legend,
     })
 }
 

@@ -16,8 +16,10 @@ use super::settings::SceneChoice;
 use super::Limits;
 use crate::args::{customize_scene, CameraOverride};
 
-/// Opened scenes kept.
+/// Opened scenes kept, and at most this many bytes of their textures (mip pyramids
+/// included) beyond the newest one.
 const SCENE_CACHE: usize = 8;
+const SCENE_CACHE_BYTES: usize = 512 << 20;
 
 /// An uploaded mesh: its main file's name and every file of the upload.
 pub struct MeshUpload {
@@ -121,7 +123,12 @@ impl Scenes {
         )?;
         let mut s = self.lock();
         s.opened.push_back((choice.clone(), scene.clone()));
-        while s.opened.len() > SCENE_CACHE {
+        let bytes = |o: &VecDeque<(SceneChoice, Scene)>| -> usize {
+            o.iter().map(|(_, scene)| scene.texture.bytes()).sum()
+        };
+        while s.opened.len() > SCENE_CACHE
+            || (s.opened.len() > 1 && bytes(&s.opened) > SCENE_CACHE_BYTES)
+        {
             s.opened.pop_front();
         }
         Ok(scene)

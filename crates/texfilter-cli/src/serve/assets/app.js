@@ -45,7 +45,7 @@ const PRESETS = [
   ["Supersampled reference (256×256, 512 spp)", { size: "256x256", view: "reference", ref_spp: "512" }],
   ["High-res point sampling (1280×1280)", { size: "1280x1280", filter: "nearest" }],
   ["Magnification: nearest | bilinear", { filter: "nearest", split: "1", filter_b: "bilinear",
-    eye: "0,0.15,-1", target: "0,0,-1.6", magnifier: "1" }],
+    eye: "0,0.3,-2", target: "0,0,-2.2", fov: "12", magnifier: "1" }],
   ["Mipmap level, rounded", { view: "mip-level" }],
   ["Mipmap level, continuous", { view: "mip-level-continuous" }],
   ["Point sampling | trilinear", { size: "256x256", filter: "nearest", split: "1", filter_b: "trilinear" }],
@@ -54,7 +54,7 @@ const PRESETS = [
   ["No filtering | anisotropic 16×", { filter: "nearest", split: "1", filter_b: "aniso16" }],
   ["Cost of EWA (texels per pixel)", { filter: "ewa", view: "cost" }],
   ["FLIP error of trilinear", { filter: "trilinear", view: "flip" }],
-  ["LOD bias −1: sharper, aliased", { filter: "trilinear", lod_bias: "-1", split: "1", filter_b: "trilinear" }],
+  ["LOD bias −1: sharper, aliased", { filter: "trilinear", lod_bias: "-1" }],
   ["LOD formula max-abs on the rotated plane", { scene: "rotated-plane", view: "mip-level-continuous", lod_formula: "max-abs" }],
   ["Homework shape", { scene: "homework", filter: "trilinear", size: "512x512" }],
 ];
@@ -218,12 +218,13 @@ function bindControls() {
   $("upload-texture").addEventListener("change", (e) => upload(e.target.files, "texture"));
 }
 
-/// After any state change: URL, controls, a new frame.
+/// After any state change: URL, controls, a new frame. A discrete change aborts what is in
+/// flight; a preview (a slider being dragged) waits for it, replacing the pending request.
 function changed(kind) {
   explorer.inputTime = performance.now();
   writeUrl();
   syncControls();
-  requestFrames(kind || "full", true);
+  requestFrames(kind || "full", kind !== "preview");
 }
 
 // ---------- camera ----------
@@ -388,6 +389,11 @@ async function show(name, blob, job, headers) {
   $(`texels-${name}`).textContent = Number(headers.get("x-texels-per-pixel")).toFixed(2);
   $(`label-${name}`).textContent = job.query.get("filter") + (job.kind === "preview" ? " (preview)" : "");
   $(`head-${name}`).textContent = job.query.get("filter");
+  if (name === "a") {
+    const legend = headers.get("x-legend");
+    $("legend").hidden = !legend;
+    $("legend").textContent = legend ? `dark → yellow: ${legend}` : "";
+  }
   hideError();
   status(`${job.query.get("filter")} ${job.query.get("size")} ${job.query.get("view")}: ${ms.toFixed(0)} ms`);
   layout();
@@ -459,6 +465,7 @@ async function fetchMetrics(token) {
 function layout() {
   const vp = $("viewport");
   vp.classList.toggle("split", state.split === "1");
+  $("numbers").classList.toggle("single", state.split !== "1");
   const img = $("view-a");
   const w = img.getBoundingClientRect().width || 512;
   const d = Number(state.divider);
