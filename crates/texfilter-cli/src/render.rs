@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use texfilter::color::{linear_to_rgba8, ColorSpace};
+use texfilter::color::{encode_u8, ColorSpace};
 use texfilter::framebuffer::{PixelFilter, RenderedImage};
 use texfilter::sampler::Filter;
 use texfilter::scene::{RenderOptions, Scene, View};
@@ -99,21 +99,67 @@ pub fn picture(scene: &Scene, view: View, image: &RenderedImage) -> image::RgbaI
     }
 }
 
-/// [`RenderedImage::to_rgba8`] with the rows encoded in parallel: the same per-pixel
-/// function ([`linear_to_rgba8`]), so the same bytes; sRGB encoding is a `powf` per
-/// channel, a third of the explorer's time per 512x512 trilinear frame on one core.
+/// [`RenderedImage::to_rgba8`], faster and with the same bytes: bands of rows are encoded
+/// in parallel, and each band memoizes the library's per-channel encoder
+/// ([`encode_u8`]) by the value's bits. sRGB encoding is a `powf` per channel, which took
+/// longer than a 512x512 trilinear render itself; a frame repeats few values (the sky,
+/// flat texels near the viewer), so most channels become a table look-up.
 pub fn encode_parallel(image: &RenderedImage, encoding: ColorSpace) -> image::RgbaImage {
     use rayon::prelude::*;
+    const BAND_ROWS: usize = 16;
+    let w = image.width.max(1) as usize;
     let mut bytes = vec![0u8; image.pixels.len() * 4];
     bytes
-        .par_chunks_mut(4 * image.width.max(1) as usize)
-        .zip(image.pixels.par_chunks(image.width.max(1) as usize))
-        .for_each(|(out, row)| {
-            for (o, &c) in out.chunks_exact_mut(4).zip(row) {
-                o.copy_from_slice(&linear_to_rgba8(c, encoding));
+        .par_chunks_mut(4 * w * BAND_ROWS)
+        .zip(image.pixels.par_chunks(w * BAND_ROWS))
+        .for_each(|(out, band)| {
+            let mut memo = EncodeMemo::new(encoding);
+            for (o, &c) in out.chunks_exact_mut(4).zip(band) {
+                o.copy_from_slice(&[
+                    memo.encode(c.x),
+                    memo.encode(c.y),
+                    memo.encode(c.z),
+                    encode_u8(c.w, ColorSpace::Linear),
+                ]);
             }
         });
     image::RgbaImage::from_raw(image.width, image.height, bytes).expect("w * h * 4 bytes")
+}
+
+/// A direct-mapped cache of [`encode_u8`] by the bits of its input: a hit returns what
+/// the library computed for exactly that value.
+struct EncodeMemo {
+    encoding: ColorSpace,
+    keys: Box<[u32; EncodeMemo::SIZE]>,
+    values: Box<[u8; EncodeMemo::SIZE]>,
+    filled: Box<[bool; EncodeMemo::SIZE]>,
+}
+
+impl EncodeMemo {
+    const SIZE: usize = 4096;
+
+    fn new(encoding: ColorSpace) -> Self {
+        EncodeMemo {
+            encoding,
+            keys: Box::new([0; Self::SIZE]),
+            values: Box::new([0; Self::SIZE]),
+            filled: Box::new([false; Self::SIZE]),
+        }
+    }
+
+    #[inline]
+    fn encode(&mut self, v: f32) -> u8 {
+        let bits = v.to_bits();
+        let slot = ((bits ^ (bits >> 15)).wrapping_mul(0x9E37_79B1) >> 20) as usize;
+        if self.filled[slot] && self.keys[slot] == bits {
+            return self.values[slot];
+        }
+        let e = encode_u8(v, self.encoding);
+        self.keys[slot] = bits;
+        self.values[slot] = e;
+        self.filled[slot] = true;
+        e
+    }
 }
 
 #[cfg(test)]
@@ -131,6 +177,31 @@ mod tests {
                 assert!(encode_parallel(&image, cs) == expected, "{w}x{h} {cs:?}");
             }
             assert!(picture(&scene, View::Color, &image) == image.to_rgba8(ColorSpace::Srgb));
+        }
+        // Every 8-bit boundary's neighbourhood, out-of-range values and NaN, many times over
+        // so the memo both misses and hits.
+        let mut values = vec![f32::NAN, -1.0, -0.0, 0.0, 1.0, 2.0, f32::INFINITY];
+        for i in 0..=100_000 {
+            values.push(i as f32 / 100_000.0);
+        }
+        let pixels: Vec<glam::Vec4> = values
+            .iter()
+            .cycle()
+            .take(values.len() * 3)
+            .map(|&v| glam::Vec4::new(v, 1.0 - v, v * 0.5, v))
+            .collect();
+        let n = pixels.len() as u32;
+        let image = RenderedImage {
+            width: n / 3,
+            height: 3,
+            pixels,
+            texels: vec![0; n as usize],
+            coverage: vec![0; n as usize],
+            samples_per_pixel: 1,
+            filter_margin: 0,
+        };
+        for cs in [ColorSpace::Srgb, ColorSpace::Linear] {
+            assert!(encode_parallel(&image, cs) == image.to_rgba8(cs), "{cs:?}");
         }
     }
 }

@@ -270,7 +270,10 @@ fn renders_are_bit_identical_to_the_cli() {
         let legend = r.header("x-legend").unwrap();
         assert_eq!(legend, format!("texels per pixel 0 to {top}"), "{filter}");
     }
-    assert!(server.get("/api/render?size=32x32").header("x-legend").is_none());
+    assert!(server
+        .get("/api/render?size=32x32")
+        .header("x-legend")
+        .is_none());
     // The settings matter (the comparison above could not pass on constant images).
     let a = server.get("/api/render?size=48x48&filter=nearest").png();
     let b = server.get("/api/render?size=48x48&filter=ewa").png();
