@@ -20,6 +20,8 @@ if ((${#missing[@]})); then
 fi
 command -v python3 >/dev/null 2>&1 || { echo "30-browser: python3 is needed" >&2; exit 1; }
 
-# Renders are timed nowhere here, but an unoptimized server would make the page slow.
-cargo build --release -p texfilter-cli --bin texfilter
-timeout 900 python3 scripts/browser/explorer_test.py "$root/target/release/texfilter"
+# The binary `cargo test` builds for the CLI's own tests (the test profile optimizes, see
+# Cargo.toml): after `cargo test --workspace` this is already done, so the suite adds no
+# second, release, build. Nothing here is timed (bench/serve/ is, with --release).
+cargo test -p texfilter-cli --no-run --quiet
+timeout 900 python3 scripts/browser/explorer_test.py "$root/target/debug/texfilter"
