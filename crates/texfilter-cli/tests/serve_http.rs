@@ -641,3 +641,24 @@ fn a_client_that_never_finishes_its_headers_is_disconnected() {
     // And it still serves others.
     assert_eq!(server.get("/api/info").status, 200);
 }
+
+#[test]
+fn a_port_in_use_or_bad_flags_exit_with_code_2() {
+    let server = Server::start(&[]);
+    let port = server.addr.rsplit(':').next().unwrap().to_string();
+    for args in [
+        vec!["serve", "--port", port.as_str()],
+        vec!["serve", "--port", "0", "--max-renders", "0"],
+    ] {
+        let o = Command::new(env!("CARGO_BIN_EXE_texfilter"))
+            .args(&args)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            e.contains("cannot listen") || e.contains("--max-renders"),
+            "{e}"
+        );
+    }
+}
