@@ -97,11 +97,19 @@ async fn gated<T: Send + 'static>(
 }
 
 async fn info(State(app): State<Arc<AppState>>) -> ApiResult<Json<serde_json::Value>> {
-    let mut scenes = Vec::new();
-    for name in BUILTIN_SCENES {
-        let s = texfilter::scene::builtin(name, texfilter::color::ColorSpace::Srgb)?;
-        scenes.push(scene_json(name, &s));
-    }
+    // Building the scenes (meshes, checker pyramids) is work: once per process.
+    static SCENES: std::sync::OnceLock<Vec<serde_json::Value>> = std::sync::OnceLock::new();
+    let scenes = match SCENES.get() {
+        Some(s) => s.clone(),
+        None => {
+            let mut scenes = Vec::new();
+            for name in BUILTIN_SCENES {
+                let s = texfilter::scene::builtin(name, texfilter::color::ColorSpace::Srgb)?;
+                scenes.push(scene_json(name, &s));
+            }
+            SCENES.get_or_init(|| scenes).clone()
+        }
+    };
     Ok(Json(serde_json::json!({
         "filters": Filter::ALL.map(|f| f.to_string()),
         "views": ["color", "mip-level", "mip-level-continuous", "cost", "error", "flip", "reference"],
