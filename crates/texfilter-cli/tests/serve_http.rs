@@ -6,6 +6,12 @@
 //! Why this file is long: one file per server keeps one HTTP client; it is the client
 //! (about 150 lines) and a test per endpoint group.
 
+/// The fuzz targets' fixtures (a quad as glTF with its buffer and image), included as the
+/// core's corpus replay includes them; only some are used here.
+#[path = "../../../fuzz/entry.rs"]
+#[allow(dead_code)]
+mod entry;
+
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpStream;
 use std::path::{Path, PathBuf};
@@ -661,4 +667,37 @@ fn a_port_in_use_or_bad_flags_exit_with_code_2() {
             "{e}"
         );
     }
+}
+
+#[test]
+fn uploaded_gltf_with_its_buffer_and_image_renders_like_the_cli() {
+    let server = Server::start(&[]);
+    let dir = temp_dir("gltf");
+    let buffer = entry::quad_buffer();
+    let files: [(&str, &[u8]); 3] = [
+        ("q.gltf", entry::QUAD_GLTF.as_bytes()),
+        ("b.bin", &buffer),
+        ("t.png", &entry::TINY_PNG),
+    ];
+    for (name, bytes) in files {
+        std::fs::write(dir.join(name), bytes).unwrap();
+    }
+    let r = server.upload(&files);
+    assert_eq!(r.status, 200, "{}", String::from_utf8_lossy(&r.body));
+    let scene = r.json()["scene"].clone();
+    assert_eq!(scene["triangles"], 2);
+    let id = scene["id"].as_str().unwrap();
+    let got = server
+        .get(&format!("/api/render?size=40x40&filter=aniso4&scene={id}"))
+        .png();
+    let gltf = dir.join("q.gltf").display().to_string();
+    let expected = cli_render(
+        &["--size", "40x40", "--filter", "aniso4", "--scene", &gltf].map(String::from),
+        &dir.join("g.png"),
+    );
+    assert!(got == expected, "uploaded glTF renders differently");
+    // Without its buffer the upload is refused, naming what is missing.
+    let r = server.upload(&files[..1]);
+    assert_eq!(r.status, 400);
+    assert!(r.json()["error"].as_str().unwrap().contains("q.gltf"));
 }
