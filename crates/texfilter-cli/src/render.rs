@@ -4,10 +4,14 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
+use texfilter::color::{encode_u8, ColorSpace};
+use texfilter::framebuffer::{PixelFilter, RenderedImage};
 use texfilter::sampler::Filter;
-use texfilter::scene::{RenderOptions, View};
+use texfilter::scene::{RenderOptions, Scene, View};
 
-use crate::args::{parse_pixel_filter, progress_bar, sampler_for, SamplingArgs, SceneArgs};
+use crate::args::{
+    parse_pixel_filter, progress_bar, sampler_for, Sampling, SamplingArgs, SceneArgs,
+};
 
 #[derive(Args, Debug)]
 pub struct RenderArgs {
@@ -52,21 +56,13 @@ pub fn run(a: RenderArgs) -> Result<()> {
         .transpose()
         .map_err(|e| anyhow::anyhow!("--mip-level: {e}"))?;
     let (scene, (w, h)) = a.scene.load()?;
-    let sampler = match fixed_level {
-        Some(s) => s,
-        None => sampler_for(filter, &sampling),
-    };
+    let mut opts = render_options(filter, view, a.spp, pixel_filter, &sampling, (w, h));
+    if let Some(fixed) = fixed_level {
+        opts.sampler = fixed;
+    }
     let label = match a.mip_level {
         Some(k) => format!("mip level {k}"),
         None => filter.to_string(),
-    };
-    let opts = RenderOptions {
-        samples_per_pixel: a.spp,
-        pixel_filter,
-        derivatives: sampling.derivatives,
-        seed: sampling.seed,
-        view,
-        ..RenderOptions::new(w, h, sampler)
     };
     let frame = scene.frame(&opts)?;
     let bar = progress_bar(&format!("{} {label}", scene.name), 0);
@@ -75,15 +71,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
         bar.set_position(done);
     });
     bar.finish_and_clear();
-    match view {
-        View::Cost => {
-            let texels: Vec<f32> = image.texels.iter().map(|&t| t as f32).collect();
-            let max = texels.iter().copied().fold(1.0, f32::max);
-            let map = texfilter::viz::heat_map(&texels, w, h, max);
-            texfilter::framebuffer::save_png(&map, &a.output)?;
-        }
-        _ => image.save_png(&a.output, scene.color_space())?,
-    }
+    texfilter::framebuffer::save_png(&picture(&scene, view, &image), &a.output)?;
     eprintln!(
         "wrote {} ({}x{}, {}, {:.1} texels per pixel)",
         a.output.display(),
@@ -93,4 +81,145 @@ pub fn run(a: RenderArgs) -> Result<()> {
         image.mean_texels(None)
     );
     Ok(())
+}
+
+/// The render options of `texfilter render` for these validated flags (shared with
+/// `texfilter serve`, so both render the same image for the same settings).
+pub fn render_options(
+    filter: Filter,
+    view: View,
+    spp: u32,
+    pixel_filter: PixelFilter,
+    sampling: &Sampling,
+    (w, h): (u32, u32),
+) -> RenderOptions {
+    RenderOptions {
+        samples_per_pixel: spp,
+        pixel_filter,
+        derivatives: sampling.derivatives,
+        seed: sampling.seed,
+        view,
+        ..RenderOptions::new(w, h, sampler_for(filter, sampling))
+    }
+}
+
+/// The 8-bit picture of a render as `texfilter render` writes it: the cost view as a heat
+/// map of texels per pixel (scaled to the image's maximum), every other view encoded in
+/// the scene's colour space.
+pub fn picture(scene: &Scene, view: View, image: &RenderedImage) -> image::RgbaImage {
+    match view {
+        View::Cost => {
+            let texels: Vec<f32> = image.texels.iter().map(|&t| t as f32).collect();
+            let max = texels.iter().copied().fold(1.0, f32::max);
+            texfilter::viz::heat_map(&texels, image.width, image.height, max)
+        }
+        _ => encode_parallel(image, scene.color_space()),
+    }
+}
+
+/// [`RenderedImage::to_rgba8`], faster and with the same bytes: bands of rows are encoded
+/// in parallel, and each band memoizes the library's per-channel encoder
+/// ([`encode_u8`]) by the value's bits. sRGB encoding is a `powf` per channel, which took
+/// longer than a 512x512 trilinear render itself; a frame repeats few values (the sky,
+/// flat texels near the viewer), so most channels become a table look-up.
+pub fn encode_parallel(image: &RenderedImage, encoding: ColorSpace) -> image::RgbaImage {
+    use rayon::prelude::*;
+    const BAND_ROWS: usize = 16;
+    let w = image.width.max(1) as usize;
+    let mut bytes = vec![0u8; image.pixels.len() * 4];
+    bytes
+        .par_chunks_mut(4 * w * BAND_ROWS)
+        .zip(image.pixels.par_chunks(w * BAND_ROWS))
+        .for_each(|(out, band)| {
+            let mut memo = EncodeMemo::new(encoding);
+            for (o, &c) in out.chunks_exact_mut(4).zip(band) {
+                o.copy_from_slice(&[
+                    memo.encode(c.x),
+                    memo.encode(c.y),
+                    memo.encode(c.z),
+                    encode_u8(c.w, ColorSpace::Linear),
+                ]);
+            }
+        });
+    image::RgbaImage::from_raw(image.width, image.height, bytes).expect("w * h * 4 bytes")
+}
+
+/// A direct-mapped cache of [`encode_u8`] by the bits of its input: a hit returns what
+/// the library computed for exactly that value.
+struct EncodeMemo {
+    encoding: ColorSpace,
+    keys: Box<[u32; EncodeMemo::SIZE]>,
+    values: Box<[u8; EncodeMemo::SIZE]>,
+    filled: Box<[bool; EncodeMemo::SIZE]>,
+}
+
+impl EncodeMemo {
+    const SIZE: usize = 4096;
+
+    fn new(encoding: ColorSpace) -> Self {
+        EncodeMemo {
+            encoding,
+            keys: Box::new([0; Self::SIZE]),
+            values: Box::new([0; Self::SIZE]),
+            filled: Box::new([false; Self::SIZE]),
+        }
+    }
+
+    #[inline]
+    fn encode(&mut self, v: f32) -> u8 {
+        let bits = v.to_bits();
+        let slot = ((bits ^ (bits >> 15)).wrapping_mul(0x9E37_79B1) >> 20) as usize;
+        if self.filled[slot] && self.keys[slot] == bits {
+            return self.values[slot];
+        }
+        let e = encode_u8(v, self.encoding);
+        self.keys[slot] = bits;
+        self.values[slot] = e;
+        self.filled[slot] = true;
+        e
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parallel_encoding_equals_the_library_s() {
+        let scene = texfilter::scene::builtin("grazing-plane", ColorSpace::Srgb).unwrap();
+        for (w, h) in [(67, 45), (1, 9), (128, 1)] {
+            let opts = RenderOptions::new(w, h, Filter::Trilinear.sampler());
+            let image = scene.render(&opts).unwrap();
+            for cs in [ColorSpace::Srgb, ColorSpace::Linear] {
+                let expected = image.to_rgba8(cs);
+                assert!(encode_parallel(&image, cs) == expected, "{w}x{h} {cs:?}");
+            }
+            assert!(picture(&scene, View::Color, &image) == image.to_rgba8(ColorSpace::Srgb));
+        }
+        // Every 8-bit boundary's neighbourhood, out-of-range values and NaN, many times over
+        // so the memo both misses and hits.
+        let mut values = vec![f32::NAN, -1.0, -0.0, 0.0, 1.0, 2.0, f32::INFINITY];
+        for i in 0..=100_000 {
+            values.push(i as f32 / 100_000.0);
+        }
+        let pixels: Vec<glam::Vec4> = values
+            .iter()
+            .cycle()
+            .take(values.len() * 3)
+            .map(|&v| glam::Vec4::new(v, 1.0 - v, v * 0.5, v))
+            .collect();
+        let n = pixels.len() as u32;
+        let image = RenderedImage {
+            width: n / 3,
+            height: 3,
+            pixels,
+            texels: vec![0; n as usize],
+            coverage: vec![0; n as usize],
+            samples_per_pixel: 1,
+            filter_margin: 0,
+        };
+        for cs in [ColorSpace::Srgb, ColorSpace::Linear] {
+            assert!(encode_parallel(&image, cs) == image.to_rgba8(cs), "{cs:?}");
+        }
+    }
 }
