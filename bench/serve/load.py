@@ -24,7 +24,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 sys.path.insert(0, os.path.join(ROOT, "scripts", "browser"))
 from webdriver import Server, texfilter_binary  # noqa: E402
 
-FILTERS = ["nearest", "bilinear", "trilinear", "aniso4", "aniso16", "ewa", "ewa-gaussian",
+FILTERS = ["nearest", "bilinear", "trilinear", "aniso4", "aniso16", "ewa", "ewa-pbrt",
            "feline8", "nearest-mip-nearest"]
 
 

@@ -231,7 +231,7 @@ fn renders_are_bit_identical_to_the_cli() {
             ("lod_formula", "max-abs"),
         ],
         vec![
-            ("filter", "ewa-gaussian"),
+            ("filter", "ewa-pbrt"),
             ("size", "32x32"),
             ("color", "linear"),
             ("spp", "4"),
@@ -257,6 +257,15 @@ fn renders_are_bit_identical_to_the_cli() {
             ("filter", "trilinear"),
             ("size", "64x48"),
         ],
+        // The lecture's last two figures: everything at one level, D from the min.
+        vec![("mip_level", "2"), ("size", "48x40")],
+        vec![
+            ("mip_level", "1.5"),
+            ("size", "48x40"),
+            ("view", "mip-level-continuous"),
+        ],
+        vec![("lod_formula", "min"), ("size", "64x64")],
+        vec![("lod_formula", "mean"), ("size", "64x64")],
     ];
     for (i, case) in cases.iter().enumerate() {
         let (flags, query) = flags_and_query(case);
@@ -367,6 +376,13 @@ fn uploads_render_like_the_cli_and_never_read_server_paths() {
         .contains("unknown scene"));
     let r = server.get("/api/render?scene=..%2F..%2Fexamples%2Fscenes%2Fquad.obj");
     assert_eq!(r.status, 400);
+    // A mip level the CLI refuses is a 400 naming the parameter.
+    for k in ["-1", "nan", "x"] {
+        let r = server.get(&format!("/api/render?mip_level={k}"));
+        assert_eq!(r.status, 400, "{k}");
+        let e = r.json()["error"].as_str().unwrap().to_string();
+        assert!(e.contains("mip_level"), "{e}");
+    }
 }
 
 #[test]
@@ -499,7 +515,7 @@ fn page_is_served_from_the_binary_without_network_references() {
         "trilinear",
         "aniso16",
         "ewa",
-        "ewa-gaussian",
+        "ewa-pbrt",
         "feline16",
     ] {
         assert!(filters.contains(&f), "{f}");

@@ -115,7 +115,7 @@ async fn info(State(app): State<Arc<AppState>>) -> ApiResult<Json<serde_json::Va
         "views": ["color", "mip-level", "mip-level-continuous", "cost", "error", "flip", "reference"],
         "scenes": scenes,
         "derivatives": ["quad", "analytic"],
-        "lod_formulas": ["length", "max-abs"],
+        "lod_formulas": ["length", "max-abs", "min", "mean"],
         "colors": ["srgb", "linear"],
         "pixel_filters": ["box", "tent", "gaussian"],
         "mip_filter_kernels": ["box", "lanczos3"],
@@ -287,7 +287,7 @@ fn render_view(
             return Ok((hit.1.clone(), hit.2));
         }
     }
-    let opts = render_options(
+    let mut opts = render_options(
         req.filter,
         view,
         req.spp,
@@ -295,6 +295,10 @@ fn render_view(
         &req.sampling,
         size,
     );
+    if let Some(k) = req.mip_level {
+        // As `texfilter render --mip-level`: validated when the request was parsed.
+        opts.sampler = texfilter::sampler::SamplerDescriptor::at_mip_level(k)?;
+    }
     let frame = scene.frame(&opts)?;
     let start = Instant::now();
     let image = Arc::new(frame.render());

@@ -21,7 +21,7 @@ use super::Limits;
 use crate::args::{parse_pixel_filter, parse_size, parse_vec3, CameraOverride, Sampling};
 
 /// Every parameter a render request may carry.
-pub const PARAMETERS: [&str; 20] = [
+pub const PARAMETERS: [&str; 21] = [
     "scene",
     "texture",
     "mip_filter_kernel",
@@ -37,6 +37,7 @@ pub const PARAMETERS: [&str; 20] = [
     "derivatives",
     "lod_formula",
     "lod_bias",
+    "mip_level",
     "seed",
     "ref_spp",
     "ref_pixel_filter",
@@ -90,6 +91,9 @@ pub struct RenderRequest {
     pub spp: u32,
     pub pixel_filter: PixelFilter,
     pub sampling: Sampling,
+    /// Every lookup at this mip level (`texfilter render --mip-level`), instead of the
+    /// filter's own level choice.
+    pub mip_level: Option<f32>,
     /// The reference's samples per pixel and pixel filter (size and seed are the render's).
     pub reference_spp: u32,
     pub reference_pixel_filter: PixelFilter,
@@ -173,6 +177,12 @@ impl RenderRequest {
             threads: None,
         }
         .parse()?;
+        let mip_level = get("mip_level")
+            .map(|s| number::<f32>("mip_level", s))
+            .transpose()?;
+        if let Some(k) = mip_level {
+            texfilter::sampler::SamplerDescriptor::at_mip_level(k).map_err(named("mip_level"))?;
+        }
         let ticket = Ticket {
             client: get("client").map(|c| c.chars().take(64).collect()),
             seq: get("seq")
@@ -190,6 +200,7 @@ impl RenderRequest {
             pixel_filter: parse_pixel_filter(or("pixel_filter", "box"))
                 .map_err(anyhow_named("pixel_filter"))?,
             sampling,
+            mip_level,
             reference_spp,
             reference_pixel_filter: parse_pixel_filter(or("ref_pixel_filter", "gaussian"))
                 .map_err(anyhow_named("ref_pixel_filter"))?,

@@ -12,7 +12,7 @@ const $ = (id) => document.getElementById(id);
 const FAMILIES = {
   "nearest": null, "bilinear": null, "nearest-mip-nearest": null,
   "bilinear-mip-nearest": null, "nearest-mip-linear": null, "trilinear": null,
-  "aniso": [2, 4, 8, 16], "ewa": [1, 2, 4, 8, 16], "ewa-gaussian": [1, 2, 4, 8, 16],
+  "aniso": [2, 4, 8, 16], "ewa": [1, 2, 4, 8, 16], "ewa-pbrt": [1, 2, 4, 8, 16],
   "feline": [1, 2, 4, 8, 16],
 };
 
@@ -20,14 +20,15 @@ const FAMILIES = {
 function filterName(family, clamp) {
   const clamps = FAMILIES[family];
   if (!clamps) return family;
-  if ((family === "ewa" || family === "ewa-gaussian") && clamp === 16) return family;
+  if ((family === "ewa" || family === "ewa-pbrt") && clamp === 16) return family;
   return family + clamp;
 }
 
 /// The family and clamp of a CLI filter name.
 function splitFilter(name) {
   if (FAMILIES[name] === null) return [name, 16];
-  const m = /^(aniso|ewa-gaussian|ewa|feline)(\d*)$/.exec(name);
+  const m = /^(aniso|ewa-pbrt|ewa-gaussian|ewa|feline)(\d*)$/.exec(name);
+  if (m && m[1] === "ewa-gaussian") m[1] = "ewa"; // the same filter's other name
   if (!m) return ["trilinear", 16];
   return [m[1], m[2] ? Number(m[2]) : 16];
 }
@@ -35,7 +36,7 @@ function splitFilter(name) {
 const DEFAULTS = {
   scene: "grazing-plane", texture: "", size: "512x512", filter: "trilinear", view: "color",
   split: "0", filter_b: "ewa", divider: "0.5", lod_bias: "0", derivatives: "quad",
-  lod_formula: "length", color: "srgb", spp: "1", pixel_filter: "box",
+  lod_formula: "length", mip_level: "", color: "srgb", spp: "1", pixel_filter: "box",
   mip_filter_kernel: "box", ref_spp: "512", eye: "", target: "", fov: "",
   magnifier: "0", zoom: "8", path: "orbit",
 };
@@ -56,6 +57,11 @@ const PRESETS = [
   ["FLIP error of trilinear", { filter: "trilinear", view: "flip" }],
   ["LOD bias −1: sharper, aliased", { filter: "trilinear", lod_bias: "-1" }],
   ["LOD formula max-abs on the rotated plane", { scene: "rotated-plane", view: "mip-level-continuous", lod_formula: "max-abs" }],
+  ["Everything at level 0 (no filtering)", { filter: "trilinear", mip_level: "0" }],
+  ["Everything at level 2 (downsampled 4×)", { filter: "trilinear", mip_level: "2" }],
+  ["Everything at level 4 (downsampled 16×)", { filter: "trilinear", mip_level: "4" }],
+  ["Why max? D from the min direction", { filter: "trilinear", lod_formula: "min" }],
+  ["Why max? D from the mean of both", { filter: "trilinear", lod_formula: "mean" }],
   ["Homework shape", { scene: "homework", filter: "trilinear", size: "512x512" }],
 ];
 
@@ -101,7 +107,7 @@ function setCamera(c) {
 /// The render query of one pane ("a" or "b") at `size`.
 function params(pane, size) {
   const q = new URLSearchParams();
-  const keep = ["scene", "texture", "view", "lod_bias", "derivatives", "lod_formula", "color",
+  const keep = ["scene", "texture", "view", "lod_bias", "derivatives", "lod_formula", "mip_level", "color",
     "spp", "pixel_filter", "mip_filter_kernel", "ref_spp"];
   for (const k of keep) if (state[k] !== "") q.set(k, state[k]);
   q.set("filter", pane === "b" ? state.filter_b : state.filter);
@@ -154,6 +160,7 @@ function syncControls() {
   $("lod-bias-value").textContent = state.lod_bias;
   $("derivatives").value = state.derivatives;
   $("lod-formula").value = state.lod_formula;
+  $("mip-level").value = state.mip_level;
   $("color").value = state.color;
   $("spp").value = state.spp;
   $("pixel-filter").value = state.pixel_filter;
@@ -196,6 +203,7 @@ function bindControls() {
   $("lod-bias").addEventListener("change", () => changed());
   on("derivatives", "derivatives");
   on("lod-formula", "lod_formula");
+  on("mip-level", "mip_level");
   on("color", "color");
   on("spp", "spp");
   on("pixel-filter", "pixel_filter");
