@@ -43,9 +43,43 @@ pub struct BenchArgs {
     /// Pixel filter for the resolve: box, tent or gaussian.
     #[arg(long, default_value = "box")]
     pub pixel_filter: String,
+    /// Render target: rgba8 (a GL-like 8-bit framebuffer, encoded per --color, as GL
+    /// drivers are timed) or float (the linear float image with per-pixel texel counts and
+    /// coverage, what `render` and the metrics use).
+    #[arg(long, default_value = "rgba8")]
+    pub target: String,
     /// Print one JSON array instead of a table.
     #[arg(long)]
     pub json: bool,
+}
+
+/// What a benched frame renders into.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Target {
+    Rgba8,
+    Float,
+}
+
+impl Target {
+    fn name(self) -> &'static str {
+        match self {
+            Target::Rgba8 => "rgba8",
+            Target::Float => "float",
+        }
+    }
+}
+
+/// Parses `--target`.
+fn parse_target(s: &str) -> Result<Target> {
+    match s.to_ascii_lowercase().as_str() {
+        "rgba8" => Ok(Target::Rgba8),
+        "float" => Ok(Target::Float),
+        other => Err(texfilter::Error::invalid(format!(
+            "unknown --target '{other}' (expected rgba8 or float)"
+        ))
+        .into()),
+    }
 }
 
 /// One filter's measurement; the first six fields are the documented JSON keys.
@@ -62,6 +96,8 @@ pub struct BenchResult {
     pub max_ms: f64,
     pub warmup: u32,
     pub spp: u32,
+    /// The render target (rgba8 or float).
+    pub target: Target,
     pub width: u32,
     pub height: u32,
     pub scene: String,
@@ -92,6 +128,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
         None => vec![std::thread::available_parallelism().map_or(1, |n| n.get())],
     };
     parse_pixel_filter(&a.pixel_filter)?;
+    let target = parse_target(&a.target)?;
     let (scene, (w, h)) = a.scene.load()?;
     let mut results = Vec::with_capacity(filters.len() * thread_counts.len());
     for &threads in &thread_counts {
@@ -101,7 +138,8 @@ pub fn run(a: BenchArgs) -> Result<()> {
             .build()
             .context("cannot start the worker threads")?;
         for &filter in &filters {
-            results.push(pool.install(|| bench_filter(&scene, filter, (w, h), &a, threads))?);
+            results
+                .push(pool.install(|| bench_filter(&scene, filter, (w, h), &a, target, threads))?);
         }
     }
     if a.json {
@@ -120,6 +158,7 @@ fn bench_filter(
     filter: Filter,
     (w, h): (u32, u32),
     a: &BenchArgs,
+    target: Target,
     threads: usize,
 ) -> Result<BenchResult> {
     let opts = RenderOptions {
@@ -131,30 +170,45 @@ fn bench_filter(
     // One image reused for every frame, as a GL framebuffer is: the first (warm-up or
     // timed) frame allocates it, later ones only overwrite it.
     let mut image = texfilter::framebuffer::RenderedImage::default();
+    let mut rgba8 = texfilter::framebuffer::Rgba8Frame::default();
+    let encoding = scene.color_space();
+    let mut render = || match target {
+        Target::Float => {
+            frame.render_into(&mut image, &|_, _| {});
+            std::hint::black_box(&image);
+        }
+        Target::Rgba8 => {
+            frame.render_rgba8_into(&mut rgba8, encoding, &|_, _| {});
+            std::hint::black_box(&rgba8);
+        }
+    };
     for _ in 0..a.warmup {
-        frame.render_into(&mut image, &|_, _| {});
-        std::hint::black_box(&image);
+        render();
     }
     let mut times = Vec::with_capacity(a.frames as usize);
     for _ in 0..a.frames {
         let start = Instant::now();
-        frame.render_into(&mut image, &|_, _| {});
+        render();
         times.push(start.elapsed());
-        std::hint::black_box(&image);
     }
+    let texels_per_pixel = match target {
+        Target::Float => image.mean_texels(None),
+        Target::Rgba8 => rgba8.mean_texels(),
+    };
     let tex = &scene.texture;
     let median_ms = ms(median(&mut times));
     Ok(BenchResult {
         filter: filter.to_string(),
         median_ms,
         mpix_per_s: (w as f64 * h as f64) / (median_ms * 1e3),
-        texels_per_pixel: image.mean_texels(None),
+        texels_per_pixel,
         threads,
         frames: a.frames,
         min_ms: ms(*times.iter().min().expect("frames >= 1")),
         max_ms: ms(*times.iter().max().expect("frames >= 1")),
         warmup: a.warmup,
         spp: a.spp,
+        target,
         width: w,
         height: h,
         scene: scene.name.clone(),
@@ -201,8 +255,15 @@ fn table(results: &[BenchResult]) -> String {
         return String::new();
     };
     let mut out = format!(
-        "{} {}x{}, {} colour, {} spp, median of {} frames after {} warm-up\n",
-        first.scene, first.width, first.height, first.color, first.spp, first.frames, first.warmup
+        "{} {}x{}, {} colour, {} spp, {} target, median of {} frames after {} warm-up\n",
+        first.scene,
+        first.width,
+        first.height,
+        first.color,
+        first.spp,
+        first.target.name(),
+        first.frames,
+        first.warmup
     );
     let name_w = results
         .iter()

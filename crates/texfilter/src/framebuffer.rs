@@ -95,6 +95,49 @@ impl RenderedImage {
     }
 }
 
+/// A GL-like 8-bit frame: every pixel encoded to RGBA8 as its tile finishes, so a frame
+/// that needs neither float colour nor per-pixel statistics writes 4 bytes a pixel instead
+/// of [`RenderedImage`]'s 24 (copying float tiles was 9 % of a trilinear frame). The bytes
+/// are exactly [`RenderedImage::to_rgba8`]'s of the same render.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Rgba8Frame {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// How the linear pixels were encoded (alpha always linear).
+    pub encoding: ColorSpace,
+    /// RGBA8, row-major, row 0 at the top.
+    pub pixels: Vec<[u8; 4]>,
+    /// Texels fetched by the whole frame's own samples, summed (the cost without a
+    /// per-pixel buffer).
+    pub texels: u64,
+}
+
+impl Rgba8Frame {
+    /// Mean texels fetched per pixel over the whole frame.
+    pub fn mean_texels(&self) -> f64 {
+        let n = self.pixels.len();
+        if n == 0 {
+            0.0
+        } else {
+            self.texels as f64 / n as f64
+        }
+    }
+
+    /// The frame as an `image` buffer.
+    pub fn to_image(&self) -> image::RgbaImage {
+        let bytes = self.pixels.iter().flatten().copied().collect();
+        image::RgbaImage::from_raw(self.width, self.height, bytes)
+            .expect("width x height pixels by construction")
+    }
+
+    /// Writes a PNG atomically (see [`save_png`]).
+    pub fn save_png(&self, path: &Path) -> Result<()> {
+        save_png(&self.to_image(), path)
+    }
+}
+
 /// Writes `img` to `path` as PNG, atomically: to a temporary name beside it first, renamed
 /// when complete, so a failed run leaves no half-written file.
 pub fn save_png(img: &image::RgbaImage, path: &Path) -> Result<()> {
@@ -135,6 +178,108 @@ pub fn check_size(width: u32, height: u32) -> Result<()> {
         )));
     }
     Ok(())
+}
+
+/// One row of a finished tile, as the renderer hands it to a [`TileWriter`]: colours,
+/// texels fetched, and coverage (per-pixel hits of a one-sample pass, or sample counts).
+pub(crate) struct TileRow<'a> {
+    pub pixels: &'a [Vec4],
+    pub texels: &'a [u32],
+    pub coverage: Coverage<'a>,
+}
+
+/// Coverage of a [`TileRow`].
+pub(crate) enum Coverage<'a> {
+    /// One sample per pixel: whether it was hit.
+    Hits(&'a [bool]),
+    /// Covered samples per pixel.
+    Counts(&'a [u32]),
+}
+
+/// Where the renderer's tiles go: the float [`RenderedImage`] ([`ImageWriter`]) or the
+/// 8-bit [`Rgba8Frame`] ([`Rgba8Writer`]).
+pub(crate) trait TileWriter: Sync {
+    /// Writes `row` at column `x0` of row `y`.
+    ///
+    /// # Safety
+    /// No other task writes the same pixels at the same time (each tile writes its own).
+    unsafe fn write_row(&self, x0: i32, y: i32, row: TileRow<'_>);
+}
+
+impl TileWriter for ImageWriter {
+    #[inline]
+    unsafe fn write_row(&self, x0: i32, y: i32, row: TileRow<'_>) {
+        // SAFETY: the caller's contract.
+        let (pixels, texels, coverage) = unsafe { self.row(x0, y, row.pixels.len()) };
+        pixels.copy_from_slice(row.pixels);
+        texels.copy_from_slice(row.texels);
+        match row.coverage {
+            // A loop of its own: it vectorizes (a zip with the other arrays did not).
+            Coverage::Hits(hits) => {
+                for (c, &hit) in coverage.iter_mut().zip(hits) {
+                    *c = hit as u32;
+                }
+            }
+            Coverage::Counts(counts) => coverage.copy_from_slice(counts),
+        }
+    }
+}
+
+/// Write access to an [`Rgba8Frame`] for tiles rendered in parallel: pixels are encoded as
+/// they are written, texel counts summed into one total. Sound for the reasons
+/// [`ImageWriter`] is.
+pub(crate) struct Rgba8Writer {
+    pixels: *mut [u8; 4],
+    width: usize,
+    len: usize,
+    encoding: ColorSpace,
+    texels: std::sync::atomic::AtomicU64,
+}
+
+// SAFETY: concurrent writers touch disjoint pixels; the texel total is atomic.
+unsafe impl Sync for Rgba8Writer {}
+
+impl Rgba8Writer {
+    pub fn new(frame: &mut Rgba8Frame) -> Self {
+        Rgba8Writer {
+            pixels: frame.pixels.as_mut_ptr(),
+            width: frame.width as usize,
+            len: frame.pixels.len(),
+            encoding: frame.encoding,
+            texels: 0.into(),
+        }
+    }
+
+    /// The texels fetched by every row written so far.
+    pub fn texels(&self) -> u64 {
+        self.texels.load(std::sync::atomic::Ordering::Relaxed)
+    }
+}
+
+impl TileWriter for Rgba8Writer {
+    #[inline]
+    unsafe fn write_row(&self, x0: i32, y: i32, row: TileRow<'_>) {
+        let n = row.pixels.len();
+        let start = y as usize * self.width + x0 as usize;
+        assert!(start + n <= self.len && x0 as usize + n <= self.width);
+        // SAFETY: in bounds (asserted) and exclusive (the caller's contract).
+        let out = unsafe { std::slice::from_raw_parts_mut(self.pixels.add(start), n) };
+        match self.encoding {
+            ColorSpace::Linear => {
+                for (o, &c) in out.iter_mut().zip(row.pixels) {
+                    *o = linear_to_rgba8(c, ColorSpace::Linear);
+                }
+            }
+            ColorSpace::Srgb => {
+                for (o, &c) in out.iter_mut().zip(row.pixels) {
+                    *o = linear_to_rgba8(c, ColorSpace::Srgb);
+                }
+            }
+        }
+        let texels: u64 = row.texels.iter().map(|&t| t as u64).sum();
+        self.texels
+            .fetch_add(texels, std::sync::atomic::Ordering::Relaxed);
+    }
 }
 
 /// Write access to the output image for tiles rendered in parallel.

@@ -20,7 +20,11 @@ use glam::Vec4;
 use rayon::prelude::*;
 
 use crate::clip::{clip_triangle, ClipVertex};
-use crate::framebuffer::{check_size, ImageWriter, PixelFilter, RenderedImage};
+use crate::color::ColorSpace;
+use crate::framebuffer::{
+    check_size, Coverage, ImageWriter, PixelFilter, RenderedImage, Rgba8Frame, Rgba8Writer,
+    TileRow, TileWriter,
+};
 use crate::mesh::Mesh;
 use crate::raster::quads::{rasterize_into, PassBuffer};
 use crate::raster::{CullMode, SamplePattern, SetupTriangle, WindowVertex};
@@ -188,7 +192,49 @@ impl Frame {
         image.pixels.resize(n, Vec4::ZERO);
         image.texels.resize(n, 0);
         image.coverage.resize(n, 0);
-        let writer = ImageWriter::new(image);
+        self.render_tiles(&ImageWriter::new(image), progress);
+    }
+
+    /// Renders into a GL-like 8-bit frame, encoding the pixels with `encoding` (alpha
+    /// linear) as their tiles finish: the same bytes as [`RenderedImage::to_rgba8`] of
+    /// [`Frame::render`], without the float image or the per-pixel statistics (the texel
+    /// total is kept). Reuses `frame`'s buffer as [`Frame::render_into`] does.
+    ///
+    /// ```
+    /// use glam::Vec4;
+    /// use std::sync::Arc;
+    /// use texfilter::color::ColorSpace;
+    /// use texfilter::framebuffer::Rgba8Frame;
+    /// use texfilter::mesh::Mesh;
+    /// use texfilter::pipeline::{DrawState, FnProgram, Frame, RenderSettings};
+    /// let mut mesh = Mesh::new();
+    /// mesh.set_attribute(0, 2, vec![-1.0, -1.0, 3.0, -1.0, -1.0, 3.0]).unwrap();
+    /// mesh.set_indices(vec![[0, 1, 2]]);
+    /// let program = FnProgram::new(0, |v, _| v.attribute(0), |_| Vec4::new(1.0, 0.5, 0.0, 1.0));
+    /// let mut frame = Frame::new(RenderSettings::new(8, 8)).unwrap();
+    /// frame.draw(Arc::new(mesh), Arc::new(program), DrawState::default()).unwrap();
+    /// let mut out = Rgba8Frame::default();
+    /// frame.render_rgba8_into(&mut out, ColorSpace::Linear, &|_, _| {});
+    /// assert!(out.pixels.iter().all(|&p| p == [255, 128, 0, 255]));
+    /// ```
+    pub fn render_rgba8_into(
+        &self,
+        frame: &mut Rgba8Frame,
+        encoding: ColorSpace,
+        progress: &(dyn Fn(u64, u64) + Sync),
+    ) {
+        let n = self.settings.width as usize * self.settings.height as usize;
+        frame.width = self.settings.width;
+        frame.height = self.settings.height;
+        frame.encoding = encoding;
+        frame.pixels.resize(n, [0; 4]);
+        let writer = Rgba8Writer::new(frame);
+        self.render_tiles(&writer, progress);
+        frame.texels = writer.texels();
+    }
+
+    /// Setup, binning, then every tile rendered (in parallel) into `writer`.
+    fn render_tiles(&self, writer: &impl TileWriter, progress: &(dyn Fn(u64, u64) + Sync)) {
         let triangles = self.setup_triangles();
         let (w, h) = (self.settings.width as i32, self.settings.height as i32);
         let margin = self.settings.pixel_filter.margin();
@@ -202,14 +248,7 @@ impl Frame {
             .into_par_iter()
             .for_each_init(PassBuffer::default, |pass, t| {
                 let rect = TileRect::new(&grid, t, w, h, margin);
-                self.render_tile(
-                    pass,
-                    &rect,
-                    &triangles,
-                    &bins[t as usize],
-                    &weights,
-                    &writer,
-                );
+                self.render_tile(pass, &rect, &triangles, &bins[t as usize], &weights, writer);
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
             });
     }
@@ -265,7 +304,7 @@ impl Frame {
         triangles: &[SetupTriangle],
         bin: &[u32],
         weights: &FilterTable,
-        out: &ImageWriter,
+        out: &impl TileWriter,
     ) {
         let s = &self.settings;
         let pattern = SamplePattern::new(s.samples_per_pixel, s.seed);
@@ -284,14 +323,13 @@ impl Frame {
             render_pass(pass);
             for (row, y) in (rect.y0..rect.y1).enumerate() {
                 let src = row * pass.width..(row + 1) * pass.width;
+                let row = TileRow {
+                    pixels: &pass.color[src.clone()],
+                    texels: &pass.texels[src.clone()],
+                    coverage: Coverage::Hits(&pass.hit[src]),
+                };
                 // SAFETY: this tile's own pixels; tiles are disjoint.
-                let (pixels, texels, coverage) = unsafe { out.row(rect.x0, y, pass.width) };
-                pixels.copy_from_slice(&pass.color[src.clone()]);
-                texels.copy_from_slice(&pass.texels[src.clone()]);
-                // A loop of its own: it vectorizes (a zip with the other arrays did not).
-                for (c, &hit) in coverage.iter_mut().zip(&pass.hit[src]) {
-                    *c = hit as u32;
-                }
+                unsafe { out.write_row(rect.x0, y, row) };
             }
             return;
         }
@@ -302,11 +340,13 @@ impl Frame {
             acc.gather(pass);
         }
         acc.finish(self.clear_color, |y, pixels, texels, coverage| {
+            let row = TileRow {
+                pixels,
+                texels,
+                coverage: Coverage::Counts(coverage),
+            };
             // SAFETY: this tile's own pixels; tiles are disjoint.
-            let (p, t, c) = unsafe { out.row(rect.x0, y, pixels.len()) };
-            p.copy_from_slice(pixels);
-            t.copy_from_slice(texels);
-            c.copy_from_slice(coverage);
+            unsafe { out.write_row(rect.x0, y, row) };
         });
     }
 }

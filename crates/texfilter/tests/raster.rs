@@ -302,3 +302,47 @@ fn the_homework_shape_is_drawn_exactly() {
     }
     assert!(inside_count > 10000, "{inside_count}");
 }
+
+#[test]
+fn the_rgba8_target_holds_the_float_image_encoded() {
+    // `render_rgba8_into` encodes each tile as it finishes; its bytes must be exactly the
+    // float render's `to_rgba8`, and its texel total the float render's per-pixel counts
+    // summed, for both encodings, one sample and supersampled with a margin, and a frame
+    // reused at another size.
+    use texfilter::color::ColorSpace;
+    use texfilter::framebuffer::{PixelFilter, Rgba8Frame};
+    use texfilter::sampler::Filter;
+    use texfilter::scene::{builtin, RenderOptions};
+    let mut out = Rgba8Frame::default();
+    for (scene, encoding) in [
+        ("grazing-plane", ColorSpace::Linear),
+        ("tunnel", ColorSpace::Srgb),
+        ("homework", ColorSpace::Srgb),
+    ] {
+        let scene = builtin(scene, encoding).unwrap();
+        for filter in [Filter::Trilinear, Filter::Nearest, Filter::Anisotropic(4)] {
+            for (size, spp, pixel_filter) in [
+                ((131, 77), 1, PixelFilter::Box),
+                ((40, 30), 4, PixelFilter::Gaussian),
+            ] {
+                let opts = RenderOptions {
+                    samples_per_pixel: spp,
+                    pixel_filter,
+                    ..RenderOptions::new(size.0, size.1, filter.sampler())
+                };
+                let frame = scene.frame(&opts).unwrap();
+                let float = frame.render();
+                frame.render_rgba8_into(&mut out, encoding, &|_, _| {});
+                let at = (&scene.name, filter, spp);
+                assert_eq!((out.width, out.height), size, "{at:?}");
+                assert!(
+                    out.to_image() == float.to_rgba8(encoding),
+                    "{at:?}: the bytes differ"
+                );
+                let texels: u64 = float.texels.iter().map(|&t| t as u64).sum();
+                assert_eq!(out.texels, texels, "{at:?}");
+                assert!(texels > 0);
+            }
+        }
+    }
+}

@@ -246,12 +246,11 @@ fn sample_quad_levels<F: TexelRead>(
     }
     let u = Vec4::from_array(footprints.map(|fp| fp.uv.x));
     let v = Vec4::from_array(footprints.map(|fp| fp.uv.y));
-    let c_hi = simd::bilinear4(texture.level(hi), f, u, v);
     // Lanes that blend in the coarser level (which is hi + 1 for all of them).
     let blends = |l: usize| mask & (1 << l) != 0 && choices[l].blends();
-    let colors = if (0..4).any(blends) {
-        let lo = choices[(0..4).find(|&l| blends(l)).expect("some lane blends")].lo;
-        let c_lo = simd::bilinear4(texture.level(lo), f, u, v);
+    let lo = (0..4).find(|&l| blends(l)).map(|l| choices[l].lo);
+    let (c_hi, c_lo) = two_levels(texture, f, hi, lo, u, v);
+    let colors = if let Some(c_lo) = c_lo {
         let delta = Vec4::from_array(choices.map(|c| c.delta));
         let (hi_colors, mixed) = (
             simd::colors(&c_hi),
@@ -269,4 +268,27 @@ fn sample_quad_levels<F: TexelRead>(
         };
     }
     out
+}
+
+/// Bilinear lookups of the four lanes in level `hi` and, if given, level `lo`: both levels
+/// in one eight-lane pass for 8-bit textures where AVX2 is available
+/// ([`simd::bilinear4_two_levels`]), [`simd::bilinear4`] per level otherwise; the same
+/// results either way.
+#[inline(always)]
+fn two_levels<F: TexelRead>(
+    texture: &Texture,
+    f: F,
+    hi: usize,
+    lo: Option<usize>,
+    u: Vec4,
+    v: Vec4,
+) -> (simd::Soa, Option<simd::Soa>) {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    if let Some((c_hi, c_lo)) =
+        simd::bilinear4_two_levels(texture.level(hi), lo.map(|l| texture.level(l)), u, v)
+    {
+        return (c_hi, lo.map(|_| c_lo));
+    }
+    let c_hi = simd::bilinear4(texture.level(hi), f, u, v);
+    (c_hi, lo.map(|l| simd::bilinear4(texture.level(l), f, u, v)))
 }

@@ -211,6 +211,118 @@ pub(super) fn bilinear4<F: TexelRead>(l: &Level, f: F, u: Vec4, v: Vec4) -> Soa 
     })
 }
 
+/// [`bilinear4`] of the same four lanes in two levels at once, for 8-bit textures: lanes
+/// 0..4 of AVX2's eight read `hi`, lanes 4..8 read `lo` (a trilinear quad's two levels);
+/// with `lo` `None` the upper lanes read nothing and their half of the result is zero.
+/// `None` for float textures (the caller uses [`bilinear4`]).
+///
+/// Why: [`bilinear4`] loads its sixteen texels one by one and unpacks each word channel by
+/// channel, about 100 instructions per corner; here one gather per level and corner fetches
+/// whole RGBA8 words, which are unpacked once for eight lanes. The arithmetic is
+/// [`bilinear4`]'s, operation for operation on each lane (coordinates, floor, wrap with a
+/// mask, `a * (1 - s) + b * s`), and the raw units are the formats' own (`format.rs`: 0..255
+/// floats, sRGB colour channels through the decode table), so the results are bit-identical
+/// (tested against the scalar path in `sampler::tests`).
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+#[inline(always)]
+pub(super) fn bilinear4_two_levels(
+    hi: &Level,
+    lo: Option<&Level>,
+    u: Vec4,
+    v: Vec4,
+) -> Option<(Soa, Soa)> {
+    use crate::texture::TexelFormat;
+    use std::arch::x86_64::*;
+    let srgb = match hi.format() {
+        TexelFormat::Rgba8Unorm => false,
+        TexelFormat::Rgba8UnormSrgb => true,
+        TexelFormat::Rgba32Float => return None,
+    };
+    let second = lo.unwrap_or(hi);
+    debug_assert_eq!(second.format(), hi.format());
+    let (wh, hh) = (hi.width() as i32, hi.height() as i32);
+    let (wl, hl) = (second.width() as i32, second.height() as i32);
+    debug_assert!([wh, hh, wl, hl].iter().all(|n| n.count_ones() == 1));
+    // SAFETY: AVX2 is enabled at compile time (cfg above). Every gathered index is a
+    // masked coordinate pair of its own level (`(y & (h - 1)) << log2 w | (x & (w - 1))`),
+    // below that level's texel count; the glam, array and arch vector types have the same
+    // size.
+    unsafe {
+        // Per-half constants: the low 128 bits for `hi`, the high for `lo`.
+        let halves_ps = |a: f32, b: f32| _mm256_set_m128(_mm_set1_ps(b), _mm_set1_ps(a));
+        let halves_epi = |a: i32, b: i32| _mm256_set_m128i(_mm_set1_epi32(b), _mm_set1_epi32(a));
+        let (u, v) = (__m128::from(u), __m128::from(v));
+        let (u8, v8) = (_mm256_set_m128(u, u), _mm256_set_m128(v, v));
+        let half = _mm256_set1_ps(0.5);
+        let x = _mm256_sub_ps(_mm256_mul_ps(u8, halves_ps(wh as f32, wl as f32)), half);
+        let y = _mm256_sub_ps(_mm256_mul_ps(v8, halves_ps(hh as f32, hl as f32)), half);
+        let (x0, y0) = (_mm256_floor_ps(x), _mm256_floor_ps(y));
+        let (s, t) = (_mm256_sub_ps(x, x0), _mm256_sub_ps(y, y0));
+        // vcvttps2dq: NaN and out of range give i32::MIN, as `to_i32x4`.
+        let (ix, iy) = (_mm256_cvttps_epi32(x0), _mm256_cvttps_epi32(y0));
+        let one = _mm256_set1_epi32(1);
+        let (x_mask, y_mask) = (halves_epi(wh - 1, wl - 1), halves_epi(hh - 1, hl - 1));
+        let shift = halves_epi(wh.trailing_zeros() as i32, wl.trailing_zeros() as i32);
+        let (xa, xb) = (
+            _mm256_and_si256(ix, x_mask),
+            _mm256_and_si256(_mm256_add_epi32(ix, one), x_mask),
+        );
+        let (ra, rb) = (
+            _mm256_sllv_epi32(_mm256_and_si256(iy, y_mask), shift),
+            _mm256_sllv_epi32(_mm256_and_si256(_mm256_add_epi32(iy, one), y_mask), shift),
+        );
+        let (hi_base, lo_base) = (
+            hi.rgba8_texels().as_ptr() as *const i32,
+            second.rgba8_texels().as_ptr() as *const i32,
+        );
+        let gather = |row: __m256i, column: __m256i| -> __m256i {
+            let idx = _mm256_or_si256(row, column);
+            let low = _mm_i32gather_epi32::<4>(hi_base, _mm256_castsi256_si128(idx));
+            let high = if lo.is_some() {
+                _mm_i32gather_epi32::<4>(lo_base, _mm256_extracti128_si256::<1>(idx))
+            } else {
+                _mm_setzero_si128()
+            };
+            _mm256_set_m128i(high, low)
+        };
+        let words = [
+            gather(ra, xa),
+            gather(ra, xb),
+            gather(rb, xa),
+            gather(rb, xb),
+        ];
+        let byte = _mm256_set1_epi32(255);
+        let table = crate::color::srgb_decode_table().as_ptr();
+        // Channel c of eight words in the format's raw units.
+        let channel = |w: __m256i, c: i32| -> __m256 {
+            let b = _mm256_and_si256(_mm256_srlv_epi32(w, _mm256_set1_epi32(8 * c)), byte);
+            if srgb && c < 3 {
+                _mm256_i32gather_ps::<4>(table, b)
+            } else {
+                _mm256_cvtepi32_ps(b)
+            }
+        };
+        let one_f = _mm256_set1_ps(1.0);
+        let (one_s, one_t) = (_mm256_sub_ps(one_f, s), _mm256_sub_ps(one_f, t));
+        let lerp = |a: __m256, b: __m256, w_a: __m256, w_b: __m256| {
+            _mm256_add_ps(_mm256_mul_ps(a, w_a), _mm256_mul_ps(b, w_b))
+        };
+        let mut hi_soa = [Vec4::ZERO; 4];
+        let mut lo_soa = [Vec4::ZERO; 4];
+        for c in 0..4 {
+            let c = c as i32;
+            let (c00, c10) = (channel(words[0], c), channel(words[1], c));
+            let (c01, c11) = (channel(words[2], c), channel(words[3], c));
+            let top = lerp(c00, c10, one_s, s);
+            let bottom = lerp(c01, c11, one_s, s);
+            let r = lerp(top, bottom, one_t, t);
+            hi_soa[c as usize] = Vec4::from(_mm256_castps256_ps128(r));
+            lo_soa[c as usize] = Vec4::from(_mm256_extractf128_ps::<1>(r));
+        }
+        Some((hi_soa, lo_soa))
+    }
+}
+
 /// lerp(a, b, d) per lane and channel, as `Vec4::lerp` computes it.
 #[inline(always)]
 pub(super) fn lerp4(a: &Soa, b: &Soa, d: Vec4) -> Soa {

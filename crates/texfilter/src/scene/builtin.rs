@@ -17,6 +17,17 @@ use crate::{Error, Result};
 /// Names of the built-in scenes.
 pub const BUILTIN_SCENES: [&str; 4] = ["grazing-plane", "rotated-plane", "tunnel", "homework"];
 
+/// The grazing plane cut into N x N quads (`tessellated-plane:N`, N from 1 to
+/// [`MAX_TESSELLATION`]; plain `tessellated-plane` is [`DEFAULT_TESSELLATION`]): the same
+/// picture as `grazing-plane` from 2 N^2 triangles, to time the rasterizer with many
+/// triangles. (Not in [`BUILTIN_SCENES`], the list the tests and reports render each of:
+/// its default is two million triangles.)
+pub const TESSELLATED: &str = "tessellated-plane";
+/// Quads per side of plain `tessellated-plane` (2 million triangles).
+pub const DEFAULT_TESSELLATION: u32 = 1000;
+/// Most quads per side (8 million triangles).
+pub const MAX_TESSELLATION: u32 = 2000;
+
 /// The clear colour of docs/design.md: RGB (64, 128, 192), alpha 255.
 const SKY: [u8; 4] = [64, 128, 192, 255];
 
@@ -49,10 +60,14 @@ pub fn builtin(name: &str, color_space: ColorSpace) -> Result<Scene> {
             default_size: (640, 480),
         },
         other => {
+            if let Some(n) = tessellation(other)? {
+                let mesh = tessellated_plane_mesh(n);
+                return Ok(checker_scene(other, mesh, grazing_camera(), texture));
+            }
             return Err(Error::invalid(format!(
-            "unknown scene '{other}' (built-in scenes: {}; or a .toml, .obj, .gltf or .glb file)",
+            "unknown scene '{other}' (built-in scenes: {}, {TESSELLATED}[:N]; or a .toml, .obj, .gltf or .glb file)",
             BUILTIN_SCENES.join(", ")
-        )))
+        )));
         }
     };
     Ok(scene)
@@ -95,6 +110,63 @@ pub fn grazing_plane_mesh() -> Mesh {
     mesh.set_attribute(0, 3, positions).expect("3 components");
     mesh.set_attribute(1, 2, uvs).expect("2 components");
     mesh.set_indices(vec![[0, 1, 2], [0, 2, 3]]);
+    mesh
+}
+
+/// N of a `tessellated-plane[:N]` name, `None` for other names; an error for a bad N.
+fn tessellation(name: &str) -> Result<Option<u32>> {
+    let Some(rest) = name.strip_prefix(TESSELLATED) else {
+        return Ok(None);
+    };
+    if rest.is_empty() {
+        return Ok(Some(DEFAULT_TESSELLATION));
+    }
+    let Some(n) = rest.strip_prefix(':') else {
+        return Ok(None);
+    };
+    match n.parse::<u32>() {
+        Ok(n) if (1..=MAX_TESSELLATION).contains(&n) => Ok(Some(n)),
+        _ => Err(Error::invalid(format!(
+            "scene '{name}': N must be a whole number from 1 to {MAX_TESSELLATION}"
+        ))),
+    }
+}
+
+/// [`grazing_plane_mesh`] cut into `n` x `n` quads of two triangles each, wound as its two
+/// are; (u, v) = (x/2, z/2) as there. Vertex (i, j) lies at x = -50 + 100 i / n,
+/// z = -50 + 100 j / n (the edges exactly at +-50).
+pub fn tessellated_plane_mesh(n: u32) -> Mesh {
+    let side = n + 1;
+    let coordinate = |i: u32| {
+        if i == n {
+            50.0
+        } else {
+            -50.0 + 100.0 * (i as f32 / n as f32)
+        }
+    };
+    let mut positions = Vec::with_capacity(3 * (side * side) as usize);
+    let mut uvs = Vec::with_capacity(2 * (side * side) as usize);
+    for j in 0..side {
+        for i in 0..side {
+            let (x, z) = (coordinate(i), coordinate(j));
+            positions.extend_from_slice(&[x, 0.0, z]);
+            uvs.extend_from_slice(&[x / 2.0, z / 2.0]);
+        }
+    }
+    let mut indices = Vec::with_capacity(2 * (n * n) as usize);
+    for j in 0..n {
+        for i in 0..n {
+            // Corners as the plane's: (x0, z0), (x1, z0), (x1, z1), (x0, z1).
+            let a = j * side + i;
+            let (b, c, d) = (a + 1, a + side + 1, a + side);
+            indices.push([a, b, c]);
+            indices.push([a, c, d]);
+        }
+    }
+    let mut mesh = Mesh::new();
+    mesh.set_attribute(0, 3, positions).expect("3 components");
+    mesh.set_attribute(1, 2, uvs).expect("2 components");
+    mesh.set_indices(indices);
     mesh
 }
 
@@ -146,4 +218,65 @@ pub fn tunnel_mesh(sides: u32, length: f32) -> Mesh {
     mesh.set_attribute(1, 2, uvs).expect("2 components");
     mesh.set_indices(indices);
     mesh
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampler::Filter;
+    use crate::scene::RenderOptions;
+
+    #[test]
+    fn one_quad_tessellation_is_the_grazing_plane() {
+        let (a, b) = (tessellated_plane_mesh(1), grazing_plane_mesh());
+        assert_eq!(a.indices(), b.indices());
+        for attribute in [0, 1] {
+            let data = |m: &Mesh| m.attribute(attribute).map(|x| x.data().to_vec());
+            assert_eq!(data(&a), data(&b));
+        }
+    }
+
+    #[test]
+    fn tessellation_counts_and_names() {
+        let m = tessellated_plane_mesh(7);
+        assert_eq!(m.indices().len(), 2 * 49);
+        assert_eq!(
+            tessellation(TESSELLATED).unwrap(),
+            Some(DEFAULT_TESSELLATION)
+        );
+        assert_eq!(tessellation("tessellated-plane:12").unwrap(), Some(12));
+        assert_eq!(tessellation("grazing-plane").unwrap(), None);
+        for bad in [
+            "tessellated-plane:0",
+            "tessellated-plane:x",
+            "tessellated-plane:2001",
+        ] {
+            assert!(builtin(bad, ColorSpace::Srgb).is_err(), "{bad} accepted");
+        }
+        assert!(builtin("tessellated-planes", ColorSpace::Srgb).is_err());
+    }
+
+    #[test]
+    fn tessellated_plane_draws_the_grazing_plane() {
+        // The same surface from 2 x 24^2 triangles: the same pixels covered, colours within
+        // the interpolation's rounding (the edge functions differ, not the geometry).
+        let opts = RenderOptions::new(96, 64, Filter::Trilinear.sampler());
+        let whole = builtin("grazing-plane", ColorSpace::Linear)
+            .unwrap()
+            .render(&opts)
+            .unwrap();
+        let cut = builtin("tessellated-plane:24", ColorSpace::Linear)
+            .unwrap()
+            .render(&opts)
+            .unwrap();
+        assert_eq!(whole.coverage, cut.coverage);
+        assert!(whole.coverage.iter().filter(|&&c| c > 0).count() > 96 * 20);
+        let worst = whole
+            .pixels
+            .iter()
+            .zip(&cut.pixels)
+            .map(|(a, b)| (*a - *b).abs().max_element())
+            .fold(0.0f32, f32::max);
+        assert!(worst < 1e-3, "largest difference {worst}");
+    }
 }

@@ -268,3 +268,83 @@ fn simd_bilinear_lookups_equal_the_scalar_bilinear_bit_for_bit() {
         }
     }
 }
+
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+#[test]
+fn two_level_gathers_equal_the_scalar_bilinear_bit_for_bit() {
+    // `simd::bilinear4_two_levels` (a quad's lanes in two levels, eight AVX2 lanes, whole
+    // RGBA8 words gathered) against the scalar bilinear lookup of `level::filter` in each
+    // level, for both 8-bit formats, square and oblong textures, every pair of adjacent
+    // levels and the one-level form; coordinates far outside [0, 1], NaN and infinite ones
+    // included. Float textures are not served (`None`).
+    let textures = [
+        rgba8_texture(
+            64,
+            64,
+            hashed_pixels(64 * 64, 2_654_435_761),
+            ColorSpace::Srgb,
+        ),
+        rgba8_texture(64, 64, hashed_pixels(64 * 64, 40_503), ColorSpace::Linear),
+        rgba8_texture(
+            128,
+            8,
+            hashed_pixels(128 * 8, 2_246_822_519),
+            ColorSpace::Linear,
+        ),
+        rgba8_texture(
+            4,
+            32,
+            hashed_pixels(4 * 32, 3_266_489_917),
+            ColorSpace::Srgb,
+        ),
+    ];
+    let s = Filter::Bilinear.sampler();
+    let coordinate = |i: u32| match i % 31 {
+        0 => f32::NAN,
+        1 => f32::INFINITY,
+        2 => f32::NEG_INFINITY,
+        3 => 1e9,
+        4 => -3e7,
+        5 => -0.0,
+        _ => (i.wrapping_mul(2_654_435_761) >> 8) as f32 / (1u32 << 24) as f32 * 7.0 - 3.0,
+    };
+    let bits = |c: Vec4| c.to_array().map(f32::to_bits);
+    for tex in &textures {
+        for hi in 0..tex.level_count() {
+            let lo = (hi + 1 < tex.level_count()).then_some(hi + 1);
+            for q in 0..300u32 {
+                let u: [f32; 4] = std::array::from_fn(|k| coordinate(4 * q + k as u32));
+                let v: [f32; 4] = std::array::from_fn(|k| coordinate(4 * q + k as u32 + 17));
+                let (u4, v4) = (Vec4::from_array(u), Vec4::from_array(v));
+                for second in [lo, None] {
+                    let (a, b) = simd::bilinear4_two_levels(
+                        tex.level(hi),
+                        second.map(|l| tex.level(l)),
+                        u4,
+                        v4,
+                    )
+                    .expect("8-bit textures are served");
+                    let (a, b) = (simd::colors(&a), simd::colors(&b));
+                    with_format!(tex, f => {
+                        for k in 0..4 {
+                            let uv = Vec2::new(u[k], v[k]);
+                            let at = (hi, second, u[k], v[k]);
+                            let want = level::filter(tex.level(hi), f, &s, FilterMode::Linear, uv).0;
+                            assert_eq!(bits(a[k]), bits(want), "finer level {at:?}");
+                            match second {
+                                Some(l) => {
+                                    let want =
+                                        level::filter(tex.level(l), f, &s, FilterMode::Linear, uv).0;
+                                    assert_eq!(bits(b[k]), bits(want), "coarser level {at:?}");
+                                }
+                                None => assert_eq!(bits(b[k]), bits(Vec4::ZERO), "unused {at:?}"),
+                            }
+                        }
+                    });
+                }
+            }
+        }
+    }
+    let float = texture_from_fn(16, 16, |x, y| (x + y) as f32 / 32.0);
+    assert!(simd::bilinear4_two_levels(float.level(0), None, Vec4::ZERO, Vec4::ZERO).is_none());
+}
