@@ -47,7 +47,7 @@ pub struct BenchArgs {
     /// drivers are timed) or float (the linear float image with per-pixel texel counts and
     /// coverage, what `render` and the metrics use).
     #[arg(long, default_value = "rgba8")]
-    pub target: String,
+    pub render_target: String,
     /// Print one JSON array instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -70,13 +70,13 @@ impl Target {
     }
 }
 
-/// Parses `--target`.
+/// Parses `--render-target`.
 fn parse_target(s: &str) -> Result<Target> {
     match s.to_ascii_lowercase().as_str() {
         "rgba8" => Ok(Target::Rgba8),
         "float" => Ok(Target::Float),
         other => Err(texfilter::Error::invalid(format!(
-            "unknown --target '{other}' (expected rgba8 or float)"
+            "unknown --render-target '{other}' (expected rgba8 or float)"
         ))
         .into()),
     }
@@ -128,7 +128,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
         None => vec![std::thread::available_parallelism().map_or(1, |n| n.get())],
     };
     parse_pixel_filter(&a.pixel_filter)?;
-    let target = parse_target(&a.target)?;
+    let target = parse_target(&a.render_target)?;
     let (scene, (w, h)) = a.scene.load()?;
     let mut results = Vec::with_capacity(filters.len() * thread_counts.len());
     for &threads in &thread_counts {

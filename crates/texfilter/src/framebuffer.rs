@@ -267,7 +267,7 @@ impl TileWriter for Rgba8Writer {
         match self.encoding {
             ColorSpace::Linear => {
                 for (o, &c) in out.iter_mut().zip(row.pixels) {
-                    *o = linear_to_rgba8(c, ColorSpace::Linear);
+                    *o = encode_linear_rgba8(c);
                 }
             }
             ColorSpace::Srgb => {
@@ -279,6 +279,33 @@ impl TileWriter for Rgba8Writer {
         let texels: u64 = row.texels.iter().map(|&t| t as u64).sum();
         self.texels
             .fetch_add(texels, std::sync::atomic::Ordering::Relaxed);
+    }
+}
+
+/// [`linear_to_rgba8`] with [`ColorSpace::Linear`], in a few vector instructions where
+/// SSE4.1 is available (the scalar form was 35 instructions a pixel): the same clamp to
+/// [0, 1] (NaN kept), `e * 255 + 0.5` and truncation, NaN to 0, so the same bytes (tested
+/// on every float class in `tests`).
+#[inline(always)]
+fn encode_linear_rgba8(c: Vec4) -> [u8; 4] {
+    #[cfg(all(target_arch = "x86_64", target_feature = "sse4.1"))]
+    // SAFETY: SSE4.1 is enabled at compile time; __m128i and [u8; 16] have the same size.
+    unsafe {
+        use std::arch::x86_64::*;
+        // minps/maxps return their second operand when either is NaN: NaN stays NaN, as
+        // f32::clamp keeps it.
+        let e = _mm_max_ps(_mm_setzero_ps(), _mm_min_ps(_mm_set1_ps(1.0), c.into()));
+        let scaled = _mm_add_ps(_mm_mul_ps(e, _mm_set1_ps(255.0)), _mm_set1_ps(0.5));
+        // Truncation gives 0..=255, or i32::MIN for NaN, which the max turns into 0 (the
+        // saturating `as u8` of NaN).
+        let i = _mm_max_epi32(_mm_cvttps_epi32(scaled), _mm_setzero_si128());
+        let bytes = _mm_packus_epi16(_mm_packus_epi32(i, i), _mm_setzero_si128());
+        let b: [u8; 16] = std::mem::transmute(bytes);
+        [b[0], b[1], b[2], b[3]]
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse4.1")))]
+    {
+        linear_to_rgba8(c, ColorSpace::Linear)
     }
 }
 
@@ -325,6 +352,45 @@ impl ImageWriter {
                 std::slice::from_raw_parts_mut(self.texels.add(start), n),
                 std::slice::from_raw_parts_mut(self.coverage.add(start), n),
             )
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_vector_linear_encoding_equals_the_scalar_one() {
+        // Every class of float: in range, out of range both ways, halfway points, signed
+        // zeros, subnormals, infinities and NaN, in every channel.
+        let mut values = vec![
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.5 / 255.0,
+            1.5 / 255.0,
+            254.5 / 255.0,
+            f32::MIN_POSITIVE / 2.0,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            -f32::NAN,
+            1e30,
+            -1e30,
+        ];
+        values.extend((0..5000).map(|i| i as f32 / 4000.0 - 0.1));
+        values.extend((0..=255).map(|b| b as f32 / 255.0));
+        values.extend((0..=255).map(|b| (b as f32 + 0.5) / 255.0));
+        for (k, &v) in values.iter().enumerate() {
+            let w = values[(k * 7 + 3) % values.len()];
+            let c = Vec4::new(v, w, -v, 1.0 - w);
+            assert_eq!(
+                encode_linear_rgba8(c),
+                linear_to_rgba8(c, ColorSpace::Linear),
+                "{c:?}"
+            );
         }
     }
 }

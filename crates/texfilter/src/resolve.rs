@@ -126,10 +126,28 @@ impl<'a> TileAccumulator<'a> {
         for ty in 0..self.height {
             let y = self.y0 + ty as i32;
             let (ny0, ny1) = ((y - m).max(pass.ry0), (y + m + 1).min(pass.ry1));
-            for tx in 0..self.width {
+            let mut tx = 0;
+            while tx < self.width {
                 let x = self.x0 + tx as i32;
                 let (nx0, nx1) = ((x - m).max(pass.rx0), (x + m + 1).min(pass.rx1));
                 let i = ty * self.width + tx;
+                tx += 1;
+                #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+                if m == 1
+                    && ny1 - ny0 == 3
+                    && x - 1 >= pass.rx0
+                    && x + 3 <= pass.rx1
+                    && tx < self.width
+                {
+                    // Two neighbours at once, both in the common case below.
+                    let (c, wsum) = self.gather_3x3_pair(pass, x, y);
+                    for k in 0..2 {
+                        self.color[i + k] += c[k];
+                        self.weight_sum[i + k] += wsum[k];
+                    }
+                    tx += 1;
+                    continue;
+                }
                 if m == 1 && nx1 - nx0 == 3 && ny1 - ny0 == 3 {
                     // The common case (tent and Gaussian, away from the image border):
                     // the same sum with constant bounds, which the compiler unrolls.
@@ -178,6 +196,46 @@ impl<'a> TileAccumulator<'a> {
             }
         }
         (c, wsum)
+    }
+
+    /// [`TileAccumulator::gather_3x3`] of pixels (x, y) and (x + 1, y) side by side, one in
+    /// each half of an AVX register: the same products and sums in the same order per
+    /// pixel, so the same bits, for half the vector instructions (the resolve was 44 % of
+    /// the 512-sample reference).
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+    #[inline(always)]
+    fn gather_3x3_pair(&self, pass: &PassBuffer, x: i32, y: i32) -> ([Vec4; 2], [f32; 2]) {
+        use std::arch::x86_64::*;
+        // SAFETY: AVX is enabled at compile time (cfg above); the two colours loaded are
+        // a checked slice of two `Vec4`s, 32 contiguous bytes.
+        unsafe {
+            let mut c = _mm256_setzero_ps();
+            let mut wsum = [0.0f32; 2];
+            for dy in 0..3 {
+                let row = (y - 1 + dy - pass.ry0) as usize;
+                let qrow = (row >> 1) * pass.quads_x;
+                let jy = (2 - dy) as usize;
+                for dx in 0..3 {
+                    let col = (x - 1 + dx - pass.rx0) as usize;
+                    let weight = |col: usize| {
+                        let qw = &self.quad_weights[qrow + (col >> 1)];
+                        qw[0][(2 - dx) as usize] * qw[1][jy]
+                    };
+                    let (wa, wb) = (weight(col), weight(col + 1));
+                    let at = row * pass.width + col;
+                    let colors = _mm256_loadu_ps(pass.color[at..at + 2].as_ptr() as *const f32);
+                    let w = _mm256_set_m128(_mm_set1_ps(wb), _mm_set1_ps(wa));
+                    c = _mm256_add_ps(c, _mm256_mul_ps(colors, w));
+                    wsum[0] += wa;
+                    wsum[1] += wb;
+                }
+            }
+            let pair = [
+                Vec4::from(_mm256_castps256_ps128(c)),
+                Vec4::from(_mm256_extractf128_ps::<1>(c)),
+            ];
+            (pair, wsum)
+        }
     }
 
     /// Normalizes by the weights (pixels with no weight read `clear`) and hands each row

@@ -206,10 +206,18 @@ pub(super) fn sample_quad<F: TexelRead>(
         dx.length_squared().max(dy.length_squared())
     });
     let log_rho2 = lod::log2_lanes(rho2);
-    let choices: [LevelChoice; 4] = lanes(|l| {
-        let lambda = lod::bias_and_clamp(0.5 * log_rho2[l], sampler);
-        LevelChoice::new(texture, sampler, lambda)
-    });
+    let lambdas: [f32; 4] = lanes(|l| lod::bias_and_clamp(0.5 * log_rho2[l], sampler));
+    let linear = |m: FilterMode| m == FilterMode::Linear;
+    if simd::applies(texture, sampler)
+        && sampler.mipmap_filter == MipmapFilter::Linear
+        && linear(sampler.min_filter)
+        && linear(sampler.mag_filter)
+    {
+        if let Some(out) = sample_quad_trilinear(texture, f, footprints, mask, lambdas) {
+            return out;
+        }
+    }
+    let choices: [LevelChoice; 4] = lanes(|l| LevelChoice::new(texture, sampler, lambdas[l]));
     if simd::applies(texture, sampler) {
         return sample_quad_levels(texture, f, sampler, footprints, mask, choices);
     }
@@ -218,6 +226,81 @@ pub(super) fn sample_quad<F: TexelRead>(
         out[l] = choices[l].sample(texture, f, sampler, footprints[l].uv);
     }
     out
+}
+
+/// Trilinear (GL_LINEAR_MIPMAP_LINEAR) for the lanes of a quad when every lane set in
+/// `mask` reads the same finer level: [`LevelChoice::new`] of the four `lambdas` (biased
+/// and clamped) worked out as vectors, then [`sample_quad_levels`]'s lookups and blend;
+/// `None` when the lanes' finer levels differ (the caller then takes the general path).
+///
+/// Why: the four lanes' level choices, blend tests and uniformity check were about 200
+/// instructions a quad, branch by branch. Per lane this is `LevelChoice::new` with linear
+/// filters both ways: lambda NaN or <= 0 magnifies (level 0, no blend, lod 0); lambda at or
+/// past the last level reads the last alone; otherwise levels floor(lambda) and the next,
+/// blended by lambda - floor(lambda), the lod lambda itself. The same values, so the same
+/// results (the quad tests compare `sample_quad` with `sample` bit for bit).
+#[inline(always)]
+fn sample_quad_trilinear<F: TexelRead>(
+    texture: &Texture,
+    f: F,
+    footprints: &[Footprint; 4],
+    mask: u8,
+    lambdas: [f32; 4],
+) -> Option<[Sample; 4]> {
+    let last = texture.level_count() - 1;
+    // `lod::linear_levels` caps the last level at 64 (a pyramid has at most 32).
+    let top_level = last.min(64);
+    let l = Vec4::from_array(lambdas);
+    let valid = l.cmpgt(Vec4::ZERO).bitmask() as u8; // NaN compares false
+    let top = l.cmpge(Vec4::splat(top_level as f32)).bitmask() as u8 & valid;
+    let below = valid & !top;
+    let floor = l.floor();
+    let delta = l - floor;
+    let blending = below & delta.cmpne(Vec4::ZERO).bitmask() as u8 & mask;
+    let floor = floor.to_array();
+    let level = |k: usize| {
+        if below & (1 << k) != 0 {
+            // An integer in [0, top_level) (as `linear_levels` converts it).
+            floor[k] as usize
+        } else if top & (1 << k) != 0 {
+            top_level
+        } else {
+            0
+        }
+    };
+    let first = lanes_in(mask).next().unwrap_or(0);
+    let hi = level(first);
+    if lanes_in(mask).any(|k| level(k) != hi) {
+        return None;
+    }
+    let u = Vec4::from_array(footprints.map(|fp| fp.uv.x));
+    let v = Vec4::from_array(footprints.map(|fp| fp.uv.y));
+    let (c_hi, c_lo) = two_levels(texture, f, hi, (blending != 0).then_some(hi + 1), u, v);
+    let hi_colors = simd::colors(&c_hi);
+    let colors = match c_lo {
+        Some(c_lo) => {
+            let mixed = simd::colors(&simd::lerp4(&c_hi, &c_lo, delta));
+            lanes(|k| {
+                if blending & (1 << k) != 0 {
+                    mixed[k]
+                } else {
+                    hi_colors[k]
+                }
+            })
+        }
+        None => hi_colors,
+    };
+    let lods = l.min(Vec4::splat(last as f32)).to_array();
+    let mut out = [NO_SAMPLE; 4];
+    for k in lanes_in(mask) {
+        let blends = blending & (1 << k) != 0;
+        out[k] = Sample {
+            color: colors[k],
+            texels: if blends { 8 } else { 4 },
+            lod: if valid & (1 << k) != 0 { lods[k] } else { 0.0 },
+        };
+    }
+    Some(out)
 }
 
 /// The lanes of a quad at their chosen levels: four lookups side by side ([`simd`]) where
