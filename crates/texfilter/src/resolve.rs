@@ -87,16 +87,30 @@ impl<'a> TileAccumulator<'a> {
     /// Adds one sample pass.
     pub fn gather(&mut self, pass: &PassBuffer) {
         // The pixel's own samples: cost, coverage, and the whole box filter.
+        // (Row slices and separate loops: they vectorize, and index checks go per row.)
+        let w = self.width;
         for ty in 0..self.height {
             let y = self.y0 + ty as i32;
-            let own_row = (y - pass.ry0) as usize * pass.width + (self.x0 - pass.rx0) as usize;
-            for tx in 0..self.width {
-                let (i, own) = (ty * self.width + tx, own_row + tx);
-                self.texels[i] = self.texels[i].saturating_add(pass.texels[own]);
-                self.coverage[i] += pass.hit[own] as u32;
-                if self.filter == PixelFilter::Box {
-                    self.color[i] += pass.color[own];
-                    self.weight_sum[i] += 1.0;
+            let own = (y - pass.ry0) as usize * pass.width + (self.x0 - pass.rx0) as usize;
+            let (mine, theirs) = (ty * w..(ty + 1) * w, own..own + w);
+            for (t, &p) in self.texels[mine.clone()]
+                .iter_mut()
+                .zip(&pass.texels[theirs.clone()])
+            {
+                *t = t.saturating_add(p);
+            }
+            for (c, &hit) in self.coverage[mine.clone()]
+                .iter_mut()
+                .zip(&pass.hit[theirs.clone()])
+            {
+                *c += hit as u32;
+            }
+            if self.filter == PixelFilter::Box {
+                for (c, &p) in self.color[mine.clone()].iter_mut().zip(&pass.color[theirs]) {
+                    *c += p;
+                }
+                for s in &mut self.weight_sum[mine] {
+                    *s += 1.0;
                 }
             }
         }
@@ -126,28 +140,19 @@ impl<'a> TileAccumulator<'a> {
         for ty in 0..self.height {
             let y = self.y0 + ty as i32;
             let (ny0, ny1) = ((y - m).max(pass.ry0), (y + m + 1).min(pass.ry1));
-            let mut tx = 0;
-            while tx < self.width {
+            // Pixels whose whole 3x3 neighbourhood lies in the pass: one pass along the row.
+            let interior = if m == 1 && ny1 - ny0 == 3 {
+                let from = (pass.rx0 + 1 - self.x0).max(0) as usize;
+                let to = ((pass.rx1 - 1 - self.x0).max(0) as usize).min(self.width);
+                self.splat_row_3x3(pass, ty, from, to);
+                from..to
+            } else {
+                0..0
+            };
+            for tx in (0..self.width).filter(|tx| !interior.contains(tx)) {
                 let x = self.x0 + tx as i32;
                 let (nx0, nx1) = ((x - m).max(pass.rx0), (x + m + 1).min(pass.rx1));
                 let i = ty * self.width + tx;
-                tx += 1;
-                #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
-                if m == 1
-                    && ny1 - ny0 == 3
-                    && x - 1 >= pass.rx0
-                    && x + 3 <= pass.rx1
-                    && tx < self.width
-                {
-                    // Two neighbours at once, both in the common case below.
-                    let (c, wsum) = self.gather_3x3_pair(pass, x, y);
-                    for k in 0..2 {
-                        self.color[i + k] += c[k];
-                        self.weight_sum[i + k] += wsum[k];
-                    }
-                    tx += 1;
-                    continue;
-                }
                 if m == 1 && nx1 - nx0 == 3 && ny1 - ny0 == 3 {
                     // The common case (tent and Gaussian, away from the image border):
                     // the same sum with constant bounds, which the compiler unrolls.
@@ -198,43 +203,80 @@ impl<'a> TileAccumulator<'a> {
         (c, wsum)
     }
 
-    /// [`TileAccumulator::gather_3x3`] of pixels (x, y) and (x + 1, y) side by side, one in
-    /// each half of an AVX register: the same products and sums in the same order per
-    /// pixel, so the same bits, for half the vector instructions (the resolve was 44 % of
-    /// the 512-sample reference).
-    #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
-    #[inline(always)]
-    fn gather_3x3_pair(&self, pass: &PassBuffer, x: i32, y: i32) -> ([Vec4; 2], [f32; 2]) {
-        use std::arch::x86_64::*;
-        // SAFETY: AVX is enabled at compile time (cfg above); the two colours loaded are
-        // a checked slice of two `Vec4`s, 32 contiguous bytes.
-        unsafe {
-            let mut c = _mm256_setzero_ps();
-            let mut wsum = [0.0f32; 2];
+    /// [`TileAccumulator::gather_3x3`] for the pixels `from..to` of tile row `ty`, whose
+    /// 3x3 neighbourhoods all lie in the pass: the same products and sums in the same order
+    /// per pixel, so the same bits, with the bounds checked once per row instead of three
+    /// times per tap, and (with AVX) two neighbours side by side, one in each half of a
+    /// register. (The resolve was 44 % of the 512-sample reference, most of it bounds checks
+    /// and index arithmetic.)
+    fn splat_row_3x3(&mut self, pass: &PassBuffer, ty: usize, from: usize, to: usize) {
+        if from >= to {
+            return;
+        }
+        let y = self.y0 + ty as i32;
+        let rows: [usize; 3] = std::array::from_fn(|dy| (y - 1 + dy as i32 - pass.ry0) as usize);
+        let col0 = |tx: usize| (self.x0 + tx as i32 - 1 - pass.rx0) as usize;
+        // Every read below: rows[dy] * width + col0(tx) + dx for tx < to, dx < 3, and its
+        // quad's weights.
+        let last_col = col0(to - 1) + 2;
+        assert!(y - 1 >= pass.ry0 && self.x0 + from as i32 - 1 >= pass.rx0);
+        assert!(last_col < pass.width && (rows[2] + 1) * pass.width <= pass.color.len());
+        assert!((rows[2] >> 1) * pass.quads_x + (last_col >> 1) < self.quad_weights.len());
+        let (color, weights) = (pass.color.as_ptr(), self.quad_weights.as_ptr());
+        let (width, quads_x) = (pass.width, pass.quads_x);
+        // SAFETY: in range by the asserts above.
+        let tap = |dy: usize, col: usize| unsafe {
+            let row = rows[dy];
+            let qw = &*weights.add((row >> 1) * quads_x + (col >> 1));
+            (color.add(row * width + col), qw)
+        };
+        let mut tx = from;
+        #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+        while tx + 2 <= to {
+            use std::arch::x86_64::*;
+            // SAFETY: AVX is enabled at compile time (cfg above); each load reads two
+            // adjacent in-range `Vec4`s (asserted above: the second is column col + 1 of
+            // pixel tx + 1 < to).
+            unsafe {
+                let mut c = _mm256_setzero_ps();
+                let mut wsum = [0.0f32; 2];
+                for dy in 0..3 {
+                    for dx in 0..3 {
+                        let col = col0(tx) + dx;
+                        let (p, qa) = tap(dy, col);
+                        let (_, qb) = tap(dy, col + 1);
+                        let wa = qa[0][2 - dx] * qa[1][2 - dy];
+                        let wb = qb[0][2 - dx] * qb[1][2 - dy];
+                        let w = _mm256_set_m128(_mm_set1_ps(wb), _mm_set1_ps(wa));
+                        c = _mm256_add_ps(c, _mm256_mul_ps(_mm256_loadu_ps(p as *const f32), w));
+                        wsum[0] += wa;
+                        wsum[1] += wb;
+                    }
+                }
+                let i = ty * self.width + tx;
+                self.color[i] += Vec4::from(_mm256_castps256_ps128(c));
+                self.color[i + 1] += Vec4::from(_mm256_extractf128_ps::<1>(c));
+                self.weight_sum[i] += wsum[0];
+                self.weight_sum[i + 1] += wsum[1];
+            }
+            tx += 2;
+        }
+        while tx < to {
+            let mut c = Vec4::ZERO;
+            let mut wsum = 0.0;
             for dy in 0..3 {
-                let row = (y - 1 + dy - pass.ry0) as usize;
-                let qrow = (row >> 1) * pass.quads_x;
-                let jy = (2 - dy) as usize;
                 for dx in 0..3 {
-                    let col = (x - 1 + dx - pass.rx0) as usize;
-                    let weight = |col: usize| {
-                        let qw = &self.quad_weights[qrow + (col >> 1)];
-                        qw[0][(2 - dx) as usize] * qw[1][jy]
-                    };
-                    let (wa, wb) = (weight(col), weight(col + 1));
-                    let at = row * pass.width + col;
-                    let colors = _mm256_loadu_ps(pass.color[at..at + 2].as_ptr() as *const f32);
-                    let w = _mm256_set_m128(_mm_set1_ps(wb), _mm_set1_ps(wa));
-                    c = _mm256_add_ps(c, _mm256_mul_ps(colors, w));
-                    wsum[0] += wa;
-                    wsum[1] += wb;
+                    let (p, qw) = tap(dy, col0(tx) + dx);
+                    let w = qw[0][2 - dx] * qw[1][2 - dy];
+                    // SAFETY: in range (asserted above).
+                    c += unsafe { *p } * w;
+                    wsum += w;
                 }
             }
-            let pair = [
-                Vec4::from(_mm256_castps256_ps128(c)),
-                Vec4::from(_mm256_extractf128_ps::<1>(c)),
-            ];
-            (pair, wsum)
+            let i = ty * self.width + tx;
+            self.color[i] += c;
+            self.weight_sum[i] += wsum;
+            tx += 1;
         }
     }
 

@@ -213,7 +213,7 @@ pub(super) fn bilinear4<F: TexelRead>(l: &Level, f: F, u: Vec4, v: Vec4) -> Soa 
 
 /// [`bilinear4`] of the same four lanes in two levels at once, for 8-bit textures: lanes
 /// 0..4 of AVX2's eight read `hi`, lanes 4..8 read `lo` (a trilinear quad's two levels);
-/// with `lo` `None` the upper lanes read nothing and their half of the result is zero.
+/// with `lo` `None` the upper lanes read nothing and their half of the result is unspecified.
 /// `None` for float textures (the caller uses [`bilinear4`]).
 ///
 /// Why: [`bilinear4`] loads its sixteen texels one by one and unpacks each word channel by

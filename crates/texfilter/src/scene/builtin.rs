@@ -228,12 +228,19 @@ mod tests {
 
     #[test]
     fn one_quad_tessellation_is_the_grazing_plane() {
-        let (a, b) = (tessellated_plane_mesh(1), grazing_plane_mesh());
-        assert_eq!(a.indices(), b.indices());
-        for attribute in [0, 1] {
-            let data = |m: &Mesh| m.attribute(attribute).map(|x| x.data().to_vec());
-            assert_eq!(data(&a), data(&b));
-        }
+        // The same triangles, corner by corner (positions and uvs; vertex numbering differs).
+        let corners = |m: &Mesh| -> Vec<[[f32; 5]; 3]> {
+            let (p, t) = (m.attribute(0).unwrap(), m.attribute(1).unwrap());
+            let corner = |i: u32| {
+                let (p, t) = (p.get(i as usize), t.get(i as usize));
+                [p.x, p.y, p.z, t.x, t.y]
+            };
+            m.indices().iter().map(|tri| tri.map(corner)).collect()
+        };
+        assert_eq!(
+            corners(&tessellated_plane_mesh(1)),
+            corners(&grazing_plane_mesh())
+        );
     }
 
     #[test]

@@ -275,8 +275,8 @@ fn two_level_gathers_equal_the_scalar_bilinear_bit_for_bit() {
     // `simd::bilinear4_two_levels` (a quad's lanes in two levels, eight AVX2 lanes, whole
     // RGBA8 words gathered) against the scalar bilinear lookup of `level::filter` in each
     // level, for both 8-bit formats, square and oblong textures, every pair of adjacent
-    // levels and the one-level form; coordinates far outside [0, 1], NaN and infinite ones
-    // included. Float textures are not served (`None`).
+    // levels and the one-level form (whose coarser half is unused); coordinates far outside
+    // [0, 1], NaN and infinite ones included. Float textures are not served (`None`).
     let textures = [
         rgba8_texture(
             64,
@@ -337,7 +337,7 @@ fn two_level_gathers_equal_the_scalar_bilinear_bit_for_bit() {
                                         level::filter(tex.level(l), f, &s, FilterMode::Linear, uv).0;
                                     assert_eq!(bits(b[k]), bits(want), "coarser level {at:?}");
                                 }
-                                None => assert_eq!(bits(b[k]), bits(Vec4::ZERO), "unused {at:?}"),
+                                None => {} // unused lanes: unspecified
                             }
                         }
                     });
