@@ -219,7 +219,7 @@ impl<'a> TileAccumulator<'a> {
         // Every read below: rows[dy] * width + col0(tx) + dx for tx < to, dx < 3, and its
         // quad's weights.
         let last_col = col0(to - 1) + 2;
-        assert!(y - 1 >= pass.ry0 && self.x0 + from as i32 - 1 >= pass.rx0);
+        assert!(y > pass.ry0 && self.x0 + from as i32 > pass.rx0);
         assert!(last_col < pass.width && (rows[2] + 1) * pass.width <= pass.color.len());
         assert!((rows[2] >> 1) * pass.quads_x + (last_col >> 1) < self.quad_weights.len());
         let (color, weights) = (pass.color.as_ptr(), self.quad_weights.as_ptr());

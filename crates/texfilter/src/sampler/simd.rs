@@ -309,15 +309,15 @@ pub(super) fn bilinear4_two_levels(
         };
         let mut hi_soa = [Vec4::ZERO; 4];
         let mut lo_soa = [Vec4::ZERO; 4];
-        for c in 0..4 {
+        for (c, (hi_c, lo_c)) in hi_soa.iter_mut().zip(&mut lo_soa).enumerate() {
             let c = c as i32;
             let (c00, c10) = (channel(words[0], c), channel(words[1], c));
             let (c01, c11) = (channel(words[2], c), channel(words[3], c));
             let top = lerp(c00, c10, one_s, s);
             let bottom = lerp(c01, c11, one_s, s);
             let r = lerp(top, bottom, one_t, t);
-            hi_soa[c as usize] = Vec4::from(_mm256_castps256_ps128(r));
-            lo_soa[c as usize] = Vec4::from(_mm256_extractf128_ps::<1>(r));
+            *hi_c = Vec4::from(_mm256_castps256_ps128(r));
+            *lo_c = Vec4::from(_mm256_extractf128_ps::<1>(r));
         }
         Some((hi_soa, lo_soa))
     }
