@@ -130,6 +130,7 @@ fn bad_input_exits_2() {
         &["bench", "--size", "16x16", "--color", "cmyk"],
         &["bench", "--size", "16x16", "--spp", "0"],
         &["bench", "--size", "16x16", "--pixel-filter", "lanczos"],
+        &["bench", "--size", "16x16", "--render-target", "rgba16"],
     ] {
         let out = texfilter(args);
         assert_eq!(
@@ -206,4 +207,43 @@ fn thread_list_gives_one_entry_per_count_and_filter() {
     assert_eq!(got, want.map(|(f, t)| (f.to_string(), t)));
     // The frames are the same whatever the thread count: so is their cost.
     assert_eq!(v[0]["texels_per_pixel"], v[2]["texels_per_pixel"]);
+}
+
+#[test]
+fn both_render_targets_count_the_same_texels() {
+    // The RGBA8 target keeps only the frame's texel total; its mean per pixel must equal the
+    // float target's mean of per-pixel counts, for one sample and for a supersampled frame.
+    for spp in ["1", "4"] {
+        let run = |target: &str| {
+            let v = bench_json(&[
+                "bench",
+                "--size",
+                "37x29",
+                "--frames",
+                "1",
+                "--warmup",
+                "0",
+                "--filters",
+                "trilinear,aniso4",
+                "--spp",
+                spp,
+                "--pixel-filter",
+                "tent",
+                "--render-target",
+                target,
+                "--json",
+            ]);
+            v.as_array()
+                .unwrap()
+                .iter()
+                .map(|e| {
+                    assert_eq!(e["target"], target);
+                    e["texels_per_pixel"].as_f64().unwrap()
+                })
+                .collect::<Vec<_>>()
+        };
+        let (rgba8, float) = (run("rgba8"), run("float"));
+        assert_eq!(rgba8, float, "spp {spp}");
+        assert!(rgba8.iter().all(|&t| t > 1.0), "{rgba8:?}");
+    }
 }
