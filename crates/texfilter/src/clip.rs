@@ -61,6 +61,18 @@ impl Polygon {
     }
 }
 
+/// Whether [`clip_triangle`] returns `tri` unchanged: finite positions, every vertex inside
+/// every plane (the common case, which callers with many small triangles test first, to
+/// skip building a [`Polygon`]: copying its ten vertices was a fifth of a 2-million-triangle
+/// frame).
+#[inline]
+pub fn trivially_inside(positions: [Vec4; 3]) -> bool {
+    positions.iter().all(|p| p.is_finite())
+        && positions
+            .iter()
+            .all(|&p| plane_distances(p).iter().all(|&x| x >= 0.0))
+}
+
 /// Clips triangle `tri` (with `n` varyings); returns the convex polygon inside the view
 /// volume (empty when culled). Non-finite positions give an empty polygon.
 pub fn clip_triangle(tri: &[ClipVertex; 3], n: usize) -> Polygon {
@@ -72,7 +84,7 @@ pub fn clip_triangle(tri: &[ClipVertex; 3], n: usize) -> Polygon {
         return empty;
     }
     let d: [[f32; 7]; 3] = tri.each_ref().map(|v| plane_distances(v.position));
-    // Trivial accept: every vertex inside every plane (the common case).
+    // Trivial accept: every vertex inside every plane (as `trivially_inside`).
     if d.iter().all(|dv| dv.iter().all(|&x| x >= 0.0)) {
         let mut p = empty;
         tri.iter().for_each(|v| p.push(*v));

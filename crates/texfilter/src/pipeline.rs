@@ -19,7 +19,7 @@ use std::sync::Arc;
 use glam::Vec4;
 use rayon::prelude::*;
 
-use crate::clip::{clip_triangle, ClipVertex};
+use crate::clip::{clip_triangle, trivially_inside, ClipVertex};
 use crate::color::ColorSpace;
 use crate::framebuffer::{
     check_size, Coverage, ImageWriter, PixelFilter, RenderedImage, Rgba8Frame, Rgba8Writer,
@@ -254,7 +254,14 @@ impl Frame {
     }
 
     /// Vertex stage, clipping and setup for every draw, in draw order.
+    ///
+    /// Triangles are clipped and set up in parallel chunks, concatenated in order, so the
+    /// list (and every image) is the same for any thread count; triangles inside the view
+    /// volume skip the clipper's polygon (a 2-million-triangle frame spent a fifth of its
+    /// time copying polygons and a tenth allocating window vertices one triangle at a time).
     fn setup_triangles(&self) -> Vec<SetupTriangle> {
+        /// Triangles per parallel task: enough to amortize the task, few enough to balance.
+        const CHUNK: usize = 4096;
         let (w, h) = (self.settings.width, self.settings.height);
         let mut out = Vec::new();
         for (d, draw) in self.draws.iter().enumerate() {
@@ -272,26 +279,41 @@ impl Frame {
                     }
                 })
                 .collect();
-            for tri in draw.mesh.indices() {
-                let cv = tri.map(|i| vertices[i as usize]);
-                let poly = clip_triangle(&cv, n);
-                let pv = poly.vertices();
-                let window: Vec<WindowVertex> =
-                    pv.iter().map(|v| to_window(v.position, w, h)).collect();
-                for k in 1..pv.len().saturating_sub(1) {
-                    let idx = [0, k, k + 1];
-                    if let Some(t) = SetupTriangle::new(
-                        idx.map(|i| window[i]),
-                        idx.map(|i| &pv[i].varyings),
-                        n,
-                        draw.state.cull,
-                        w,
-                        h,
-                        d as u32,
-                    ) {
-                        out.push(t);
+            let setup = |p: [&ClipVertex; 3]| {
+                SetupTriangle::new(
+                    p.map(|v| to_window(v.position, w, h)),
+                    p.map(|v| &v.varyings),
+                    n,
+                    draw.state.cull,
+                    w,
+                    h,
+                    d as u32,
+                )
+            };
+            let chunks: Vec<Vec<SetupTriangle>> = draw
+                .mesh
+                .indices()
+                .par_chunks(CHUNK)
+                .map(|tris| {
+                    let mut set_up = Vec::with_capacity(tris.len());
+                    for tri in tris {
+                        let cv = tri.map(|i| &vertices[i as usize]);
+                        if trivially_inside(cv.map(|v| v.position)) {
+                            set_up.extend(setup(cv));
+                            continue;
+                        }
+                        let poly = clip_triangle(&cv.map(|v| *v), n);
+                        let pv = poly.vertices();
+                        for k in 1..pv.len().saturating_sub(1) {
+                            set_up.extend(setup([&pv[0], &pv[k], &pv[k + 1]]));
+                        }
                     }
-                }
+                    set_up
+                })
+                .collect();
+            out.reserve(chunks.iter().map(Vec::len).sum());
+            for chunk in chunks {
+                out.extend(chunk);
             }
         }
         out

@@ -186,6 +186,32 @@ pub(super) fn sample_quad_level0_linear<F: TexelRead>(
     sample_quad_levels(texture, f, sampler, footprints, mask, [fixed; 4])
 }
 
+/// [`sample_level0`] with nearest filtering for the lanes of a quad: the four lanes'
+/// coordinates, floors and wraps as vectors ([`simd::nearest4`]), then each lane's texel.
+/// Requires [`simd::applies`].
+#[inline(always)]
+pub(super) fn sample_quad_level0_nearest<F: TexelRead>(
+    texture: &Texture,
+    f: F,
+    footprints: &[Footprint; 4],
+    mask: u8,
+) -> [Sample; 4] {
+    let level = texture.level(0);
+    let u = Vec4::from_array(footprints.map(|fp| fp.uv.x));
+    let v = Vec4::from_array(footprints.map(|fp| fp.uv.y));
+    let index = simd::nearest4(level, u, v);
+    let mut out = [NO_SAMPLE; 4];
+    for l in lanes_in(mask) {
+        out[l] = Sample {
+            // SAFETY: masked coordinates lie in the level.
+            color: unsafe { f.load(level, index[l] as usize) },
+            texels: 1,
+            lod: 0.0,
+        };
+    }
+    out
+}
+
 /// [`lambda`] (the `Length` formula) and [`sample_at_lod`] for the lanes of a quad: the four
 /// levels of detail computed together (one vectorizable pass of [`lod::log2`]'s arithmetic
 /// instead of four dependent chains), then the lookups side by side where they can be.

@@ -228,8 +228,13 @@ fn sample_quad_raw<F: TexelRead>(
         } if simd::applies(texture, sampler) => {
             isotropic::sample_quad_level0_linear(texture, f, sampler, footprints, mask)
         }
-        // Nearest texels of level 0 (nothing to share), or a texture the four-lane lookups
-        // do not serve.
+        // GL_NEAREST: four lanes' coordinates and wraps together.
+        Method::Level0 {
+            filter: FilterMode::Nearest,
+        } if simd::applies(texture, sampler) => {
+            isotropic::sample_quad_level0_nearest(texture, f, footprints, mask)
+        }
+        // A texture the four-lane lookups do not serve.
         Method::Level0 { filter } => {
             each_lane(&|fp| isotropic::sample_level0(texture, f, sampler, filter, fp.uv))
         }

@@ -323,6 +323,38 @@ pub(super) fn bilinear4_two_levels(
     }
 }
 
+/// The texel indices of nearest lookups at (u[i], v[i]), i = 0..4, in level `l`
+/// (power-of-two, `Repeat`): `level::filter`'s nearest arithmetic for four lanes at once
+/// (x = u * width, floor, clamped to +-2^30 with NaN kept, truncated with NaN to i32::MIN,
+/// wrapped with the mask), so the same texels as the scalar path.
+#[inline(always)]
+pub(super) fn nearest4(l: &Level, u: Vec4, v: Vec4) -> [u32; 4] {
+    let (w, h) = (l.width() as i32, l.height() as i32);
+    debug_assert!(w.count_ones() == 1 && h.count_ones() == 1);
+    let limit = Vec4::splat((1u32 << 30) as f32);
+    // max/min with the value second: NaN passes through both, as f32::clamp keeps it.
+    let clamp = |t: Vec4| -> Vec4 {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{__m128, _mm_max_ps, _mm_min_ps};
+            // SAFETY: SSE is part of the x86_64 baseline.
+            unsafe {
+                let t: __m128 = t.into();
+                Vec4::from(_mm_min_ps(limit.into(), _mm_max_ps((-limit).into(), t)))
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            Vec4::from_array(t.to_array().map(|x| x.clamp(-limit.x, limit.x)))
+        }
+    };
+    let ix = to_i32x4(clamp((u * w as f32).floor()));
+    let iy = to_i32x4(clamp((v * h as f32).floor()));
+    let shift = w.trailing_zeros();
+    // Below 2^31 (levels hold fewer texels: `texture::check_texel_count`).
+    lanes(|i| (((iy[i] & (h - 1)) as u32) << shift) | (ix[i] & (w - 1)) as u32)
+}
+
 /// lerp(a, b, d) per lane and channel, as `Vec4::lerp` computes it.
 #[inline(always)]
 pub(super) fn lerp4(a: &Soa, b: &Soa, d: Vec4) -> Soa {
