@@ -331,13 +331,11 @@ fn two_level_gathers_equal_the_scalar_bilinear_bit_for_bit() {
                             let at = (hi, second, u[k], v[k]);
                             let want = level::filter(tex.level(hi), f, &s, FilterMode::Linear, uv).0;
                             assert_eq!(bits(a[k]), bits(want), "finer level {at:?}");
-                            match second {
-                                Some(l) => {
-                                    let want =
-                                        level::filter(tex.level(l), f, &s, FilterMode::Linear, uv).0;
-                                    assert_eq!(bits(b[k]), bits(want), "coarser level {at:?}");
-                                }
-                                None => {} // unused lanes: unspecified
+                            // (Without a coarser level the upper lanes are unspecified.)
+                            if let Some(l) = second {
+                                let want =
+                                    level::filter(tex.level(l), f, &s, FilterMode::Linear, uv).0;
+                                assert_eq!(bits(b[k]), bits(want), "coarser level {at:?}");
                             }
                         }
                     });
