@@ -186,6 +186,32 @@ pub(super) fn sample_quad_level0_linear<F: TexelRead>(
     sample_quad_levels(texture, f, sampler, footprints, mask, [fixed; 4])
 }
 
+/// [`sample_level0`] with nearest filtering for the lanes of a quad: the four lanes'
+/// coordinates, floors and wraps as vectors ([`simd::nearest4`]), then each lane's texel.
+/// Requires [`simd::applies`].
+#[inline(always)]
+pub(super) fn sample_quad_level0_nearest<F: TexelRead>(
+    texture: &Texture,
+    f: F,
+    footprints: &[Footprint; 4],
+    mask: u8,
+) -> [Sample; 4] {
+    let level = texture.level(0);
+    let u = Vec4::from_array(footprints.map(|fp| fp.uv.x));
+    let v = Vec4::from_array(footprints.map(|fp| fp.uv.y));
+    let index = simd::nearest4(level, u, v);
+    let mut out = [NO_SAMPLE; 4];
+    for l in lanes_in(mask) {
+        out[l] = Sample {
+            // SAFETY: masked coordinates lie in the level.
+            color: unsafe { f.load(level, index[l] as usize) },
+            texels: 1,
+            lod: 0.0,
+        };
+    }
+    out
+}
+
 /// [`lambda`] (the `Length` formula) and [`sample_at_lod`] for the lanes of a quad: the four
 /// levels of detail computed together (one vectorizable pass of [`lod::log2`]'s arithmetic
 /// instead of four dependent chains), then the lookups side by side where they can be.
@@ -206,10 +232,18 @@ pub(super) fn sample_quad<F: TexelRead>(
         dx.length_squared().max(dy.length_squared())
     });
     let log_rho2 = lod::log2_lanes(rho2);
-    let choices: [LevelChoice; 4] = lanes(|l| {
-        let lambda = lod::bias_and_clamp(0.5 * log_rho2[l], sampler);
-        LevelChoice::new(texture, sampler, lambda)
-    });
+    let lambdas: [f32; 4] = lanes(|l| lod::bias_and_clamp(0.5 * log_rho2[l], sampler));
+    let linear = |m: FilterMode| m == FilterMode::Linear;
+    if simd::applies(texture, sampler)
+        && sampler.mipmap_filter == MipmapFilter::Linear
+        && linear(sampler.min_filter)
+        && linear(sampler.mag_filter)
+    {
+        if let Some(out) = sample_quad_trilinear(texture, f, footprints, mask, lambdas) {
+            return out;
+        }
+    }
+    let choices: [LevelChoice; 4] = lanes(|l| LevelChoice::new(texture, sampler, lambdas[l]));
     if simd::applies(texture, sampler) {
         return sample_quad_levels(texture, f, sampler, footprints, mask, choices);
     }
@@ -218,6 +252,81 @@ pub(super) fn sample_quad<F: TexelRead>(
         out[l] = choices[l].sample(texture, f, sampler, footprints[l].uv);
     }
     out
+}
+
+/// Trilinear (GL_LINEAR_MIPMAP_LINEAR) for the lanes of a quad when every lane set in
+/// `mask` reads the same finer level: [`LevelChoice::new`] of the four `lambdas` (biased
+/// and clamped) worked out as vectors, then [`sample_quad_levels`]'s lookups and blend;
+/// `None` when the lanes' finer levels differ (the caller then takes the general path).
+///
+/// Why: the four lanes' level choices, blend tests and uniformity check were about 200
+/// instructions a quad, branch by branch. Per lane this is `LevelChoice::new` with linear
+/// filters both ways: lambda NaN or <= 0 magnifies (level 0, no blend, lod 0); lambda at or
+/// past the last level reads the last alone; otherwise levels floor(lambda) and the next,
+/// blended by lambda - floor(lambda), the lod lambda itself. The same values, so the same
+/// results (the quad tests compare `sample_quad` with `sample` bit for bit).
+#[inline(always)]
+fn sample_quad_trilinear<F: TexelRead>(
+    texture: &Texture,
+    f: F,
+    footprints: &[Footprint; 4],
+    mask: u8,
+    lambdas: [f32; 4],
+) -> Option<[Sample; 4]> {
+    let last = texture.level_count() - 1;
+    // `lod::linear_levels` caps the last level at 64 (a pyramid has at most 32).
+    let top_level = last.min(64);
+    let l = Vec4::from_array(lambdas);
+    let valid = l.cmpgt(Vec4::ZERO).bitmask() as u8; // NaN compares false
+    let top = l.cmpge(Vec4::splat(top_level as f32)).bitmask() as u8 & valid;
+    let below = valid & !top;
+    let floor = l.floor();
+    let delta = l - floor;
+    let blending = below & delta.cmpne(Vec4::ZERO).bitmask() as u8 & mask;
+    let floor = floor.to_array();
+    let level = |k: usize| {
+        if below & (1 << k) != 0 {
+            // An integer in [0, top_level) (as `linear_levels` converts it).
+            floor[k] as usize
+        } else if top & (1 << k) != 0 {
+            top_level
+        } else {
+            0
+        }
+    };
+    let first = lanes_in(mask).next().unwrap_or(0);
+    let hi = level(first);
+    if lanes_in(mask).any(|k| level(k) != hi) {
+        return None;
+    }
+    let u = Vec4::from_array(footprints.map(|fp| fp.uv.x));
+    let v = Vec4::from_array(footprints.map(|fp| fp.uv.y));
+    let (c_hi, c_lo) = two_levels(texture, f, hi, (blending != 0).then_some(hi + 1), u, v);
+    let hi_colors = simd::colors(&c_hi);
+    let colors = match c_lo {
+        Some(c_lo) => {
+            let mixed = simd::colors(&simd::lerp4(&c_hi, &c_lo, delta));
+            lanes(|k| {
+                if blending & (1 << k) != 0 {
+                    mixed[k]
+                } else {
+                    hi_colors[k]
+                }
+            })
+        }
+        None => hi_colors,
+    };
+    let lods = l.min(Vec4::splat(last as f32)).to_array();
+    let mut out = [NO_SAMPLE; 4];
+    for k in lanes_in(mask) {
+        let blends = blending & (1 << k) != 0;
+        out[k] = Sample {
+            color: colors[k],
+            texels: if blends { 8 } else { 4 },
+            lod: if valid & (1 << k) != 0 { lods[k] } else { 0.0 },
+        };
+    }
+    Some(out)
 }
 
 /// The lanes of a quad at their chosen levels: four lookups side by side ([`simd`]) where
@@ -246,12 +355,11 @@ fn sample_quad_levels<F: TexelRead>(
     }
     let u = Vec4::from_array(footprints.map(|fp| fp.uv.x));
     let v = Vec4::from_array(footprints.map(|fp| fp.uv.y));
-    let c_hi = simd::bilinear4(texture.level(hi), f, u, v);
     // Lanes that blend in the coarser level (which is hi + 1 for all of them).
     let blends = |l: usize| mask & (1 << l) != 0 && choices[l].blends();
-    let colors = if (0..4).any(blends) {
-        let lo = choices[(0..4).find(|&l| blends(l)).expect("some lane blends")].lo;
-        let c_lo = simd::bilinear4(texture.level(lo), f, u, v);
+    let lo = (0..4).find(|&l| blends(l)).map(|l| choices[l].lo);
+    let (c_hi, c_lo) = two_levels(texture, f, hi, lo, u, v);
+    let colors = if let Some(c_lo) = c_lo {
         let delta = Vec4::from_array(choices.map(|c| c.delta));
         let (hi_colors, mixed) = (
             simd::colors(&c_hi),
@@ -269,4 +377,27 @@ fn sample_quad_levels<F: TexelRead>(
         };
     }
     out
+}
+
+/// Bilinear lookups of the four lanes in level `hi` and, if given, level `lo`: both levels
+/// in one eight-lane pass for 8-bit textures where AVX2 is available
+/// ([`simd::bilinear4_two_levels`]), [`simd::bilinear4`] per level otherwise; the same
+/// results either way.
+#[inline(always)]
+fn two_levels<F: TexelRead>(
+    texture: &Texture,
+    f: F,
+    hi: usize,
+    lo: Option<usize>,
+    u: Vec4,
+    v: Vec4,
+) -> (simd::Soa, Option<simd::Soa>) {
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    if let Some((c_hi, c_lo)) =
+        simd::bilinear4_two_levels(texture.level(hi), lo.map(|l| texture.level(l)), u, v)
+    {
+        return (c_hi, lo.map(|_| c_lo));
+    }
+    let c_hi = simd::bilinear4(texture.level(hi), f, u, v);
+    (c_hi, lo.map(|l| simd::bilinear4(texture.level(l), f, u, v)))
 }
