@@ -9,10 +9,11 @@
 //! The stages, top to bottom (one module each): [`texture`] (images and mip pyramids),
 //! [`sampler`] (sampler state and filters), [`clip`] and [`raster`] (clipping, fixed-point
 //! rasterization in 2x2 quads), [`pipeline`] (typed programs, frames, the renderer),
-//! [`api`] (the course-starter-code facade).
+//! [`api`] (the course-starter-code facade); [`batch`] runs many lookups at once on all cores.
 #![warn(missing_docs)]
 
 pub mod api;
+pub mod batch;
 pub mod clip;
 pub mod color;
 pub mod error;

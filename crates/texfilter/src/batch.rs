@@ -1,0 +1,220 @@
+//! Many texture lookups in one call, on all cores: what a binding or an offline renderer
+//! asks of a texture system (OpenImageIO's `TextureSystem::texture` over a batch).
+//!
+//! The results are exactly [`sampler::sample`] and [`sampler::sample_level`] point by
+//! point, whatever the thread count: the batch is cut into fixed chunks, each chunk is
+//! filtered four lookups at a time through [`sampler::sample_quad`] (which gives what
+//! `sample` gives lane by lane), and every result lands at its own index.
+
+use glam::Vec2;
+use rayon::prelude::*;
+
+use crate::sampler::{self, Footprint, Sample, SamplerDescriptor};
+use crate::texture::Texture;
+use crate::{Error, Result};
+
+/// Lookups per parallel task: large enough that scheduling costs nothing next to the
+/// filtering, small enough that a batch of a few thousand still spreads over the cores.
+const CHUNK: usize = 1024;
+
+/// Filters `texture` at every footprint (GLSL `textureGrad` per point) into `out`, which
+/// must be as long as `footprints`. Runs on rayon's pool.
+///
+/// ```
+/// use glam::Vec2;
+/// use texfilter::batch::sample_footprints;
+/// use texfilter::sampler::{sample, Filter, Footprint, Sample};
+/// use texfilter::texture::Texture;
+/// let tex = Texture::checker_default();
+/// let sampler = Filter::Anisotropic(16).sampler();
+/// let fps: Vec<Footprint> = (0..10)
+///     .map(|i| Footprint {
+///         uv: Vec2::new(i as f32 * 0.1, 0.3),
+///         duv_dx: Vec2::new(0.01 * i as f32, 0.0),
+///         duv_dy: Vec2::new(0.0, 0.001),
+///     })
+///     .collect();
+/// let mut out = vec![Sample { color: glam::Vec4::ZERO, texels: 0, lod: 0.0 }; fps.len()];
+/// sample_footprints(&tex, &sampler, &fps, &mut out)?;
+/// assert_eq!(out[7], sample(&tex, &sampler, &fps[7]));
+/// # Ok::<(), texfilter::Error>(())
+/// ```
+pub fn sample_footprints(
+    texture: &Texture,
+    sampler: &SamplerDescriptor,
+    footprints: &[Footprint],
+    out: &mut [Sample],
+) -> Result<()> {
+    check_length("results", footprints.len(), out.len())?;
+    sampler.validate()?;
+    out.par_chunks_mut(CHUNK)
+        .zip(footprints.par_chunks(CHUNK))
+        .for_each(|(out, fps)| {
+            let mut quads_out = out.chunks_exact_mut(4);
+            let mut quads_in = fps.chunks_exact(4);
+            for (o, f) in (&mut quads_out).zip(&mut quads_in) {
+                let f: &[Footprint; 4] = f.try_into().expect("chunks of four");
+                o.copy_from_slice(&sampler::sample_quad(texture, sampler, f, 0b1111));
+            }
+            for (o, f) in quads_out
+                .into_remainder()
+                .iter_mut()
+                .zip(quads_in.remainder())
+            {
+                *o = sampler::sample(texture, sampler, f);
+            }
+        });
+    Ok(())
+}
+
+/// Filters `texture` at every `uv[i]` at the explicit level of detail `lod[i]` (GLSL
+/// `textureLod` per point, [`sampler::sample_level`]) into `out`; the three slices must be
+/// equally long. Runs on rayon's pool.
+pub fn sample_levels(
+    texture: &Texture,
+    sampler: &SamplerDescriptor,
+    uv: &[Vec2],
+    lod: &[f32],
+    out: &mut [Sample],
+) -> Result<()> {
+    check_length("levels of detail", uv.len(), lod.len())?;
+    check_length("results", uv.len(), out.len())?;
+    sampler.validate()?;
+    out.par_chunks_mut(CHUNK)
+        .zip(uv.par_chunks(CHUNK).zip(lod.par_chunks(CHUNK)))
+        .for_each(|(out, (uv, lod))| {
+            for ((o, &p), &l) in out.iter_mut().zip(uv).zip(lod) {
+                *o = sampler::sample_level(texture, sampler, p, l);
+            }
+        });
+    Ok(())
+}
+
+/// The batch's inputs and output must line up one to one: `other` (named `what`) as long
+/// as the `lookups`.
+fn check_length(what: &str, lookups: usize, other: usize) -> Result<()> {
+    if lookups != other {
+        return Err(Error::invalid(format!(
+            "batch of {lookups} lookups but {other} {what}"
+        )));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampler::{AddressMode, Filter};
+    use glam::Vec4;
+
+    /// A deterministic mix of footprints: magnified, isotropic, anisotropic at all angles,
+    /// uv over several repeats, degenerate (zero) derivatives.
+    fn footprints(n: usize) -> Vec<Footprint> {
+        let mut state = 0x2545_f491_u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 40) as f32 / (1u64 << 24) as f32
+        };
+        (0..n)
+            .map(|i| {
+                let uv = Vec2::new(next() * 4.0 - 2.0, next() * 4.0 - 2.0);
+                let dir = Vec2::from_angle(next() * std::f32::consts::TAU);
+                let minor = 2f32.powf(next() * 8.0 - 3.0) / 512.0;
+                let ratio = [1.0, 2.0, 7.0, 30.0][i % 4];
+                let zero = i % 17 == 0;
+                Footprint {
+                    uv,
+                    duv_dx: if zero { Vec2::ZERO } else { dir * minor * ratio },
+                    duv_dy: if zero { Vec2::ZERO } else { dir.perp() * minor },
+                }
+            })
+            .collect()
+    }
+
+    const ZERO: Sample = Sample {
+        color: Vec4::ZERO,
+        texels: 0,
+        lod: 0.0,
+    };
+
+    /// Bitwise equality (a NaN-safe, -0-safe comparison of the colours).
+    fn same(a: &Sample, b: &Sample) -> bool {
+        a.color.to_array().map(f32::to_bits) == b.color.to_array().map(f32::to_bits)
+            && a.texels == b.texels
+            && a.lod.to_bits() == b.lod.to_bits()
+    }
+
+    #[test]
+    fn batch_equals_point_by_point_for_every_filter() {
+        // 2051 lookups: two full chunks and a remainder that is not a multiple of four.
+        let fps = footprints(2051);
+        let textures = [
+            Texture::checker_default(),
+            Texture::checker_default_in(crate::color::ColorSpace::Linear),
+        ];
+        for texture in &textures {
+            for filter in Filter::ALL {
+                for mode in [AddressMode::Repeat, AddressMode::ClampToBorder] {
+                    let sampler = SamplerDescriptor {
+                        address_mode_u: mode,
+                        address_mode_v: mode,
+                        border_color: [0.2, 0.4, 0.6, 1.0],
+                        ..filter.sampler()
+                    };
+                    let mut out = vec![ZERO; fps.len()];
+                    sample_footprints(texture, &sampler, &fps, &mut out).unwrap();
+                    for (i, fp) in fps.iter().enumerate() {
+                        let one = sampler::sample(texture, &sampler, fp);
+                        assert!(same(&out[i], &one), "{filter} {mode:?} lookup {i}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn levels_equal_point_by_point() {
+        let fps = footprints(1500);
+        let uv: Vec<Vec2> = fps.iter().map(|f| f.uv).collect();
+        let lod: Vec<f32> = (0..uv.len()).map(|i| (i % 23) as f32 * 0.4 - 1.0).collect();
+        let texture = Texture::checker_default();
+        for filter in [Filter::Nearest, Filter::Trilinear, Filter::NearestMipNearest] {
+            let sampler = filter.sampler();
+            let mut out = vec![ZERO; uv.len()];
+            sample_levels(&texture, &sampler, &uv, &lod, &mut out).unwrap();
+            for i in 0..uv.len() {
+                let one = sampler::sample_level(&texture, &sampler, uv[i], lod[i]);
+                assert!(same(&out[i], &one), "{filter} lookup {i}");
+            }
+        }
+    }
+
+    #[test]
+    fn mismatched_lengths_and_bad_samplers_are_errors() {
+        let texture = Texture::checker_default();
+        let fps = footprints(5);
+        let mut short = vec![ZERO; 4];
+        let err = sample_footprints(&texture, &Filter::Trilinear.sampler(), &fps, &mut short)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(err, "batch of 5 lookups but 4 results");
+        let bad = SamplerDescriptor {
+            anisotropy_clamp: 0,
+            ..Filter::Trilinear.sampler()
+        };
+        let mut out = vec![ZERO; 5];
+        assert!(sample_footprints(&texture, &bad, &fps, &mut out).is_err());
+        let uv = vec![Vec2::ZERO; 5];
+        let err = sample_levels(&texture, &bad, &uv, &[0.0; 4], &mut out).unwrap_err();
+        assert_eq!(err.to_string(), "batch of 5 lookups but 4 levels of detail");
+    }
+
+    #[test]
+    fn empty_batches_are_fine() {
+        let texture = Texture::checker_default();
+        sample_footprints(&texture, &Filter::Ewa(16).sampler(), &[], &mut []).unwrap();
+        sample_levels(&texture, &Filter::Ewa(16).sampler(), &[], &[], &mut []).unwrap();
+    }
+}
