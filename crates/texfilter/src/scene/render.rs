@@ -273,6 +273,49 @@ impl Scene {
     }
 }
 
+/// The scenes' program with each lookup's level of detail as its colour (red; alpha 1),
+/// for [`Scene::level_of_detail`]. Shaded fragment by fragment (the trait's default
+/// `fragment_quad`), which gives what the quad path gives (the test below).
+struct LodProgram(TexturedProgram);
+
+impl Program for LodProgram {
+    fn varying_count(&self) -> usize {
+        self.0.varying_count()
+    }
+    fn vertex(&self, input: &VertexInput<'_>, varyings: &mut [f32]) -> Vec4 {
+        self.0.vertex(input, varyings)
+    }
+    fn fragment(&self, fragment: &mut Fragment<'_>) -> Vec4 {
+        let s = fragment.sample(&self.0.texture, &self.0.sampler, fragment.grad2(0));
+        Vec4::new(s.lod, 0.0, 0.0, 1.0)
+    }
+}
+
+impl Scene {
+    /// The level of detail (lambda, after the sampler's bias and clamps) of the lookup at
+    /// each pixel's centre, row-major; NaN where the centre misses the geometry. One lookup
+    /// per pixel whatever `opts.samples_per_pixel` says: the number the mip-level views
+    /// draw as colours, for a front end that wants it as a number (the Python binding's
+    /// `Image.mip_level`).
+    pub fn level_of_detail(&self, opts: &RenderOptions) -> Result<Vec<f32>> {
+        let opts = RenderOptions {
+            samples_per_pixel: 1,
+            pixel_filter: PixelFilter::Box,
+            view: View::Color,
+            ..*opts
+        };
+        let image = self
+            .frame_with(&opts, |program| Arc::new(LodProgram(program)))?
+            .render();
+        Ok(image
+            .pixels
+            .iter()
+            .zip(&image.coverage)
+            .map(|(p, &c)| if c == 0 { f32::NAN } else { p.x })
+            .collect())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -323,6 +366,45 @@ mod tests {
                 );
                 assert!(quads.texels.iter().any(|&t| t > 0));
             }
+        }
+    }
+
+    #[test]
+    fn level_of_detail_is_what_the_mip_level_view_draws() {
+        // Independent of the new program: the mip-level view colours each pixel by the
+        // rounded level of its lookup, so the numbers must round to the view's colours.
+        let scene = super::super::builtin("grazing-plane", ColorSpace::Srgb).unwrap();
+        for filter in [Filter::Trilinear, Filter::Anisotropic(16), Filter::Ewa(16)] {
+            let opts = RenderOptions::new(64, 48, filter.sampler());
+            let lod = scene.level_of_detail(&opts).unwrap();
+            let view = scene
+                .render(&RenderOptions {
+                    view: View::MipLevel,
+                    ..opts
+                })
+                .unwrap();
+            assert_eq!(lod.len(), 64 * 48);
+            let mut covered = 0;
+            for (i, &l) in lod.iter().enumerate() {
+                if view.coverage[i] == 0 {
+                    assert!(l.is_nan(), "{filter}: sky pixel {i} has a level");
+                    continue;
+                }
+                covered += 1;
+                assert!(l >= 0.0, "{filter}: pixel {i} lod {l}");
+                assert_eq!(view.pixels[i], level_color(nearest_level(l, usize::MAX)));
+            }
+            assert!(covered > 64 * 48 / 3);
+            // The plane recedes: the far rows read coarser levels than the near ones.
+            let row_mean = |y: usize| {
+                let v: Vec<f32> = lod[y * 64..(y + 1) * 64]
+                    .iter()
+                    .copied()
+                    .filter(|l| !l.is_nan())
+                    .collect();
+                v.iter().sum::<f32>() / v.len() as f32
+            };
+            assert!(row_mean(30) > row_mean(47) + 0.5, "{filter}");
         }
     }
 }
