@@ -126,7 +126,11 @@ mod tests {
                 let zero = i % 17 == 0;
                 Footprint {
                     uv,
-                    duv_dx: if zero { Vec2::ZERO } else { dir * minor * ratio },
+                    duv_dx: if zero {
+                        Vec2::ZERO
+                    } else {
+                        dir * minor * ratio
+                    },
                     duv_dy: if zero { Vec2::ZERO } else { dir.perp() * minor },
                 }
             })
@@ -180,7 +184,11 @@ mod tests {
         let uv: Vec<Vec2> = fps.iter().map(|f| f.uv).collect();
         let lod: Vec<f32> = (0..uv.len()).map(|i| (i % 23) as f32 * 0.4 - 1.0).collect();
         let texture = Texture::checker_default();
-        for filter in [Filter::Nearest, Filter::Trilinear, Filter::NearestMipNearest] {
+        for filter in [
+            Filter::Nearest,
+            Filter::Trilinear,
+            Filter::NearestMipNearest,
+        ] {
             let sampler = filter.sampler();
             let mut out = vec![ZERO; uv.len()];
             sample_levels(&texture, &sampler, &uv, &lod, &mut out).unwrap();

@@ -1,0 +1,131 @@
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import texfilter as tf
+from conftest import write_png
+
+SIZE = (40, 32)
+SPP = 8
+FILTERS = ["nearest", "trilinear", "aniso4"]
+SCENES = ["grazing-plane", "tunnel"]
+
+
+@pytest.fixture(scope="module")
+def textures(tmp_path_factory):
+    d = tmp_path_factory.mktemp("tex")
+    path = d / "noise.png"
+    write_png(path, np.random.default_rng(11).integers(0, 256, (32, 32, 4), dtype=np.uint8))
+    return ["checker", str(path)]
+
+
+@pytest.fixture(scope="module")
+def local_table(textures):
+    return tf.sweep(textures=textures, filters=FILTERS, scenes=SCENES, sizes=[SIZE], spp=SPP)
+
+
+def metric_columns(df):
+    """Everything but the timing (which differs run to run)."""
+    return df.drop(columns=["render_ms"]).reset_index(drop=True)
+
+
+def test_local_sweep_has_one_row_per_combination(local_table, textures):
+    df = local_table
+    assert isinstance(df, pd.DataFrame)
+    assert list(df.columns) == tf.sweeps.COLUMNS
+    assert len(df) == len(textures) * len(SCENES) * len(FILTERS)
+    assert df["error"].isna().all()
+    assert set(df["filter"]) == set(FILTERS) and set(df["scene"]) == set(SCENES)
+    assert (df["width"] == SIZE[0]).all() and (df["spp"] == SPP).all()
+    assert (df["texels_per_pixel"] > 0).all()
+
+
+def test_sweep_rows_are_what_render_and_score_give(local_table, textures):
+    row = local_table[(local_table["texture"] == textures[1]) & (local_table["scene"] == "tunnel")]
+    row = row[row["filter"] == "aniso4"].iloc[0]
+    ref = tf.reference("tunnel", size=SIZE, spp=SPP, texture=textures[1])
+    img = tf.render("tunnel", "aniso4", size=SIZE, texture=textures[1])
+    expect = tf.score(img, ref)
+    for key, value in expect.items():
+        assert row[key] == value, key
+
+
+def test_ray_sweep_gives_the_same_table_and_survives_a_killed_worker(local_table, textures, tmp_path):
+    pytest.importorskip("ray")  # the suite installs Ray; outside it this test needs it too
+    marker = tmp_path / "killed-once"
+    df = tf.sweep(
+        textures=textures,
+        filters=FILTERS,
+        scenes=SCENES,
+        sizes=[SIZE],
+        spp=SPP,
+        backend="ray",
+        _kill_worker_once=str(marker),
+    )
+    assert marker.exists(), "no worker was killed: the test proves nothing"
+    assert df["error"].isna().all(), df["error"].dropna().tolist()
+    pd.testing.assert_frame_equal(metric_columns(df), metric_columns(local_table))
+
+
+def test_sweep_writes_csv_and_parquet(tmp_path, textures):
+    kwargs = dict(textures=textures[:1], filters=["trilinear", "ewa"], sizes=[(24, 16)], spp=4)
+    csv = tmp_path / "t.csv"
+    parquet = tmp_path / "t.parquet"
+    df = tf.sweep(out=str(csv), **kwargs)
+    tf.sweep(out=str(parquet), **kwargs)
+    back = pd.read_csv(csv)
+    assert list(back["filter"]) == ["trilinear", "ewa"]
+    assert np.allclose(back["psnr_covered"], df["psnr_covered"])
+    pq = pd.read_parquet(parquet)
+    assert list(pq.columns) == list(df.columns)
+    assert np.array_equal(pq["ssim"], df["ssim"])
+
+
+def test_a_failing_group_is_reported_not_lost(tmp_path):
+    missing = str(tmp_path / "gone.png")
+    df = tf.sweep(textures=["checker", missing], filters=["trilinear"], sizes=[(16, 16)], spp=2)
+    assert len(df) == 2
+    bad = df[df["texture"] == missing].iloc[0]
+    assert "FileNotFoundError" in bad["error"] and "gone.png" in bad["error"]
+    assert df[df["texture"] == "checker"]["error"].isna().all()
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(filters=["trilinear", "bicubic"]), "unknown filter 'bicubic'"),
+        (dict(sizes=[(0, 4)]), "at least 1"),
+        (dict(sizes=["big"]), "not a \\(width, height\\) pair"),
+        (dict(backend="dask"), "unknown backend 'dask'"),
+        (dict(camera_paths=["dolly"]), "camera path 'dolly'"),
+        (dict(out="table.xlsx"), ".csv or .parquet"),
+        (dict(filters=[]), "at least one"),
+    ],
+)
+def test_bad_sweeps_fail_before_any_work(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        tf.sweep(**kwargs)
+
+
+def test_sweep_command_line(tmp_path, textures):
+    spec = tmp_path / "sweep.toml"
+    spec.write_text(
+        'textures = ["checker"]\nfilters = ["nearest", "trilinear"]\nscenes = ["grazing-plane"]\n'
+        "sizes = [[24, 16]]\nspp = 4\n"
+    )
+    out = tmp_path / "out.csv"
+    p = subprocess.run([sys.executable, "-m", "texfilter", str(spec), "--out", str(out)], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert list(pd.read_csv(out)["filter"]) == ["nearest", "trilinear"]
+    assert "trilinear" in p.stdout
+    bad = tmp_path / "bad.toml"
+    bad.write_text('filters = ["trilinear"]\ncolour = "srgb"\n')
+    p = subprocess.run([sys.executable, "-m", "texfilter", str(bad)], capture_output=True, text=True)
+    assert p.returncode == 2 and "unknown keys colour" in p.stderr
+    p = subprocess.run([sys.executable, "-m", "texfilter", str(tmp_path / "none.toml")], capture_output=True, text=True)
+    assert p.returncode == 2 and "none.toml" in p.stderr
+

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# The Python package (python/, crates/texfilter-py): a venv under target/py-venv with what
+# the tests need (maturin, pytest, numpy, pandas, pyarrow, Pillow to read PNGs
+# independently, Ray for the distributed sweep), the package installed by the README's
+# command (`pip install ./python`, here without build isolation so it uses the venv's
+# maturin and needs no second download), the release CLI that the renders are held
+# against bit for bit, then pytest.
+set -euo pipefail
+root="$(cd "$(dirname "$0")/../.." && pwd)"
+cd "$root"
+
+venv="$root/target/py-venv"
+python="${PYTHON:-python3}"
+if [[ ! -x "$venv/bin/python" ]]; then
+  echo "20-python: creating $venv" >&2
+  "$python" -m venv "$venv"
+fi
+# maturin's build backend runs the `maturin` executable from PATH.
+export PATH="$venv/bin:$PATH"
+pip=("$venv/bin/python" -m pip --disable-pip-version-check -q)
+echo "20-python: installing test requirements" >&2
+"${pip[@]}" install "maturin>=1.5,<2" "pytest>=7" "numpy>=1.21" "pandas>=1.3" "pyarrow>=8" "pillow>=9" "ray>=2.9"
+
+echo "20-python: building and installing the package (pip install ./python)" >&2
+"${pip[@]}" install --no-build-isolation --force-reinstall --no-deps ./python
+
+echo "20-python: building the CLI the tests compare with" >&2
+cargo build --release -q -p texfilter-cli
+
+echo "20-python: pytest" >&2
+# From the repository root, so `import texfilter` finds the installed package, not the
+# sources in python/texfilter (which lack the native module).
+TEXFILTER_CLI="$root/target/release/texfilter" \
+  "$venv/bin/python" -m pytest -q -p no:cacheprovider python/tests "$@"
