@@ -137,7 +137,7 @@ def rust_rates(filters):
 OIIO_LOOP = r"""
 import array, sys, time, statistics
 import OpenImageIO as oiio
-path, data, n, mode, repeats = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4], int(sys.argv[5])
+path, data, n, mode, repeats, out = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4], int(sys.argv[5]), sys.argv[6]
 v = array.array("f"); v.frombytes(open(data, "rb").read())
 ts = oiio.TextureSystem()
 ts.attribute("automip", 1)
@@ -150,7 +150,12 @@ rows = [v[i * 6:(i + 1) * 6] for i in range(n)]
 def loop():
     for u, w, dxu, dxv, dyu, dyv in rows:
         ts.texture(path, opt, u, w, dxu, dxv, dyu, dyv, 4)
-loop()
+colors = array.array("f")
+for u, w, dxu, dxv, dyu, dyv in rows:
+    colors.extend(ts.texture(path, opt, u, w, dxu, dxv, dyu, dyv, 4))
+if ts.geterror():
+    raise SystemExit(ts.geterror())
+open(out, "wb").write(colors.tobytes())
 times = []
 for _ in range(repeats):
     t = time.perf_counter(); loop(); times.append(time.perf_counter() - t)
@@ -159,9 +164,11 @@ print(n / statistics.median(times))
 
 
 def oiio_rates(filters, repeats):
-    """{filter: lookups/s} of a per-point loop over OIIO's TextureSystem (system Python),
-    or None when python3-openimageio is not installed. OIIO has no EWA: "ewa" is measured
-    as its anisotropic mode, the nearest it offers."""
+    """{filter: (lookups/s, mean |OIIO - texfilter| over the colours)} of a per-point loop
+    over OIIO's TextureSystem (system Python), or None when python3-openimageio is not
+    installed. OIIO has no EWA: "ewa" is measured as its anisotropic mode, the nearest it
+    offers. The colour difference shows both did the same work (OIIO's own pyramid and
+    probes differ a little from texfilter's)."""
     sys_python = "/usr/bin/python3"
     if not os.path.exists(sys_python):
         return None
@@ -184,11 +191,17 @@ def oiio_rates(filters, repeats):
         for name in filters:
             if name not in ("trilinear", "aniso16", "ewa"):
                 continue
-            p = subprocess.run([sys_python, "-c", OIIO_LOOP, png, raw, str(n), name, str(repeats)], capture_output=True, text=True)
+            colors = os.path.join(d, "colors.f32")
+            p = subprocess.run(
+                [sys_python, "-c", OIIO_LOOP, png, raw, str(n), name, str(repeats), colors],
+                capture_output=True, text=True, cwd=d,
+            )
             if p.returncode != 0:
                 print(f"OIIO loop failed for {name}: {p.stderr[-500:]}", file=sys.stderr)
                 continue
-            out[name] = float(p.stdout.strip())
+            theirs = np.fromfile(colors, dtype=np.float32).reshape(n, 4)
+            ours = tf.Texture.checker().sample(tf.Sampler(name), data[:, 0:2], data[:, 2:4], data[:, 4:6])
+            out[name] = (float(p.stdout.strip()), float(np.abs(theirs - ours).mean()))
     return out
 
 
@@ -223,21 +236,23 @@ def main():
 
     print(f"texture lookups, 512x512 checker, the criterion bench's 352 footprints; batch {a.batch}; "
           f"median of {a.repeats}; millions of lookups per second")
-    head = f"{'filter':<10} {'rust 1t':>10} {'py 1t':>10} {'py/rust':>8} {f'py {threads}t':>10} {'py loop':>10} {'oiio loop':>10} {'batch/oiio':>11}"
+    head = f"{'filter':<10} {'rust 1t':>10} {'py 1t':>10} {'py/rust':>8} {f'py {threads}t':>10} {'py loop':>10} {'oiio loop':>10} {'batch/oiio':>11} {'|oiio-tf|':>10}"
     print(head)
     for f in filters:
         r = rust.get(f)
         p1 = single[f][0]
         pn, loop = multi[f]
-        o = (oiio or {}).get(f)
+        o, diff = (oiio or {}).get(f, (None, None))
         ratio = f"{p1 / r:8.2f}" if r else f"{'-':>8}"
         vs = f"{pn / o:11.0f}" if o else f"{'-':>11}"
-        print(f"{f:<10} {m(r)} {m(p1)} {ratio} {m(pn)} {m(loop)} {m(o)} {vs}")
+        d = f"{diff:10.4f}" if diff is not None else f"{'-':>10}"
+        print(f"{f:<10} {m(r)} {m(p1)} {ratio} {m(pn)} {m(loop)} {m(o)} {vs} {d}")
     if oiio is None and not a.no_oiio:
         print("(OpenImageIO not found: apt-get install python3-openimageio for the OIIO column)")
     print("rust 1t: criterion's single-threaded kernel; py 1t: the binding with RAYON_NUM_THREADS=1; "
           "py/rust: their ratio; py loop: one binding call per lookup; oiio loop: one "
-          "TextureSystem.texture call per lookup (OIIO has no EWA: its anisotropic mode).")
+          "TextureSystem.texture call per lookup (OIIO has no EWA: its anisotropic mode); "
+          "|oiio-tf|: mean absolute colour difference between the two over the OIIO footprints.")
 
 
 if __name__ == "__main__":

@@ -115,3 +115,34 @@ def test_bad_framebuffer_sizes_are_value_errors():
         tf.Rasterizer(0, 10)
     with pytest.raises(ValueError):
         tf.Rasterizer(10, 10, 0)
+
+
+def two_overlapping_triangles(r, program):
+    """A far red triangle drawn first, then a near blue one over it, then the far one
+    again: with the depth test the near one stays on top."""
+    far, near = r.create_object(), r.create_object()
+    tri = np.array([[-1, -1, 0, 1], [1, -1, 0, 1], [0, 1, 0, 1]], np.float32)
+    r.set_vertex_attribs(far, 0, tri + [0, 0, 0.5, 0])
+    r.set_vertex_attribs(near, 0, tri + [0, 0, -0.5, 0])
+    for o in (far, near):
+        r.set_triangle_indices(o, [[0, 1, 2]])
+    r.use_shader_program(program)
+    for o, colour in ((far, (1, 0, 0, 1)), (near, (0, 0, 1, 1)), (far, (1, 0, 0, 1))):
+        r.set_uniform(program, "color", colour)
+        r.draw_object(o)
+    return r.render().color[12, 8]
+
+
+def test_depth_test_and_output_colour_space():
+    r = tf.Rasterizer(16, 16)
+    p = r.create_shader_program("vs_identity", "fs_constant")
+    r.enable_depth_test()
+    assert two_overlapping_triangles(r, p).tolist() == [0, 0, 1, 1]
+    r = tf.Rasterizer(16, 16)
+    p = r.create_shader_program("vs_identity", "fs_constant")
+    r.disable_depth_test()
+    assert two_overlapping_triangles(r, p).tolist() == [1, 0, 0, 1]  # last drawn wins
+    r.set_output_color_space("linear")
+    img = r.render()
+    assert img.color_space == "linear"
+    assert np.array_equal(img.rgba8(), np.round(img.color * 255).astype(np.uint8))

@@ -133,7 +133,7 @@ def test_compare_matches_the_cli_metrics(cli, tmp_path):
         (lambda: tf.render(texture="/no/such/texture.png"), FileNotFoundError, "texture.png"),
         (lambda: tf.render("homework", eye=(0, 0, 1)), ValueError, "no camera to override"),
         (lambda: tf.render(filter=tf.Sampler(), lod_bias=1), ValueError, "belong in the Sampler"),
-        (lambda: tf.reference(spp=0, size=(8, 8)), ValueError, ""),
+        (lambda: tf.reference(spp=0, size=(8, 8)), ValueError, "samples per pixel 0 out of range"),
         (lambda: tf.compare(filters=["ewa", "cubic"]), ValueError, "unknown filter 'cubic'"),
     ],
 )

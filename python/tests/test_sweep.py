@@ -9,18 +9,23 @@ import pytest
 import texfilter as tf
 from conftest import write_png
 
+# The sweep: 4 textures x 6 filters x 2 scenes (small images, so it stays quick).
 SIZE = (40, 32)
 SPP = 8
-FILTERS = ["nearest", "trilinear", "aniso4"]
+FILTERS = ["nearest", "bilinear-mip-nearest", "trilinear", "aniso4", "ewa", "feline8"]
 SCENES = ["grazing-plane", "tunnel"]
 
 
 @pytest.fixture(scope="module")
 def textures(tmp_path_factory):
     d = tmp_path_factory.mktemp("tex")
-    path = d / "noise.png"
-    write_png(path, np.random.default_rng(11).integers(0, 256, (32, 32, 4), dtype=np.uint8))
-    return ["checker", str(path)]
+    rng = np.random.default_rng(11)
+    paths = []
+    for i, shape in enumerate([(32, 32, 4), (64, 16, 4), (48, 48, 4)]):
+        path = d / f"noise{i}.png"
+        write_png(path, rng.integers(0, 256, shape, dtype=np.uint8))
+        paths.append(str(path))
+    return ["checker", *paths]
 
 
 @pytest.fixture(scope="module")
@@ -47,6 +52,7 @@ def test_local_sweep_has_one_row_per_combination(local_table, textures):
 def test_sweep_rows_are_what_render_and_score_give(local_table, textures):
     row = local_table[(local_table["texture"] == textures[1]) & (local_table["scene"] == "tunnel")]
     row = row[row["filter"] == "aniso4"].iloc[0]
+    assert len(local_table) == 4 * 6 * 2
     ref = tf.reference("tunnel", size=SIZE, spp=SPP, texture=textures[1])
     img = tf.render("tunnel", "aniso4", size=SIZE, texture=textures[1])
     expect = tf.score(img, ref)

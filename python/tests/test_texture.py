@@ -130,3 +130,9 @@ def test_repr_png_is_level_0(tmp_path):
     px = read_png(path)
     assert px.shape == (32, 32, 4)
     assert px[0, 0].tolist() == [255, 255, 255, 255] and px[0, 4].tolist() == [0, 0, 0, 255]
+
+
+def test_repr_names_size_levels_and_format():
+    assert repr(tf.Texture.checker(size=64)) == "Texture(64x64, 7 levels, rgba8unorm-srgb)"
+    assert tf.render(size=(8, 8)).color_space == "srgb"
+    assert tf.render(size=(8, 8), color="linear").color_space == "linear"

@@ -3,8 +3,9 @@
 # the tests need (maturin, pytest, numpy, pandas, pyarrow, Pillow to read PNGs
 # independently, Ray for the distributed sweep), the package installed by the README's
 # command (`pip install ./python`, here without build isolation so it uses the venv's
-# maturin and needs no second download), the release CLI that the renders are held
-# against bit for bit, then pytest.
+# maturin and needs no second download), the CLI that the renders are held
+# against bit for bit (the one `cargo test --workspace` builds: test-all.sh has built it
+# already, so this costs nothing there), then pytest.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 cd "$root"
@@ -24,11 +25,11 @@ echo "20-python: installing test requirements" >&2
 echo "20-python: building and installing the package (pip install ./python)" >&2
 "${pip[@]}" install --no-build-isolation --force-reinstall --no-deps ./python
 
-echo "20-python: building the CLI the tests compare with" >&2
-cargo build --release -q -p texfilter-cli
+echo "20-python: building the CLI the tests compare with (cargo test --workspace --no-run)" >&2
+cargo test --workspace --no-run -q
 
 echo "20-python: pytest" >&2
 # From the repository root, so `import texfilter` finds the installed package, not the
 # sources in python/texfilter (which lack the native module).
-TEXFILTER_CLI="$root/target/release/texfilter" \
+TEXFILTER_CLI="$root/target/debug/texfilter" \
   "$venv/bin/python" -m pytest -q -p no:cacheprovider python/tests "$@"

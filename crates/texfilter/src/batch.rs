@@ -15,6 +15,7 @@ use crate::{Error, Result};
 
 /// Lookups per parallel task: large enough that scheduling costs nothing next to the
 /// filtering, small enough that a batch of a few thousand still spreads over the cores.
+/// A batch of one chunk or less runs on the calling thread.
 const CHUNK: usize = 1024;
 
 /// Filters `texture` at every footprint (GLSL `textureGrad` per point) into `out`, which
@@ -47,23 +48,30 @@ pub fn sample_footprints(
 ) -> Result<()> {
     check_length("results", footprints.len(), out.len())?;
     sampler.validate()?;
-    out.par_chunks_mut(CHUNK)
-        .zip(footprints.par_chunks(CHUNK))
-        .for_each(|(out, fps)| {
-            let mut quads_out = out.chunks_exact_mut(4);
-            let mut quads_in = fps.chunks_exact(4);
-            for (o, f) in (&mut quads_out).zip(&mut quads_in) {
-                let f: &[Footprint; 4] = f.try_into().expect("chunks of four");
-                o.copy_from_slice(&sampler::sample_quad(texture, sampler, f, 0b1111));
-            }
-            for (o, f) in quads_out
-                .into_remainder()
-                .iter_mut()
-                .zip(quads_in.remainder())
-            {
-                *o = sampler::sample(texture, sampler, f);
-            }
-        });
+    let chunk = |(out, fps): (&mut [Sample], &[Footprint])| {
+        let mut quads_out = out.chunks_exact_mut(4);
+        let mut quads_in = fps.chunks_exact(4);
+        for (o, f) in (&mut quads_out).zip(&mut quads_in) {
+            let f: &[Footprint; 4] = f.try_into().expect("chunks of four");
+            o.copy_from_slice(&sampler::sample_quad(texture, sampler, f, 0b1111));
+        }
+        for (o, f) in quads_out
+            .into_remainder()
+            .iter_mut()
+            .zip(quads_in.remainder())
+        {
+            *o = sampler::sample(texture, sampler, f);
+        }
+    };
+    if footprints.len() <= CHUNK {
+        // One chunk: on this thread (handing it to the pool costs more than small
+        // batches take, a per-point loop from Python most of all).
+        chunk((out, footprints));
+    } else {
+        out.par_chunks_mut(CHUNK)
+            .zip(footprints.par_chunks(CHUNK))
+            .for_each(chunk);
+    }
     Ok(())
 }
 
@@ -80,13 +88,18 @@ pub fn sample_levels(
     check_length("levels of detail", uv.len(), lod.len())?;
     check_length("results", uv.len(), out.len())?;
     sampler.validate()?;
-    out.par_chunks_mut(CHUNK)
-        .zip(uv.par_chunks(CHUNK).zip(lod.par_chunks(CHUNK)))
-        .for_each(|(out, (uv, lod))| {
-            for ((o, &p), &l) in out.iter_mut().zip(uv).zip(lod) {
-                *o = sampler::sample_level(texture, sampler, p, l);
-            }
-        });
+    let chunk = |(out, (uv, lod)): (&mut [Sample], (&[Vec2], &[f32]))| {
+        for ((o, &p), &l) in out.iter_mut().zip(uv).zip(lod) {
+            *o = sampler::sample_level(texture, sampler, p, l);
+        }
+    };
+    if uv.len() <= CHUNK {
+        chunk((out, (uv, lod)));
+    } else {
+        out.par_chunks_mut(CHUNK)
+            .zip(uv.par_chunks(CHUNK).zip(lod.par_chunks(CHUNK)))
+            .for_each(chunk);
+    }
     Ok(())
 }
 
@@ -152,8 +165,14 @@ mod tests {
 
     #[test]
     fn batch_equals_point_by_point_for_every_filter() {
-        // 2051 lookups: two full chunks and a remainder that is not a multiple of four.
-        let fps = footprints(2051);
+        // 2051 lookups: two full chunks on the pool and a remainder that is not a multiple
+        // of four; 1023: one chunk, on this thread.
+        for n in [2051, 1023] {
+            check_every_filter(&footprints(n));
+        }
+    }
+
+    fn check_every_filter(fps: &[Footprint]) {
         let textures = [
             Texture::checker_default(),
             Texture::checker_default_in(crate::color::ColorSpace::Linear),
@@ -168,7 +187,7 @@ mod tests {
                         ..filter.sampler()
                     };
                     let mut out = vec![ZERO; fps.len()];
-                    sample_footprints(texture, &sampler, &fps, &mut out).unwrap();
+                    sample_footprints(texture, &sampler, fps, &mut out).unwrap();
                     for (i, fp) in fps.iter().enumerate() {
                         let one = sampler::sample(texture, &sampler, fp);
                         assert!(same(&out[i], &one), "{filter} {mode:?} lookup {i}");
@@ -180,7 +199,12 @@ mod tests {
 
     #[test]
     fn levels_equal_point_by_point() {
-        let fps = footprints(1500);
+        for n in [1500, 700] {
+            check_levels(&footprints(n));
+        }
+    }
+
+    fn check_levels(fps: &[Footprint]) {
         let uv: Vec<Vec2> = fps.iter().map(|f| f.uv).collect();
         let lod: Vec<f32> = (0..uv.len()).map(|i| (i % 23) as f32 * 0.4 - 1.0).collect();
         let texture = Texture::checker_default();
