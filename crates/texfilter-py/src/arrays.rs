@@ -41,8 +41,12 @@ pub fn points(py: Python<'_>, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Ve
             shape_text(&shape)
         )));
     }
-    let v = values(&a)?;
-    check_finite(&v, name, 2)?;
+    // Read in place (one copy, into the points), not through `values`.
+    let ro = a.readonly();
+    let v = ro
+        .as_slice()
+        .map_err(|e| value_error(format!("{name}: array is not contiguous: {e}")))?;
+    check_finite(v, name, 2)?;
     Ok(v.chunks_exact(2).map(|p| Vec2::new(p[0], p[1])).collect())
 }
 
