@@ -4,12 +4,13 @@
 //! The results are exactly [`sampler::sample`] and [`sampler::sample_level`] point by
 //! point, whatever the thread count: the batch is cut into fixed chunks, each chunk is
 //! filtered four lookups at a time through [`sampler::sample_quad`] (which gives what
-//! `sample` gives lane by lane), and every result lands at its own index.
+//! `sample` gives lane by lane) where that shares work, and every result lands at its own
+//! index.
 
 use glam::Vec2;
 use rayon::prelude::*;
 
-use crate::sampler::{self, Footprint, Sample, SamplerDescriptor};
+use crate::sampler::{self, FilterMode, Footprint, Method, Sample, SamplerDescriptor};
 use crate::texture::Texture;
 use crate::{Error, Result};
 
@@ -48,7 +49,23 @@ pub fn sample_footprints(
 ) -> Result<()> {
     check_length("results", footprints.len(), out.len())?;
     sampler.validate()?;
+    // Four at a time where the method's quad path shares work between lanes; one at a
+    // time where it does not (the quad path of these runs lane by lane or, for EWA on
+    // incoherent footprints, measured slower than four single lookups).
+    let by_quads = !matches!(
+        sampler.method(),
+        Method::Level0 {
+            filter: FilterMode::Nearest
+        } | Method::Ewa { .. }
+            | Method::Feline { .. }
+    );
     let chunk = |(out, fps): (&mut [Sample], &[Footprint])| {
+        if !by_quads {
+            for (o, f) in out.iter_mut().zip(fps) {
+                *o = sampler::sample(texture, sampler, f);
+            }
+            return;
+        }
         let mut quads_out = out.chunks_exact_mut(4);
         let mut quads_in = fps.chunks_exact(4);
         for (o, f) in (&mut quads_out).zip(&mut quads_in) {
