@@ -281,3 +281,23 @@ fn best_window(values: &[f64], w: u32, h: u32, cw: u32, ch: u32) -> (u32, u32, u
     }
     (best.1 as u32, best.2 as u32, cw, ch)
 }
+
+/// Scores `image` (8-bit, encoded in the comparison's colour space, the reference's size)
+/// against `c`'s references, as [`measure_filter`] scores a render.
+pub fn score_outside(c: &Comparison, label: &str, image: &RgbaImage) -> Result<OutsideImage> {
+    let covered = c.reference.fully_covered();
+    let cs = c.color_space;
+    let (errors, _) = crate::metrics::compare_images(&c.reference.to_rgba8(cs), image, &covered)?;
+    // Each further reference over its own fully covered pixels, as `compare` scores the
+    // filters.
+    let psnr_other = c
+        .other_references
+        .iter()
+        .map(|(_, r)| crate::metrics::psnr(&r.to_rgba8(cs), image, Some(&r.fully_covered())))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(OutsideImage {
+        label: label.to_string(),
+        errors,
+        psnr_other,
+    })
+}

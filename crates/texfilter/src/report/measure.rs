@@ -4,8 +4,6 @@
 
 use std::time::Instant;
 
-use image::RgbaImage;
-
 use crate::framebuffer::RenderedImage;
 use crate::metrics::{compare_images, ErrorMetrics};
 use crate::sampler::Filter;
@@ -78,28 +76,4 @@ pub struct OutsideImage {
     pub errors: ErrorMetrics,
     /// PSNR (dB, fully covered pixels) against each further reference.
     pub psnr_other: Vec<f64>,
-}
-
-/// Scores `image` (8-bit, encoded in the comparison's colour space, the reference's size)
-/// against `c`'s references, as [`measure_filter`] scores a render.
-pub fn score_outside(
-    c: &super::Comparison,
-    label: &str,
-    image: &RgbaImage,
-) -> Result<OutsideImage> {
-    let covered = c.reference.fully_covered();
-    let cs = c.color_space;
-    let (errors, _) = compare_images(&c.reference.to_rgba8(cs), image, &covered)?;
-    // Each further reference over its own fully covered pixels, as `compare` scores the
-    // filters.
-    let psnr_other = c
-        .other_references
-        .iter()
-        .map(|(_, r)| crate::metrics::psnr(&r.to_rgba8(cs), image, Some(&r.fully_covered())))
-        .collect::<Result<Vec<_>>>()?;
-    Ok(OutsideImage {
-        label: label.to_string(),
-        errors,
-        psnr_other,
-    })
 }

@@ -15,9 +15,9 @@ mod plot;
 mod shimmer;
 mod tables;
 
-pub use comparison::{compare, BiasCurve, Comparison, ExtraFigure, FigureRef};
+pub use comparison::{compare, score_outside, BiasCurve, Comparison, ExtraFigure, FigureRef};
 pub use files::*;
-pub use measure::{measure_filter, score_outside, FilterMeasurement, OutsideImage};
+pub use measure::{measure_filter, FilterMeasurement, OutsideImage};
 pub use options::CompareOptions;
 pub use shimmer::{
     animated_png, measure_along, measure_shimmer, temporal_error, CameraPath, FilterShimmer,
