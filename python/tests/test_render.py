@@ -29,6 +29,33 @@ def test_render_matches_the_cli_bit_for_bit(cli, tmp_path, scene, filter, extra_
     assert np.array_equal(img.rgba8(), read_png(png))
 
 
+@pytest.mark.parametrize("k", [0, 2, 1.5])
+def test_mip_level_matches_the_cli_bit_for_bit(cli, tmp_path, k):
+    # The lecture's "everything at level k": Sampler.at_mip_level is render --mip-level.
+    png = tmp_path / "cli.png"
+    cli("render", "--mip-level", str(k), "--size", "%dx%d" % SIZE, "-o", png)
+    img = tf.render("grazing-plane", tf.Sampler.at_mip_level(k), size=SIZE)
+    assert np.array_equal(img.rgba8(), read_png(png))
+
+
+def test_mip_level_zero_is_bilinear_and_bad_levels_raise():
+    at0 = tf.render(filter=tf.Sampler.at_mip_level(0), size=SIZE)
+    bilinear = tf.render(filter="bilinear", size=SIZE)
+    assert np.array_equal(at0.rgba8(), bilinear.rgba8())
+    for k in (-1.0, float("nan"), float("inf")):
+        with pytest.raises(ValueError, match="mip level"):
+            tf.Sampler.at_mip_level(k)
+
+
+@pytest.mark.parametrize("formula", ["min", "mean"])
+def test_min_and_mean_lod_formulas_match_the_cli(cli, tmp_path, formula):
+    png = tmp_path / "cli.png"
+    cli("render", "--lod-formula", formula, "--size", "128x128", "-o", png)
+    img = tf.render("grazing-plane", "trilinear", size=(128, 128), lod_formula=formula)
+    assert np.array_equal(img.rgba8(), read_png(png))
+    assert tf.Sampler("trilinear", lod_formula=formula).lod_formula == formula
+
+
 def test_render_with_a_texture_matches_the_cli(cli, tmp_path):
     rng = np.random.default_rng(4)
     tex_png = tmp_path / "tex.png"

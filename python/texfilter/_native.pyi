@@ -36,6 +36,12 @@ class Sampler:
         border_color: Optional[Tuple[float, float, float, float]] = None,
         lod_formula: Optional[str] = None,
     ) -> None: ...
+    @staticmethod
+    def at_mip_level(k: float) -> "Sampler":
+        """Every lookup at mip level ``k``, as GLSL's ``textureLod`` and
+        ``texfilter render --mip-level``: bilinear in the level, a fractional ``k`` blends
+        two, 0 is bilinear without mipmaps, past the last level reads the last; NaN,
+        infinite or negative ``k`` raises ValueError."""
     @property
     def filter(self) -> str: ...
     @property

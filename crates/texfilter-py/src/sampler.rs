@@ -105,6 +105,18 @@ impl PySampler {
         })
     }
 
+    /// `Sampler.at_mip_level(k)`: every lookup at mip level `k`, as GLSL's `textureLod`
+    /// and `texfilter render --mip-level` (bilinear in the level, a fractional `k` blends two,
+    /// 0 is bilinear without mipmaps; past the last level reads the last). NaN, infinite or
+    /// negative `k` raises ValueError.
+    #[staticmethod]
+    fn at_mip_level(k: f32) -> PyResult<Self> {
+        Ok(PySampler {
+            descriptor: SamplerDescriptor::at_mip_level(k).map_err(to_py)?,
+            filter: Filter::Trilinear,
+        })
+    }
+
     /// The preset's name (as `--filter` spells it).
     #[getter]
     fn filter(&self) -> String {
@@ -164,6 +176,8 @@ impl PySampler {
         match self.descriptor.lod_formula {
             LodFormula::Length => "length",
             LodFormula::MaxAbs => "max-abs",
+            LodFormula::Min => "min",
+            LodFormula::Mean => "mean",
         }
     }
     /// The elliptical weighted average (the `ewa` and `ewa-gaussian` presets).
