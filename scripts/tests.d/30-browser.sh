@@ -20,8 +20,9 @@ if ((${#missing[@]})); then
 fi
 command -v python3 >/dev/null 2>&1 || { echo "30-browser: python3 is needed" >&2; exit 1; }
 
-# The binary `cargo test` builds for the CLI's own tests (the test profile optimizes, see
-# Cargo.toml): after `cargo test --workspace` this is already done, so the suite adds no
-# second, release, build. Nothing here is timed (bench/serve/ is, with --release).
-cargo test -p texfilter-cli --no-run --quiet
+# The binary `cargo test --workspace` builds for the CLI's own tests (the test profile
+# optimizes, see Cargo.toml): after test-all.sh's `cargo test --workspace` this is already
+# done. (`-p texfilter-cli` alone would unify features differently and rebuild everything.)
+# Nothing here is timed (bench/serve/ is, with --release).
+cargo test --workspace --no-run --quiet
 timeout 900 python3 scripts/browser/explorer_test.py "$root/target/debug/texfilter"
