@@ -15,7 +15,8 @@ use texfilter::texture::{DownsampleFilter, Texture, TextureLimits};
 /// Which scene, with which texture, camera and size.
 #[derive(Args, Clone, Debug)]
 pub struct SceneArgs {
-    /// Built-in scene (grazing-plane, rotated-plane, tunnel, homework) or a .toml, .obj,
+    /// Built-in scene (grazing-plane, rotated-plane, tunnel, homework, tessellated-plane[:N]:
+    /// the grazing plane as N x N quads, default 1000) or a .toml, .obj,
     /// .gltf or .glb file.
     #[arg(long, default_value = "grazing-plane")]
     pub scene: String,
