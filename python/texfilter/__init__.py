@@ -25,11 +25,13 @@ from ._native import (
     Rasterizer,
     Sampler,
     Texture,
+    camera_path,
     filter_names,
     reference,
     render,
     scene_names,
     score,
+    temporal_error,
     threads,
 )
 from .sweeps import sweep
@@ -43,6 +45,7 @@ __all__ = [
     "Rasterizer",
     "Sampler",
     "Texture",
+    "camera_path",
     "compare",
     "filter_names",
     "reference",
@@ -50,6 +53,7 @@ __all__ = [
     "scene_names",
     "score",
     "sweep",
+    "temporal_error",
     "threads",
     "to_dataframe",
 ]

@@ -214,6 +214,20 @@ def score(
     mask: Optional[ArrayLike] = None,
 ) -> dict: ...
 def compare(scene: str = "grazing-plane", **kwargs: Any) -> str: ...
+def camera_path(
+    scene: str = "grazing-plane", path: str = "dolly", frames: int = 8
+) -> List[Tuple[Tuple[float, float, float], Tuple[float, float, float]]]:
+    """The (eye, target) of each frame along a camera path (dolly, strafe or orbit) from
+    the scene's camera, as ``texfilter compare --camera-path`` moves it."""
+    ...
+def temporal_error(
+    frames: Sequence[Union[Image, np.ndarray]],
+    reference: Sequence[Union[Image, np.ndarray]],
+    masks: Sequence[ArrayLike],
+) -> float:
+    """Shimmer: the mean over frame pairs of the RMS (8-bit levels, RGB) of the frames'
+    change minus the reference's change, over the pixels fully covered in both frames."""
+    ...
 def sample_pointwise(
     texture: Texture, sampler: Sampler, uv: ArrayLike, duv_dx: ArrayLike, duv_dy: ArrayLike
 ) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.uint32], npt.NDArray[np.float32]]: ...

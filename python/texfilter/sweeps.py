@@ -1,8 +1,10 @@
-"""Sweeps: every combination of textures x scenes x sizes x filters, measured against the
-supersampled reference, as one table.
+"""Sweeps: every combination of textures x scenes x sizes x camera paths x filters,
+measured against the supersampled reference, as one table.
 
-Each (texture, scene, size) has one reference, computed once and shared by all the
-filters measured against it. Locally the tasks run on a thread pool (the native calls
+Each (texture, scene, size, camera path) has one reference (one per frame along a path),
+computed once and shared by all the filters measured against it. Along a camera path a
+row holds the mean of each measure over the frames and the shimmer (``temporal_error``)
+that ``texfilter compare --camera-path`` reports for the same frames. Locally the tasks run on a thread pool (the native calls
 release the GIL and run on all cores); with ``backend="ray"`` every reference and every
 measurement is a Ray task, the references travel through Ray's object store, and a task
 whose worker dies is retried by Ray (a task that still fails is a row with its ``error``,
@@ -17,6 +19,8 @@ The command line reads the same keywords from a TOML file::
     filters = ["trilinear", "aniso16", "ewa"]
     scenes = ["grazing-plane", "tunnel"]
     sizes = [[256, 256]]
+    camera_paths = ["none", "dolly"]   # "none": the scene's camera; dolly, strafe, orbit
+    frames = 8
     spp = 256
     out = "sweep.parquet"
 """
@@ -40,6 +44,7 @@ COLUMNS = [
     "width",
     "height",
     "camera_path",
+    "frames",
     "filter",
     "spp",
     "psnr_covered",
@@ -50,6 +55,7 @@ COLUMNS = [
     "mae_all",
     "flip",
     "flip_all",
+    "temporal_error",
     "texels_per_pixel",
     "render_ms",
     "error",
@@ -65,6 +71,7 @@ def sweep(
     scenes: Sequence[str] = ("grazing-plane",),
     sizes: Sequence[Tuple[int, int]] = ((256, 256),),
     camera_paths: Sequence[Optional[str]] = (None,),
+    frames: int = 8,
     spp: int = _native.DEFAULT_SPP,
     pixel_filter: str = "gaussian",
     seed: int = _native.DEFAULT_SEED,
@@ -83,8 +90,10 @@ def sweep(
 
     textures: image files, or ``"checker"`` for the scene's own texture. filters: names as
     ``texfilter render --filter`` takes them. scenes: built-in names or scene files.
-    sizes: ``(width, height)`` pairs. camera_paths: ``None`` (the scene's camera; moving
-    camera paths are not measured by sweeps yet). spp, pixel_filter, seed: the reference's.
+    sizes: ``(width, height)`` pairs. camera_paths: ``None`` (the scene's camera, one
+    frame) or ``"dolly"``, ``"strafe"``, ``"orbit"`` (``frames`` frames along the path, as
+    ``texfilter compare --camera-path``: the row's measures are means over the frames and
+    ``temporal_error`` is the shimmer). spp, pixel_filter, seed: the reference's.
     backend: ``"local"`` (threads, all cores) or ``"ray"`` (``address`` of a cluster, or
     a local Ray started for the call and stopped after it). ``_kill_worker_once`` is a
     test hook: a file path; the first measurement task to find it missing creates it and
@@ -96,6 +105,7 @@ def sweep(
         scenes=[str(s) for s in scenes],
         sizes=[_check_size(s) for s in sizes],
         camera_paths=[_check_camera_path(p) for p in camera_paths],
+        frames=_check_frames(frames),
         spp=int(spp),
         pixel_filter=pixel_filter,
         seed=int(seed),
@@ -148,13 +158,26 @@ def _check_size(size: Any) -> Tuple[int, int]:
     return (w, h)
 
 
+#: The camera paths a sweep takes besides ``None`` (the names `compare --camera-path` takes).
+CAMERA_PATHS = ("dolly", "strafe", "orbit")
+
+
 def _check_camera_path(path: Optional[str]) -> Optional[str]:
     if path in (None, "", "none"):
         return None
-    raise ValueError(
-        f"camera path '{path}': sweeps measure the scene's own camera only (camera_paths=[None]); "
-        "measure shimmer along a path with `texfilter compare --camera-path`"
-    )
+    if path not in CAMERA_PATHS:
+        raise ValueError(f"unknown camera path '{path}' (expected none, {', '.join(CAMERA_PATHS)})")
+    return str(path)
+
+
+def _check_frames(frames: Any) -> int:
+    try:
+        n = int(frames)
+    except (TypeError, ValueError):
+        raise ValueError(f"frames {frames!r} is not a whole number") from None
+    if n != frames or not 2 <= n <= 1024:
+        raise ValueError(f"{frames} frames: a camera path needs 2 to 1024")
+    return n
 
 
 def _check_out(out: str) -> None:
@@ -169,13 +192,34 @@ def _texture_arg(texture: str) -> Optional[str]:
     return None if texture == SCENE_TEXTURE else texture
 
 
+#: One reference frame: (8-bit RGBA, fully covered mask), plain arrays, so they pickle and
+#: travel through Ray's object store.
+Frame = Tuple[np.ndarray, np.ndarray]
+
+
+def _cameras(scene: str, path: Optional[str], frames: int) -> List[Dict[str, Any]]:
+    """The keywords that place each frame's camera: ``[{}]`` for the scene's own camera,
+    else the path's eye and target per frame (`compare --camera-path`'s cameras)."""
+    if path is None:
+        return [{}]
+    return [dict(eye=eye, target=target) for eye, target in _native.camera_path(scene, path, frames)]
+
+
 def reference_task(
-    texture: str, scene: str, size: Tuple[int, int], args: Dict[str, Any]
-) -> Tuple[np.ndarray, np.ndarray]:
-    """The reference of one group as (8-bit RGBA, fully covered mask): plain arrays, so
-    they pickle and travel through Ray's object store."""
-    ref = _native.reference(scene, size=size, texture=_texture_arg(texture), **args)
-    return ref.rgba8(), ref.fully_covered
+    texture: str,
+    scene: str,
+    size: Tuple[int, int],
+    args: Dict[str, Any],
+    path: Optional[str] = None,
+    frames: int = 8,
+) -> List[Frame]:
+    """The reference of one group: one frame for the scene's camera, ``frames`` frames
+    along a camera path."""
+    out = []
+    for camera in _cameras(scene, path, frames):
+        ref = _native.reference(scene, size=size, texture=_texture_arg(texture), **camera, **args)
+        out.append((ref.rgba8(), ref.fully_covered))
+    return out
 
 
 def measure_task(
@@ -185,37 +229,62 @@ def measure_task(
     filter: str,
     color: str,
     spp: int,
-    reference: Tuple[np.ndarray, np.ndarray],
+    reference: List[Frame],
+    path: Optional[str] = None,
 ) -> Dict[str, Any]:
-    """One row: `filter`'s render of the group measured against its reference."""
-    ref8, mask = reference
-    start = time.perf_counter()
-    img = _native.render(scene, filter, size=size, texture=_texture_arg(texture), color=color)
-    ms = (time.perf_counter() - start) * 1e3
+    """One row: `filter`'s render of the group measured against its reference, frame by
+    frame along a camera path (then each measure is the mean over the frames, the render
+    time is per frame, and `temporal_error` is the shimmer)."""
+    cameras = _cameras(scene, path, len(reference))
+    images, scores, texels, ms = [], [], [], 0.0
+    for camera, (ref8, mask) in zip(cameras, reference):
+        start = time.perf_counter()
+        img = _native.render(scene, filter, size=size, texture=_texture_arg(texture), color=color, **camera)
+        ms += (time.perf_counter() - start) * 1e3
+        images.append(img.rgba8())
+        scores.append(_native.score(images[-1], ref8, mask))
+        texels.append(float(img.texels[mask].mean()) if mask.any() else float("nan"))
     row: Dict[str, Any] = dict(
         texture=texture,
         scene=scene,
         width=size[0],
         height=size[1],
-        camera_path=None,
+        camera_path=path,
+        frames=len(images),
         filter=filter,
         spp=spp,
     )
-    row.update(_native.score(img.rgba8(), ref8, mask))
-    texels = img.texels
-    row["texels_per_pixel"] = float(texels[mask].mean()) if mask.any() else float("nan")
-    row["render_ms"] = ms
+    row.update({key: _mean([s[key] for s in scores]) for key in scores[0]})
+    row["temporal_error"] = (
+        None
+        if path is None
+        else _native.temporal_error(images, [r for r, _ in reference], [m for _, m in reference])
+    )
+    row["texels_per_pixel"] = _mean(texels)
+    row["render_ms"] = ms / len(images)
     row["error"] = None
     return row
 
 
-def _error_row(texture, scene, size, filter, spp, error: BaseException) -> Dict[str, Any]:
+def _mean(values: List[Optional[float]]) -> Optional[float]:
+    """The mean, summed in frame order as `compare` sums its mean PSNR; None when a frame
+    has no value (a measure undefined on it)."""
+    if any(v is None for v in values):
+        return None
+    total = 0.0
+    for v in values:
+        total += v
+    return total / len(values)
+
+
+def _error_row(texture, scene, size, path, filter, spp, error: BaseException) -> Dict[str, Any]:
     row = {c: None for c in COLUMNS}
     row.update(
         texture=texture,
         scene=scene,
         width=size[0],
         height=size[1],
+        camera_path=path,
         filter=filter,
         spp=spp,
         error=f"{type(error).__name__}: {error}",
@@ -228,19 +297,22 @@ def _run_local(spec: _Spec, workers: Optional[int], progress: bool) -> List[Dict
     workers = workers or os.cpu_count() or 1
     with ThreadPoolExecutor(max_workers=workers) as pool:
         refs = list(
-            pool.map(lambda g: _try(reference_task, g[0], g[1], g[2], spec.reference_args()), groups)
+            pool.map(
+                lambda g: _try(reference_task, g[0], g[1], g[2], spec.reference_args(), g[3], spec.frames),
+                groups,
+            )
         )
         jobs = []
-        for (texture, scene, size, _path), ref in zip(groups, refs):
+        for (texture, scene, size, path), ref in zip(groups, refs):
             for f in spec.filters:
                 if isinstance(ref, BaseException):
                     jobs.append(pool.submit(lambda e=ref: e))
                 else:
                     jobs.append(
-                        pool.submit(_try, measure_task, texture, scene, size, f, spec.color, spec.spp, ref)
+                        pool.submit(_try, measure_task, texture, scene, size, f, spec.color, spec.spp, ref, path)
                     )
         rows = []
-        keys = [(t, s, z, f) for (t, s, z, _p) in groups for f in spec.filters]
+        keys = [(t, s, z, p, f) for (t, s, z, p) in groups for f in spec.filters]
         for i, (job, key) in enumerate(zip(jobs, keys)):
             r = job.result()
             rows.append(_error_row(*key, spec.spp, r) if isinstance(r, BaseException) else r)
@@ -280,12 +352,12 @@ def _run_ray(
         ref_remote = ray.remote(**opts)(reference_task)
         measure_remote = ray.remote(**opts)(_measure_maybe_killed)
         groups = spec.groups()
-        ref_objs = [ref_remote.remote(t, s, z, spec.reference_args()) for (t, s, z, _p) in groups]
+        ref_objs = [ref_remote.remote(t, s, z, spec.reference_args(), p, spec.frames) for (t, s, z, p) in groups]
         pending = []
-        for (texture, scene, size, _path), ref in zip(groups, ref_objs):
+        for (texture, scene, size, path), ref in zip(groups, ref_objs):
             for f in spec.filters:
-                key = (texture, scene, size, f)
-                obj = measure_remote.remote(texture, scene, size, f, spec.color, spec.spp, ref, kill_once)
+                key = (texture, scene, size, path, f)
+                obj = measure_remote.remote(texture, scene, size, f, spec.color, spec.spp, ref, path, kill_once)
                 pending.append((key, obj))
         rows = []
         for i, (key, obj) in enumerate(pending):
@@ -302,14 +374,14 @@ def _run_ray(
             ray.shutdown()
 
 
-def _measure_maybe_killed(texture, scene, size, filter, color, spp, reference, kill_once):
+def _measure_maybe_killed(texture, scene, size, filter, color, spp, reference, path, kill_once):
     """`measure_task`, after the test hook: the first task to find `kill_once` missing
     creates it and exits its worker process (as a crashed or preempted worker would)."""
     if kill_once is not None and not os.path.exists(kill_once):
         with open(kill_once, "w") as f:
             f.write(str(os.getpid()))
         os._exit(1)
-    return measure_task(texture, scene, size, filter, color, spp, reference)
+    return measure_task(texture, scene, size, filter, color, spp, reference, path)
 
 
 def _table(rows: List[Dict[str, Any]]):
@@ -359,7 +431,7 @@ def load_sweep_file(path: str) -> Dict[str, Any]:
         except tomllib.TOMLDecodeError as e:
             raise ValueError(f"{path}: not valid TOML: {e}") from None
     allowed = {
-        "textures", "filters", "scenes", "sizes", "camera_paths", "spp", "pixel_filter",
+        "textures", "filters", "scenes", "sizes", "camera_paths", "frames", "spp", "pixel_filter",
         "seed", "color", "backend", "address", "workers", "max_retries", "out",
     }
     unknown = sorted(set(spec) - allowed)

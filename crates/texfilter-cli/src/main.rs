@@ -9,6 +9,7 @@ mod demo;
 mod render;
 mod score;
 mod serve;
+mod sweep;
 
 use std::process::ExitCode;
 
@@ -38,6 +39,9 @@ enum Command {
     Score(score::ScoreArgs),
     /// The interactive explorer in the browser: drag the camera, switch filters, compare.
     Serve(serve::ServeArgs),
+    /// Measure every combination of a TOML sweep file (textures x scenes x sizes x camera
+    /// paths x filters) as one table, locally or on Ray (runs the Python package's sweep).
+    Sweep(sweep::SweepArgs),
 }
 
 fn main() -> ExitCode {
@@ -49,6 +53,7 @@ fn main() -> ExitCode {
         Command::Bench(a) => bench::run(a),
         Command::Score(a) => score::run(a),
         Command::Serve(a) => serve::run(a),
+        Command::Sweep(a) => sweep::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

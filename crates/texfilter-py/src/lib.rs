@@ -15,6 +15,7 @@ mod arrays;
 mod errors;
 mod image;
 mod lookup;
+mod motion;
 mod raster;
 mod render;
 mod sampler;
@@ -33,6 +34,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(render::reference, m)?)?;
     m.add_function(wrap_pyfunction!(render::score, m)?)?;
     m.add_function(wrap_pyfunction!(render::compare, m)?)?;
+    m.add_function(wrap_pyfunction!(motion::camera_path, m)?)?;
+    m.add_function(wrap_pyfunction!(motion::temporal_error, m)?)?;
     m.add_function(wrap_pyfunction!(lookup::sample_pointwise, m)?)?;
     m.add_function(wrap_pyfunction!(sampler::filter_names, m)?)?;
     m.add_function(wrap_pyfunction!(render::scene_names, m)?)?;

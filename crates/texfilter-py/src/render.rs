@@ -263,7 +263,7 @@ pub fn score<'py>(
 }
 
 /// An (H, W) bool array (or anything numpy makes one of) as a mask.
-fn bool_mask(m: &Bound<'_, PyAny>, w: u32, h: u32) -> PyResult<Vec<bool>> {
+pub fn bool_mask(m: &Bound<'_, PyAny>, w: u32, h: u32) -> PyResult<Vec<bool>> {
     let np = m.py().import("numpy")?;
     let a = np.call_method1("asarray", (m, "bool"))?;
     let a = a

@@ -12,7 +12,7 @@
 //! axis; filter two levels and blend. Within a level the ellipse gets +1 texel of
 //! reconstruction filter on both axes, so it never falls between texel centres.
 //!
-//! Why this file is long (~610 lines): both kernels share the level geometry, the
+//! Why this file is long (~630 lines): both kernels share the level geometry, the
 //! eight-lane walk and its scalar twin (`ewa_sums_scalar`, which the tests compare it to
 //! bit for bit); split, the walk's contract would be read apart from its two callers.
 //!
