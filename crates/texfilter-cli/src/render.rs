@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use texfilter::color::{encode_u8, ColorSpace};
+use texfilter::color::{linear_to_rgba8, ColorSpace};
 use texfilter::framebuffer::{PixelFilter, RenderedImage};
 use texfilter::sampler::Filter;
 use texfilter::scene::{RenderOptions, Scene, View};
@@ -117,11 +117,8 @@ pub fn picture(scene: &Scene, view: View, image: &RenderedImage) -> image::RgbaI
     }
 }
 
-/// [`RenderedImage::to_rgba8`], faster and with the same bytes: bands of rows are encoded
-/// in parallel, and each band memoizes the library's per-channel encoder
-/// ([`encode_u8`]) by the value's bits. sRGB encoding is a `powf` per channel, which took
-/// longer than a 512x512 trilinear render itself; a frame repeats few values (the sky,
-/// flat texels near the viewer), so most channels become a table look-up.
+/// [`RenderedImage::to_rgba8`] with the same bytes, bands of rows encoded in parallel (a
+/// 4096x4096 frame has 16 million pixels to encode).
 pub fn encode_parallel(image: &RenderedImage, encoding: ColorSpace) -> image::RgbaImage {
     use rayon::prelude::*;
     const BAND_ROWS: usize = 16;
@@ -131,53 +128,11 @@ pub fn encode_parallel(image: &RenderedImage, encoding: ColorSpace) -> image::Rg
         .par_chunks_mut(4 * w * BAND_ROWS)
         .zip(image.pixels.par_chunks(w * BAND_ROWS))
         .for_each(|(out, band)| {
-            let mut memo = EncodeMemo::new(encoding);
             for (o, &c) in out.chunks_exact_mut(4).zip(band) {
-                o.copy_from_slice(&[
-                    memo.encode(c.x),
-                    memo.encode(c.y),
-                    memo.encode(c.z),
-                    encode_u8(c.w, ColorSpace::Linear),
-                ]);
+                o.copy_from_slice(&linear_to_rgba8(c, encoding));
             }
         });
     image::RgbaImage::from_raw(image.width, image.height, bytes).expect("w * h * 4 bytes")
-}
-
-/// A direct-mapped cache of [`encode_u8`] by the bits of its input: a hit returns what
-/// the library computed for exactly that value.
-struct EncodeMemo {
-    encoding: ColorSpace,
-    keys: Box<[u32; EncodeMemo::SIZE]>,
-    values: Box<[u8; EncodeMemo::SIZE]>,
-    filled: Box<[bool; EncodeMemo::SIZE]>,
-}
-
-impl EncodeMemo {
-    const SIZE: usize = 4096;
-
-    fn new(encoding: ColorSpace) -> Self {
-        EncodeMemo {
-            encoding,
-            keys: Box::new([0; Self::SIZE]),
-            values: Box::new([0; Self::SIZE]),
-            filled: Box::new([false; Self::SIZE]),
-        }
-    }
-
-    #[inline]
-    fn encode(&mut self, v: f32) -> u8 {
-        let bits = v.to_bits();
-        let slot = ((bits ^ (bits >> 15)).wrapping_mul(0x9E37_79B1) >> 20) as usize;
-        if self.filled[slot] && self.keys[slot] == bits {
-            return self.values[slot];
-        }
-        let e = encode_u8(v, self.encoding);
-        self.keys[slot] = bits;
-        self.values[slot] = e;
-        self.filled[slot] = true;
-        e
-    }
 }
 
 #[cfg(test)]
@@ -196,8 +151,7 @@ mod tests {
             }
             assert!(picture(&scene, View::Color, &image) == image.to_rgba8(ColorSpace::Srgb));
         }
-        // Every 8-bit boundary's neighbourhood, out-of-range values and NaN, many times over
-        // so the memo both misses and hits.
+        // Every 8-bit boundary's neighbourhood, out-of-range values and NaN.
         let mut values = vec![f32::NAN, -1.0, -0.0, 0.0, 1.0, 2.0, f32::INFINITY];
         for i in 0..=100_000 {
             values.push(i as f32 / 100_000.0);

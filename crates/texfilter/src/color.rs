@@ -78,13 +78,86 @@ pub fn decode_u8(v: u8, space: ColorSpace) -> f32 {
 }
 
 /// The renderer's number to an 8-bit channel value in `space` (rounded, clamped).
+///
+/// sRGB goes through [`SrgbEncoder`]'s tables: the same byte as [`encode_u8_exact`] for
+/// every float (tested on all of them), without its `powf`, which cost more than a
+/// 1024x1024 trilinear frame's filtering when every pixel was encoded.
 pub fn encode_u8(v: f32, space: ColorSpace) -> u8 {
+    match space {
+        ColorSpace::Srgb => SRGB_ENCODE.encode(v),
+        ColorSpace::Linear => encode_u8_exact(v, space),
+    }
+}
+
+/// The definition of [`encode_u8`]: the transfer function, then `e * 255 + 0.5` truncated
+/// (NaN maps to 0 through the saturating cast).
+pub fn encode_u8_exact(v: f32, space: ColorSpace) -> u8 {
     let e = match space {
         ColorSpace::Srgb => linear_to_srgb(v),
         ColorSpace::Linear => v.clamp(0.0, 1.0),
     };
-    // NaN maps to 0 through the saturating cast.
     (e * 255.0 + 0.5) as u8
+}
+
+/// [`encode_u8_exact`] for sRGB by table. The exact encoder is monotonic in its input, so
+/// it is a step function with 255 steps: byte `v` starts at `thresholds[v]`, the smallest
+/// float that encodes to `v` or more. A float's top 16 bits (sign, exponent, 7 bits of
+/// mantissa) index `start`, the byte of the smallest float with those bits; at most one
+/// step then lies between it and the float itself (a bucket is 0.8 % wide, under 0.9 of a
+/// byte step anywhere on the curve; checked when the tables are built), so one comparison
+/// finishes it, without a branch.
+pub struct SrgbEncoder {
+    /// `start[bits >> 16]`: the byte of the smallest float with those top bits, for [0, 1).
+    start: Vec<u8>,
+    /// `thresholds[v]`: the smallest float that encodes to `v` or more (`thresholds[0]` = 0,
+    /// `thresholds[256]` = infinity, so that byte 255 never steps).
+    thresholds: [f32; 257],
+}
+
+static SRGB_ENCODE: LazyLock<SrgbEncoder> = LazyLock::new(SrgbEncoder::new);
+
+impl SrgbEncoder {
+    fn new() -> Self {
+        let exact = |bits: u32| encode_u8_exact(f32::from_bits(bits), ColorSpace::Srgb);
+        let one = 1.0f32.to_bits();
+        let mut thresholds = [f32::INFINITY; 257];
+        thresholds[0] = 0.0;
+        for (v, t) in thresholds.iter_mut().enumerate().take(256).skip(1) {
+            // The smallest bits in (0, one] whose float encodes to v or more.
+            let (mut lo, mut hi) = (0u32, one);
+            while lo < hi {
+                let mid = lo + (hi - lo) / 2;
+                if exact(mid) as usize >= v {
+                    hi = mid;
+                } else {
+                    lo = mid + 1;
+                }
+            }
+            *t = f32::from_bits(lo);
+        }
+        let start: Vec<u8> = (0..one >> 16).map(|k| exact(k << 16)).collect();
+        // One step at most per bucket: the next bucket starts at most one byte higher.
+        let next = |k: u32| start.get(k as usize + 1).copied().unwrap_or(255);
+        assert!(
+            (0..one >> 16).all(|k| next(k) as u16 <= start[k as usize] as u16 + 1),
+            "an sRGB encoding bucket spans two steps"
+        );
+        SrgbEncoder { start, thresholds }
+    }
+
+    /// The sRGB byte of linear `v`, as [`encode_u8_exact`] gives it.
+    #[inline]
+    pub fn encode(&self, v: f32) -> u8 {
+        // NaN, negatives and zero encode to 0; 1 and above to 255.
+        if v.is_nan() || v <= 0.0 {
+            return 0;
+        }
+        if v >= 1.0 {
+            return 255;
+        }
+        let byte = self.start[(v.to_bits() >> 16) as usize];
+        byte + (v >= self.thresholds[byte as usize + 1]) as u8
+    }
 }
 
 /// An RGBA colour given as 8-bit values (alpha always linear) to linear floats.
@@ -121,6 +194,45 @@ mod tests {
             assert_eq!(
                 encode_u8(decode_u8(v, ColorSpace::Linear), ColorSpace::Linear),
                 v
+            );
+        }
+    }
+
+    /// The table encoder against the definition on every float from 0 to 1 (and around
+    /// them): this is what makes the tables exact, since they assume the definition is
+    /// monotonic.
+    #[test]
+    fn srgb_tables_encode_every_float_as_the_definition_does() {
+        use rayon::prelude::*;
+        let one = 1.0f32.to_bits();
+        let mismatches: u64 = (0..=(one >> 16) + 1)
+            .into_par_iter()
+            .map(|k| {
+                let mut bad = 0;
+                for low in 0..1u32 << 16 {
+                    let v = f32::from_bits((k << 16) | low);
+                    bad += (encode_u8(v, ColorSpace::Srgb) != encode_u8_exact(v, ColorSpace::Srgb))
+                        as u64;
+                }
+                bad
+            })
+            .sum();
+        assert_eq!(mismatches, 0);
+        for v in [
+            f32::NAN,
+            -f32::NAN,
+            -0.0,
+            -1e-30,
+            -1.0,
+            f32::NEG_INFINITY,
+            f32::INFINITY,
+            1.5,
+            f32::MAX,
+        ] {
+            assert_eq!(
+                encode_u8(v, ColorSpace::Srgb),
+                encode_u8_exact(v, ColorSpace::Srgb),
+                "{v}"
             );
         }
     }
