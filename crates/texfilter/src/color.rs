@@ -116,6 +116,11 @@ pub struct SrgbEncoder {
 
 static SRGB_ENCODE: LazyLock<SrgbEncoder> = LazyLock::new(SrgbEncoder::new);
 
+/// The sRGB encoder's tables (built on first use).
+pub fn srgb_encoder() -> &'static SrgbEncoder {
+    &SRGB_ENCODE
+}
+
 impl SrgbEncoder {
     fn new() -> Self {
         let exact = |bits: u32| encode_u8_exact(f32::from_bits(bits), ColorSpace::Srgb);
@@ -143,6 +148,18 @@ impl SrgbEncoder {
             "an sRGB encoding bucket spans two steps"
         );
         SrgbEncoder { start, thresholds }
+    }
+
+    /// [`linear_to_rgba8`] in sRGB, for loops over many pixels (which take the encoder
+    /// once, through [`srgb_encoder`], instead of checking the lazy tables per channel).
+    #[inline]
+    pub fn encode_rgba8(&self, c: glam::Vec4) -> [u8; 4] {
+        [
+            self.encode(c.x),
+            self.encode(c.y),
+            self.encode(c.z),
+            encode_u8_exact(c.w, ColorSpace::Linear),
+        ]
     }
 
     /// The sRGB byte of linear `v`, as [`encode_u8_exact`] gives it.

@@ -83,8 +83,12 @@ impl RenderedImage {
     /// written unchanged).
     pub fn to_rgba8(&self, encoding: ColorSpace) -> image::RgbaImage {
         let mut img = image::RgbaImage::new(self.width, self.height);
-        for (p, c) in img.pixels_mut().zip(&self.pixels) {
-            p.0 = linear_to_rgba8(*c, encoding);
+        let srgb = crate::color::srgb_encoder();
+        for (p, &c) in img.pixels_mut().zip(&self.pixels) {
+            p.0 = match encoding {
+                ColorSpace::Srgb => srgb.encode_rgba8(c),
+                ColorSpace::Linear => linear_to_rgba8(c, encoding),
+            };
         }
         img
     }
@@ -271,8 +275,9 @@ impl TileWriter for Rgba8Writer {
                 }
             }
             ColorSpace::Srgb => {
+                let srgb = crate::color::srgb_encoder();
                 for (o, &c) in out.iter_mut().zip(row.pixels) {
-                    *o = linear_to_rgba8(c, ColorSpace::Srgb);
+                    *o = srgb.encode_rgba8(c);
                 }
             }
         }

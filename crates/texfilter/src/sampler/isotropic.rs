@@ -380,7 +380,7 @@ fn sample_quad_levels<F: TexelRead>(
 }
 
 /// Bilinear lookups of the four lanes in level `hi` and, if given, level `lo`: both levels
-/// in one eight-lane pass for 8-bit textures where AVX2 is available
+/// in one eight-lane pass for linear 8-bit textures where AVX2 is available
 /// ([`simd::bilinear4_two_levels`]), [`simd::bilinear4`] per level otherwise; the same
 /// results either way.
 #[inline(always)]

@@ -211,17 +211,22 @@ pub(super) fn bilinear4<F: TexelRead>(l: &Level, f: F, u: Vec4, v: Vec4) -> Soa 
     })
 }
 
-/// [`bilinear4`] of the same four lanes in two levels at once, for 8-bit textures: lanes
-/// 0..4 of AVX2's eight read `hi`, lanes 4..8 read `lo` (a trilinear quad's two levels);
-/// with `lo` `None` the upper lanes read nothing and their half of the result is unspecified.
-/// `None` for float textures (the caller uses [`bilinear4`]).
+/// [`bilinear4`] of the same four lanes in two levels at once, for linear 8-bit textures:
+/// lanes 0..4 of AVX2's eight read `hi`, lanes 4..8 read `lo` (a trilinear quad's two
+/// levels); with `lo` `None` the upper lanes read nothing and their half of the result is
+/// unspecified. `None` for float and sRGB textures (the caller uses [`bilinear4`]).
+///
+/// Why not sRGB: decoding its colour bytes here takes twelve table gathers of eight lanes,
+/// and gathers are slow on AMD's cores: on the development machine's EPYC a 1024x1024 sRGB
+/// trilinear frame took 28.5 ms this way against 23.8 ms through [`bilinear4`], which reads
+/// the table one channel at a time (2 threads, float target).
 ///
 /// Why: [`bilinear4`] loads its sixteen texels one by one and unpacks each word channel by
 /// channel, about 100 instructions per corner; here one gather per level and corner fetches
 /// whole RGBA8 words, which are unpacked once for eight lanes. The arithmetic is
 /// [`bilinear4`]'s, operation for operation on each lane (coordinates, floor, wrap with a
 /// mask, `a * (1 - s) + b * s`), and the raw units are the formats' own (`format.rs`: 0..255
-/// floats, sRGB colour channels through the decode table), so the results are bit-identical
+/// floats), so the results are bit-identical
 /// (tested against the scalar path in `sampler::tests`).
 #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
 #[inline(always)]
@@ -233,11 +238,9 @@ pub(super) fn bilinear4_two_levels(
 ) -> Option<(Soa, Soa)> {
     use crate::texture::TexelFormat;
     use std::arch::x86_64::*;
-    let srgb = match hi.format() {
-        TexelFormat::Rgba8Unorm => false,
-        TexelFormat::Rgba8UnormSrgb => true,
-        TexelFormat::Rgba32Float => return None,
-    };
+    if hi.format() != TexelFormat::Rgba8Unorm {
+        return None;
+    }
     let second = lo.unwrap_or(hi);
     debug_assert_eq!(second.format(), hi.format());
     let (wh, hh) = (hi.width() as i32, hi.height() as i32);
@@ -292,15 +295,12 @@ pub(super) fn bilinear4_two_levels(
             gather(rb, xb),
         ];
         let byte = _mm256_set1_epi32(255);
-        let table = crate::color::srgb_decode_table().as_ptr();
-        // Channel c of eight words in the format's raw units.
+        // Channel c of eight words in the format's raw units (0..255 floats).
         let channel = |w: __m256i, c: i32| -> __m256 {
-            let b = _mm256_and_si256(_mm256_srlv_epi32(w, _mm256_set1_epi32(8 * c)), byte);
-            if srgb && c < 3 {
-                _mm256_i32gather_ps::<4>(table, b)
-            } else {
-                _mm256_cvtepi32_ps(b)
-            }
+            _mm256_cvtepi32_ps(_mm256_and_si256(
+                _mm256_srlv_epi32(w, _mm256_set1_epi32(8 * c)),
+                byte,
+            ))
         };
         let one_f = _mm256_set1_ps(1.0);
         let (one_s, one_t) = (_mm256_sub_ps(one_f, s), _mm256_sub_ps(one_f, t));

@@ -144,11 +144,16 @@ fn wild_footprints_never_panic_and_stay_bounded() {
         f32::INFINITY,
         f32::NEG_INFINITY,
     ];
+    // Bits, except that every NaN counts as one: a NaN coordinate gives a NaN colour, and
+    // which operand's NaN (sign and payload) survives a product depends on the operand
+    // order the compiler picks for each path, not on the source. Every NaN encodes to the
+    // same byte.
+    let canonical = |v: f32| if v.is_nan() { f32::NAN } else { v }.to_bits();
     let bits = |s: Sample| {
         (
-            s.color.to_array().map(f32::to_bits),
+            s.color.to_array().map(canonical),
             s.texels,
-            s.lod.to_bits(),
+            canonical(s.lod),
         )
     };
     for f in Filter::ALL {

@@ -274,15 +274,15 @@ fn simd_bilinear_lookups_equal_the_scalar_bilinear_bit_for_bit() {
 fn two_level_gathers_equal_the_scalar_bilinear_bit_for_bit() {
     // `simd::bilinear4_two_levels` (a quad's lanes in two levels, eight AVX2 lanes, whole
     // RGBA8 words gathered) against the scalar bilinear lookup of `level::filter` in each
-    // level, for both 8-bit formats, square and oblong textures, every pair of adjacent
-    // levels and the one-level form (whose coarser half is unused); coordinates far outside
-    // [0, 1], NaN and infinite ones included. Float textures are not served (`None`).
+    // level, for linear 8-bit textures, square and oblong, every pair of adjacent levels
+    // and the one-level form (whose coarser half is unused); coordinates far outside [0, 1],
+    // NaN and infinite ones included. Float and sRGB textures are not served (`None`).
     let textures = [
         rgba8_texture(
             64,
             64,
             hashed_pixels(64 * 64, 2_654_435_761),
-            ColorSpace::Srgb,
+            ColorSpace::Linear,
         ),
         rgba8_texture(64, 64, hashed_pixels(64 * 64, 40_503), ColorSpace::Linear),
         rgba8_texture(
@@ -295,7 +295,7 @@ fn two_level_gathers_equal_the_scalar_bilinear_bit_for_bit() {
             4,
             32,
             hashed_pixels(4 * 32, 3_266_489_917),
-            ColorSpace::Srgb,
+            ColorSpace::Linear,
         ),
     ];
     let s = Filter::Bilinear.sampler();
@@ -345,4 +345,6 @@ fn two_level_gathers_equal_the_scalar_bilinear_bit_for_bit() {
     }
     let float = texture_from_fn(16, 16, |x, y| (x + y) as f32 / 32.0);
     assert!(simd::bilinear4_two_levels(float.level(0), None, Vec4::ZERO, Vec4::ZERO).is_none());
+    let srgb = rgba8_texture(8, 8, hashed_pixels(64, 7), ColorSpace::Srgb);
+    assert!(simd::bilinear4_two_levels(srgb.level(0), None, Vec4::ZERO, Vec4::ZERO).is_none());
 }
