@@ -3,10 +3,13 @@
 
 For every GL filter mode, and interleaved so that a change of machine load hits both
 sides alike: `texfilter bench --json --color linear` for the matching filter, then
-`glbench` (our OpenGL program) under GALLIUM_DRIVER=llvmpipe and =softpipe. Then
+`glbench` (our OpenGL program) under GALLIUM_DRIVER=llvmpipe, run by run for `--rounds`
+rounds (texfilter, llvmpipe, texfilter, llvmpipe, ...); softpipe, slow, once per mode.
+Each side's figure is the median over the rounds of each run's median frame, beside the
+fastest frame of any round (the minimum: the least disturbed by load). Then
 `texfilter render --color linear` of each filter, and `imgdiff` of each texfilter image
 against Mesa's. Prints one Markdown table (texfilter and Mesa side by side per mode, the
-ratios, the image differences) and the issue-5 targets with their ratios; writes the same
+ratios, the image differences) and the targets of issues 14 and 5 with their ratios; writes the same
 to OUT/table.md and every number to OUT/results.json, the images to OUT/*.png.
 
 Ratios are texfilter's median frame time over Mesa's: below 1 means texfilter is faster.
@@ -35,6 +38,8 @@ MODES = [
     ("linear_mipmap_linear", "trilinear", "GL_LINEAR_MIPMAP_LINEAR"),
     ("aniso16", "aniso16", "GL_LINEAR_MIPMAP_LINEAR + MAX_ANISOTROPY 16"),
     ("aniso16", "ewa", "(EWA vs GL's 16x anisotropic)"),
+    ("aniso16", "ewa-pbrt", "(pbrt's EWA vs GL's 16x anisotropic)"),
+    ("aniso16", "feline16", "(Feline 16 vs GL's 16x anisotropic)"),
 ]
 DRIVERS = ["llvmpipe", "softpipe"]
 
@@ -110,21 +115,38 @@ def git_commit():
     return p.stdout.strip() or "unknown"
 
 
+def rounds_summary(runs):
+    """One figure from several runs of one side: the median of the runs' medians, the
+    fastest frame of any run, and every run's median (for results.json)."""
+    medians = sorted(r["median_ms"] for r in runs)
+    n = len(medians)
+    median = medians[n // 2] if n % 2 else (medians[n // 2 - 1] + medians[n // 2]) / 2
+    return dict(runs[-1], median_ms=median, min_ms=min(r["min_ms"] for r in runs),
+                run_medians_ms=[r["median_ms"] for r in runs])
+
+
 def measure(a):
     os.makedirs(a.out, exist_ok=True)
     rows, mesa_cache = [], {}
     for mode, filt, label in MODES:
-        print(f"  {label}: texfilter {filt} ...", file=sys.stderr)
-        tf = texfilter_bench(a, filt)
-        mesa = {}
-        for driver in DRIVERS:
-            key = (mode, driver)
-            if key not in mesa_cache:  # EWA reuses the aniso16 runs measured just before it
-                print(f"  {label}: Mesa {driver} ...", file=sys.stderr)
-                png = os.path.join(a.out, f"mesa-{driver}-{mode}.png")
-                mesa_cache[key] = dict(mesa_bench(a, mode, driver, png), png=png)
-            mesa[driver] = mesa_cache[key]
-        rows.append({"mode": mode, "label": label, "filter": filt, "texfilter": tf, "mesa": mesa})
+        tf_runs, lp_runs = [], []
+        png = os.path.join(a.out, f"mesa-llvmpipe-{mode}.png")
+        for k in range(a.rounds):
+            print(f"  {label}: texfilter {filt}, round {k + 1}/{a.rounds} ...", file=sys.stderr)
+            tf_runs.append(texfilter_bench(a, filt))
+            # Every row interleaves its own llvmpipe runs (the EWA and Feline rows too), so
+            # each ratio is of runs side by side.
+            print(f"  {label}: Mesa llvmpipe, round {k + 1}/{a.rounds} ...", file=sys.stderr)
+            lp_runs.append(dict(mesa_bench(a, mode, "llvmpipe", png), png=png))
+        mesa = {"llvmpipe": rounds_summary(lp_runs)}
+        key = (mode, "softpipe")
+        if key not in mesa_cache:  # the EWA and Feline rows reuse aniso16's softpipe run
+            print(f"  {label}: Mesa softpipe ...", file=sys.stderr)
+            spng = os.path.join(a.out, f"mesa-softpipe-{mode}.png")
+            mesa_cache[key] = dict(mesa_bench(a, mode, "softpipe", spng), png=spng)
+        mesa["softpipe"] = mesa_cache[key]
+        rows.append({"mode": mode, "label": label, "filter": filt, "texfilter": rounds_summary(tf_runs),
+                     "mesa": mesa})
     for row in rows:
         png = os.path.join(a.out, f"texfilter-{row['filter']}.png")
         texfilter_render(a, row["filter"], png)
@@ -134,14 +156,16 @@ def measure(a):
 
 
 def table(rows):
-    head = ["mode (GL)", "texfilter", "texfilter ms", "llvmpipe ms", "tf/llvmpipe", "softpipe ms",
-            "tf/softpipe", "diff vs llvmpipe max/mean", "diff vs softpipe max/mean"]
+    head = ["mode (GL)", "texfilter", "texfilter ms (min)", "llvmpipe ms (min)", "tf/llvmpipe (min)",
+            "softpipe ms", "tf/softpipe", "diff vs llvmpipe max/mean", "diff vs softpipe max/mean"]
     body = []
     for r in rows:
-        t = r["texfilter"]["median_ms"]
-        lp, sp = r["mesa"]["llvmpipe"]["median_ms"], r["mesa"]["softpipe"]["median_ms"]
+        t, t_min = r["texfilter"]["median_ms"], r["texfilter"]["min_ms"]
+        lp, lp_min = r["mesa"]["llvmpipe"]["median_ms"], r["mesa"]["llvmpipe"]["min_ms"]
+        sp = r["mesa"]["softpipe"]["median_ms"]
         dl, ds = r["diff"]["llvmpipe"], r["diff"]["softpipe"]
-        body.append([r["label"], r["filter"], f"{t:.2f}", f"{lp:.2f}", f"{t / lp:.2f}", f"{sp:.1f}",
+        body.append([r["label"], r["filter"], f"{t:.2f} ({t_min:.2f})", f"{lp:.2f} ({lp_min:.2f})",
+                     f"{t / lp:.2f} ({t_min / lp_min:.2f})", f"{sp:.1f}",
                      f"{t / sp:.3f}", f"{dl['max_abs']} / {dl['mean_abs']:.2f}",
                      f"{ds['max_abs']} / {ds['mean_abs']:.2f}"])
     widths = [max(len(x) for x in col) for col in zip(head, *body)]
@@ -181,15 +205,18 @@ def targets(rows, reference, memory):
     m = lambda f, d: by[f]["mesa"][d]["median_ms"]
     checks = [
         ("trilinear: texfilter / llvmpipe trilinear", t("trilinear") / m("trilinear", "llvmpipe"), "<=", 1.0),
-        ("aniso16: texfilter / llvmpipe aniso16", t("aniso16") / m("aniso16", "llvmpipe"), "<=", 0.5),
+        ("nearest: texfilter / llvmpipe nearest", t("nearest") / m("nearest", "llvmpipe"), "<=", 1.0),
+        ("bilinear: texfilter / llvmpipe bilinear", t("bilinear") / m("bilinear", "llvmpipe"), "<=", 1.0),
         ("ewa: texfilter / llvmpipe aniso16", t("ewa") / m("ewa", "llvmpipe"), "<=", 1.0),
-        ("ewa: softpipe aniso16 / texfilter ewa (speed-up)", m("ewa", "softpipe") / t("ewa"), ">=", 10.0),
+        ("ewa: texfilter / softpipe aniso16", t("ewa") / m("ewa", "softpipe"), "<=", 0.1),
+        ("feline16: texfilter / llvmpipe aniso16", t("feline16") / m("feline16", "llvmpipe"), "<=", 0.5),
+        ("aniso16: texfilter / llvmpipe aniso16 (issue 5)", t("aniso16") / m("aniso16", "llvmpipe"), "<=", 0.5),
     ]
     if reference:
-        checks.append(("reference 256x256, 512 spp: seconds per frame", reference["median_ms"] / 1e3, "<=", 1.5))
+        checks.append(("reference 256x256, 512 spp: seconds per frame", reference["median_ms"] / 1e3, "<=", 0.5))
     if memory:
-        checks.append(("memory: 8192x8192 pyramid bytes / level-0 RGBA8 bytes", memory["pyramid_over_rgba8"],
-                       "<=", 1.4))
+        checks.append(("memory: 8192x8192 pyramid bytes / level-0 RGBA8 bytes (issue 5)",
+                       memory["pyramid_over_rgba8"], "<=", 1.4))
     out = []
     for name, value, op, goal in checks:
         ok = value <= goal if op == "<=" else value >= goal
@@ -206,14 +233,17 @@ def main():
     p.add_argument("--frames", type=int, default=15, help="timed frames, texfilter and llvmpipe")
     p.add_argument("--warmup", type=int, default=3, help="untimed frames first")
     p.add_argument("--softpipe-frames", type=int, default=3, help="timed frames on softpipe (slow)")
+    p.add_argument("--rounds", type=int, default=3,
+                   help="texfilter and llvmpipe runs per mode, alternating (default 3)")
     p.add_argument("--reference-frames", type=int, default=1,
                    help="timed frames of the 256x256 512-spp reference (0: skip it)")
     p.add_argument("--no-memory", action="store_true", help="skip the 8192x8192 pyramid memory check")
     p.add_argument("--threads", type=int, default=0, help="threads for both (default: all cores)")
     p.add_argument("--out", default="out", help="directory for images, table.md and results.json")
     a = p.parse_args()
-    if a.frames < 1 or a.softpipe_frames < 1 or a.warmup < 0 or a.threads < 0 or a.reference_frames < 0:
-        fail("--frames and --softpipe-frames must be >= 1; --warmup, --threads, --reference-frames >= 0")
+    if (a.frames < 1 or a.softpipe_frames < 1 or a.rounds < 1 or a.warmup < 0 or a.threads < 0
+            or a.reference_frames < 0):
+        fail("--frames, --softpipe-frames and --rounds must be >= 1; --warmup, --threads, --reference-frames >= 0")
 
     started = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     rows = measure(a)
@@ -227,12 +257,14 @@ def main():
         memory = memory_bench(a)
     lp = rows[0]["mesa"]["llvmpipe"]
     header = (f"grazing-plane {a.size}, --color linear, median of {a.frames} frames after {a.warmup} "
-              f"warm-up (softpipe: {a.softpipe_frames} after 1); threads: "
+              f"warm-up, {a.rounds} alternating rounds of texfilter and llvmpipe (the median of the "
+              f"rounds' medians; in brackets the fastest frame) (softpipe: {a.softpipe_frames} after 1, "
+              f"one round); threads: "
               f"{a.threads or 'all cores'}\n"
               f"date: {started}; machine: {machine()}\n"
               f"Mesa: {lp['version']}, {lp['renderer']} / softpipe; texfilter commit {git_commit()}\n"
               f"diff: absolute 8-bit difference over R, G, B of the whole image (max / mean)")
-    text = f"{header}\n\n{table(rows)}\n\nTargets (issue 5):\n{targets(rows, reference, memory)}\n"
+    text = f"{header}\n\n{table(rows)}\n\nTargets (issue 14, and two of issue 5):\n{targets(rows, reference, memory)}\n"
     print(text)
     write_atomic(os.path.join(a.out, "table.md"), text)
     results = {"date": started, "machine": machine(), "size": a.size, "rows": rows, "reference": reference,
