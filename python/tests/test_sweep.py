@@ -1,3 +1,4 @@
+import json
 import os
 import subprocess
 import sys
@@ -106,8 +107,6 @@ def test_a_camera_path_measures_what_compare_measures(cli, tmp_path):
         "compare", "--size", "%dx%d" % size, "--spp", "16", "--filters", ",".join(filters),
         "--camera-path", "dolly", "--frames", str(frames), "--lod-bias-curve", "none", "--out", out,
     )
-    import json
-
     shimmer = json.loads((out / "metrics.json").read_text())["shimmer"]
     assert shimmer["camera_path"] == "dolly" and shimmer["frames"] == frames
     for entry in shimmer["filters"]:

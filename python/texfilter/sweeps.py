@@ -192,9 +192,10 @@ def _texture_arg(texture: str) -> Optional[str]:
     return None if texture == SCENE_TEXTURE else texture
 
 
-#: One reference frame: (8-bit RGBA, fully covered mask), plain arrays, so they pickle and
-#: travel through Ray's object store.
-Frame = Tuple[np.ndarray, np.ndarray]
+#: One reference frame: (8-bit RGBA, fully covered mask, the keywords that placed its
+#: camera), plain arrays and a dict, so they pickle and travel through Ray's object store;
+#: the filters' frames are rendered from the same cameras.
+Frame = Tuple[np.ndarray, np.ndarray, Dict[str, Any]]
 
 
 def _cameras(scene: str, path: Optional[str], frames: int) -> List[Dict[str, Any]]:
@@ -218,7 +219,7 @@ def reference_task(
     out = []
     for camera in _cameras(scene, path, frames):
         ref = _native.reference(scene, size=size, texture=_texture_arg(texture), **camera, **args)
-        out.append((ref.rgba8(), ref.fully_covered))
+        out.append((ref.rgba8(), ref.fully_covered, camera))
     return out
 
 
@@ -235,9 +236,8 @@ def measure_task(
     """One row: `filter`'s render of the group measured against its reference, frame by
     frame along a camera path (then each measure is the mean over the frames, the render
     time is per frame, and `temporal_error` is the shimmer)."""
-    cameras = _cameras(scene, path, len(reference))
     images, scores, texels, ms = [], [], [], 0.0
-    for camera, (ref8, mask) in zip(cameras, reference):
+    for ref8, mask, camera in reference:
         start = time.perf_counter()
         img = _native.render(scene, filter, size=size, texture=_texture_arg(texture), color=color, **camera)
         ms += (time.perf_counter() - start) * 1e3
@@ -258,7 +258,7 @@ def measure_task(
     row["temporal_error"] = (
         None
         if path is None
-        else _native.temporal_error(images, [r for r, _ in reference], [m for _, m in reference])
+        else _native.temporal_error(images, [r for r, _, _ in reference], [m for _, m, _ in reference])
     )
     row["texels_per_pixel"] = _mean(texels)
     row["render_ms"] = ms / len(images)
@@ -271,10 +271,7 @@ def _mean(values: List[Optional[float]]) -> Optional[float]:
     has no value (a measure undefined on it)."""
     if any(v is None for v in values):
         return None
-    total = 0.0
-    for v in values:
-        total += v
-    return total / len(values)
+    return sum(values) / len(values)
 
 
 def _error_row(texture, scene, size, path, filter, spp, error: BaseException) -> Dict[str, Any]:

@@ -66,13 +66,6 @@ pub fn temporal_error(
             })
             .collect()
     };
-    let frames = eight(&frames, "frames")?;
-    let reference = eight(&reference, "reference")?;
-    let masks: Vec<Vec<bool>> = masks
-        .iter()
-        .zip(&reference)
-        .map(|(m, r)| crate::render::bool_mask(m, r.width(), r.height()))
-        .collect::<PyResult<_>>()?;
     if masks.len() != reference.len() {
         return Err(value_error(format!(
             "{} masks for {} reference frames: one mask per frame",
@@ -80,5 +73,12 @@ pub fn temporal_error(
             reference.len()
         )));
     }
+    let frames = eight(&frames, "frames")?;
+    let reference = eight(&reference, "reference")?;
+    let masks: Vec<Vec<bool>> = masks
+        .iter()
+        .zip(&reference)
+        .map(|(m, r)| crate::render::bool_mask(m, r.width(), r.height()))
+        .collect::<PyResult<_>>()?;
     py.detach(|| guard_lib(|| report::temporal_error(&frames, &reference, &masks)))
 }

@@ -150,8 +150,8 @@ impl SrgbEncoder {
         SrgbEncoder { start, thresholds }
     }
 
-    /// [`linear_to_rgba8`] in sRGB, for loops over many pixels (which take the encoder
-    /// once, through [`srgb_encoder`], instead of checking the lazy tables per channel).
+    /// [`linear_to_rgba8`] in sRGB (alpha stays linear); loops over many pixels take the
+    /// encoder once, through [`srgb_encoder`], instead of checking the lazy tables per pixel.
     #[inline]
     pub fn encode_rgba8(&self, c: glam::Vec4) -> [u8; 4] {
         [
@@ -189,12 +189,10 @@ pub fn rgba8_to_linear(c: [u8; 4], space: ColorSpace) -> glam::Vec4 {
 
 /// Inverse of [`rgba8_to_linear`].
 pub fn linear_to_rgba8(c: glam::Vec4, space: ColorSpace) -> [u8; 4] {
-    [
-        encode_u8(c.x, space),
-        encode_u8(c.y, space),
-        encode_u8(c.z, space),
-        encode_u8(c.w, ColorSpace::Linear),
-    ]
+    match space {
+        ColorSpace::Srgb => SRGB_ENCODE.encode_rgba8(c),
+        ColorSpace::Linear => c.to_array().map(|v| encode_u8_exact(v, ColorSpace::Linear)),
+    }
 }
 
 #[cfg(test)]

@@ -83,12 +83,8 @@ impl RenderedImage {
     /// written unchanged).
     pub fn to_rgba8(&self, encoding: ColorSpace) -> image::RgbaImage {
         let mut img = image::RgbaImage::new(self.width, self.height);
-        let srgb = crate::color::srgb_encoder();
-        for (p, &c) in img.pixels_mut().zip(&self.pixels) {
-            p.0 = match encoding {
-                ColorSpace::Srgb => srgb.encode_rgba8(c),
-                ColorSpace::Linear => linear_to_rgba8(c, encoding),
-            };
+        for (p, c) in img.pixels_mut().zip(&self.pixels) {
+            p.0 = linear_to_rgba8(*c, encoding);
         }
         img
     }
