@@ -5,8 +5,8 @@ For each case (a built-in scene and a texture: the checker and two photographs o
 grazing plane, the checker on rotated-plane and tunnel), at 256x256 in linear colour:
 - Mesa draws the scene with `glbench` under llvmpipe and softpipe, for trilinear
   (GL_LINEAR_MIPMAP_LINEAR) and anisotropic 2x..16x;
-- texfilter renders trilinear, aniso16, feline16, ewa and ewa-gaussian at LOD biases
-  +1 .. -1.5 (the curves of quality against cost);
+- texfilter renders trilinear, aniso16, feline16, ewa, ewa32 (its eccentricity clamp at 32)
+  and ewa-pbrt at LOD biases +1 .. -1.5 (the curves of quality against cost);
 - `texfilter score` scores every image against one supersampled reference of the case
   (512 spp, Gaussian pixel filter: the project's default), so all images meet the same
   judge. Texels per pixel come from texfilter's own count.
@@ -41,7 +41,8 @@ CASES = [
 MESA_MODES = ["linear_mipmap_linear", "aniso2", "aniso4", "aniso8", "aniso16"]
 DRIVERS = ["llvmpipe", "softpipe"]
 # texfilter filters, each at every bias of BIASES (the curve); bias 0 is the default.
-FILTERS = ["trilinear", "aniso16", "feline16", "ewa", "ewa-pbrt"]
+# ewa32: EWA with its eccentricity clamp opened from 16 to 32 (a second axis of ewa's curve).
+FILTERS = ["trilinear", "aniso16", "feline16", "ewa", "ewa32", "ewa-pbrt"]
 BIASES = [1.0, 0.5, 0.0, -0.5, -1.0, -1.5]
 WROTE = re.compile(r"([0-9.]+) texels per pixel")
 
@@ -138,10 +139,11 @@ def checks(cases):
         need = 3.0 if c["case"] == "grazing-plane, checker" else 0.0
         check(f"{c['case']}: ewa {ewa:.2f} dB >= Mesa's best ({mesa['renderer']} {mesa['filter']}, "
               f"{m:.2f}) + {need:g}", ewa >= m + need)
-        curve = [i for i in c["images"] if i["renderer"] == "texfilter" and i["filter"] == "ewa"]
-        top = max(curve, key=lambda i: i["psnr_covered"])
-        check(f"{c['case']}: ewa's best on its curve {top['psnr_covered']:.2f} dB (bias {top['bias']:+.1f}) "
-              f">= Mesa's best + 6", top["psnr_covered"] >= m + 6.0)
+        for family in (["ewa"], ["ewa", "ewa32"]):
+            curve = [i for i in c["images"] if i["renderer"] == "texfilter" and i["filter"] in family]
+            top = max(curve, key=lambda i: i["psnr_covered"])
+            check(f"{c['case']}: best of {' and '.join(family)} on the curve {top['psnr_covered']:.2f} dB "
+                  f"({top['filter']}, bias {top['bias']:+.1f}) >= Mesa's best + 6", top["psnr_covered"] >= m + 6.0)
         f, t, an, e = pick(c, "feline16"), pick(c, "trilinear"), pick(c, "aniso16"), pick(c, "ewa")
         check(f"{c['case']}: feline16 {f['psnr_covered']:.2f} dB > trilinear {t['psnr_covered']:.2f} and "
               f"aniso16 {an['psnr_covered']:.2f}, at {f['texels_per_pixel']:.1f} texels/px < ewa's "

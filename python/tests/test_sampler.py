@@ -72,3 +72,13 @@ def test_unknown_filter_names_the_problem_and_the_choices():
 def test_bad_fields_are_value_errors(kwargs, message):
     with pytest.raises(ValueError, match=message):
         tf.Sampler("trilinear", **kwargs)
+
+
+def test_ewa_eccentricity_clamp_opens_to_64_and_no_further():
+    # EWA's clamp bounds work, not a probe count: 1..=64; the probes' stays 1..=16.
+    assert tf.Sampler("ewa", max_anisotropy=64).max_anisotropy == 64
+    assert tf.Sampler("ewa32").max_anisotropy == 32
+    with pytest.raises(ValueError, match=r"anisotropy_clamp 65 out of range 1..=64"):
+        tf.Sampler("ewa", max_anisotropy=65)
+    with pytest.raises(ValueError, match=r"anisotropy_clamp 32 out of range 1..=16"):
+        tf.Sampler("feline", max_anisotropy=32)

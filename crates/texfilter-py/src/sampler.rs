@@ -85,7 +85,8 @@ impl PySampler {
             d.anisotropy_clamp = u16::try_from(v).unwrap_or(0);
             if i64::from(d.anisotropy_clamp) != v {
                 return Err(value_error(format!(
-                    "anisotropy_clamp {v} out of range 1..=16"
+                    "anisotropy_clamp {v} out of range 1..=16 (1..={} for EWA)",
+                    texfilter::sampler::MAX_EWA_ECCENTRICITY
                 )));
             }
         }

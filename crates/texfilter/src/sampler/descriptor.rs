@@ -117,6 +117,12 @@ pub enum EwaKernel {
     PixelGaussian,
 }
 
+/// Largest eccentricity clamp of an EWA sampler (`ewa64`). Past 16 only the photographs'
+/// horizon rows change: measured on the grazing plane at 256x256, `ewa32` lifts the
+/// astronaut photograph 1.6 dB over `ewa` for 13 % more texels, and the checker not at all
+/// (docs/design.md, "Choosing the defaults from the curves").
+pub const MAX_EWA_ECCENTRICITY: u16 = 64;
+
 /// Everything that decides how a lookup filters, with wgpu's field names.
 /// Which filter the fields select is [`SamplerDescriptor::method`], on the dispatch page
 /// (`sampler/mod.rs`).
@@ -150,7 +156,8 @@ pub struct SamplerDescriptor {
     pub lod_max_clamp: f32,
     /// Added to lambda before clamping (default 0).
     pub lod_bias: f32,
-    /// Largest anisotropy ratio filtered (1 = isotropic, up to 16).
+    /// Largest anisotropy ratio filtered (1 = isotropic, up to 16; an EWA sampler's
+    /// eccentricity clamp goes up to [`MAX_EWA_ECCENTRICITY`]).
     pub anisotropy_clamp: u16,
     /// Colour of texels outside the image with [`AddressMode::ClampToBorder`] (linear RGBA).
     pub border_color: [f32; 4],
@@ -217,10 +224,21 @@ impl SamplerDescriptor {
     }
 
     /// Checks the ranges that the filters rely on.
+    ///
+    /// ```
+    /// use texfilter::sampler::{Filter, SamplerDescriptor, MAX_EWA_ECCENTRICITY};
+    /// let ewa = SamplerDescriptor { anisotropy_clamp: MAX_EWA_ECCENTRICITY, ..Filter::Ewa(16).sampler() };
+    /// assert!(ewa.validate().is_ok());
+    /// let probes = SamplerDescriptor { anisotropy_clamp: 32, ..Filter::Anisotropic(16).sampler() };
+    /// assert!(probes.validate().is_err()); // the GPU-style probes stop at 16, as EXT's do
+    /// ```
     pub fn validate(&self) -> crate::Result<()> {
-        if !(1..=16).contains(&self.anisotropy_clamp) {
+        // EWA walks every texel of its ellipse, so its clamp bounds work and blur, not a
+        // probe count: it may open further than the probes' 16.
+        let max = if self.ewa { MAX_EWA_ECCENTRICITY } else { 16 };
+        if !(1..=max).contains(&self.anisotropy_clamp) {
             return Err(crate::Error::invalid(format!(
-                "anisotropy_clamp {} out of range 1..=16",
+                "anisotropy_clamp {} out of range 1..={max}",
                 self.anisotropy_clamp
             )));
         }

@@ -1,6 +1,8 @@
 //! The named filters of the command line (`docs/design.md`) and their sampler states.
 
-use super::descriptor::{EwaKernel, FilterMode, MipmapFilter, SamplerDescriptor};
+use super::descriptor::{
+    EwaKernel, FilterMode, MipmapFilter, SamplerDescriptor, MAX_EWA_ECCENTRICITY,
+};
 use crate::{Error, Result};
 
 /// A named filter preset: what `--filter` takes.
@@ -13,6 +15,10 @@ use crate::{Error, Result};
 /// assert_eq!(Filter::Anisotropic(8).to_string(), "aniso8");
 /// assert_eq!("ewa-gaussian".parse::<Filter>().unwrap(), Filter::Ewa(16)); // the same filter
 /// assert_eq!("ewa-pbrt".parse::<Filter>().unwrap(), Filter::EwaPbrt(16));
+/// // EWA's eccentricity clamp opens past the probes' 16, up to MAX_EWA_ECCENTRICITY = 64.
+/// assert_eq!("ewa32".parse::<Filter>().unwrap(), Filter::Ewa(32));
+/// assert_eq!(Filter::EwaPbrt(64).to_string(), "ewa-pbrt64");
+/// assert!("ewa65".parse::<Filter>().is_err() && "feline32".parse::<Filter>().is_err());
 /// assert_eq!("feline".parse::<Filter>().unwrap(), Filter::Feline(16));
 /// assert_eq!(Filter::Feline(4).to_string(), "feline4");
 /// assert!("bicubic".parse::<Filter>().is_err());
@@ -143,12 +149,12 @@ impl std::str::FromStr for Filter {
             other => {
                 // (Before the `ewa` prefix: "ewa-pbrt8" is not "ewa" + a number.)
                 if let Some(n) = other.strip_prefix("ewa-gaussian") {
-                    if let Ok(n @ 1..=16) = n.parse::<u16>() {
+                    if let Ok(n @ 1..=MAX_EWA_ECCENTRICITY) = n.parse::<u16>() {
                         return Ok(Filter::Ewa(n));
                     }
                 }
                 if let Some(n) = other.strip_prefix("ewa-pbrt") {
-                    if let Ok(n @ 1..=16) = n.parse::<u16>() {
+                    if let Ok(n @ 1..=MAX_EWA_ECCENTRICITY) = n.parse::<u16>() {
                         return Ok(Filter::EwaPbrt(n));
                     }
                 }
@@ -163,7 +169,7 @@ impl std::str::FromStr for Filter {
                     }
                 }
                 if let Some(n) = other.strip_prefix("ewa") {
-                    if let Ok(n @ 1..=16) = n.parse::<u16>() {
+                    if let Ok(n @ 1..=MAX_EWA_ECCENTRICITY) = n.parse::<u16>() {
                         return Ok(Filter::Ewa(n));
                     }
                 }

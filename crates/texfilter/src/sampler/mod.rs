@@ -50,7 +50,7 @@ pub use anisotropic::{anisotropic_probe_count, anisotropic_probes, AnisotropicPr
 use descriptor::NO_SAMPLE;
 pub use descriptor::{
     AddressMode, EwaKernel, FilterMode, Footprint, LodFormula, MipmapFilter, Sample,
-    SamplerDescriptor,
+    SamplerDescriptor, MAX_EWA_ECCENTRICITY,
 };
 pub use ellipse::{footprint_ellipse, FootprintEllipse};
 pub use feline::{feline_probes, FelineProbes};

@@ -12,7 +12,7 @@ const $ = (id) => document.getElementById(id);
 const FAMILIES = {
   "nearest": null, "bilinear": null, "nearest-mip-nearest": null,
   "bilinear-mip-nearest": null, "nearest-mip-linear": null, "trilinear": null,
-  "aniso": [2, 4, 8, 16], "ewa": [1, 2, 4, 8, 16], "ewa-pbrt": [1, 2, 4, 8, 16],
+  "aniso": [2, 4, 8, 16], "ewa": [1, 2, 4, 8, 16, 32, 64], "ewa-pbrt": [1, 2, 4, 8, 16, 32, 64],
   "feline": [1, 2, 4, 8, 16],
 };
 
@@ -137,7 +137,7 @@ function fillClamp(sel, family, clamp) {
   const clamps = FAMILIES[family];
   sel.disabled = !clamps;
   fillSelect(sel, clamps || [1], clamps ? null : ["—"]);
-  if (clamps) sel.value = String(clamps.includes(clamp) ? clamp : clamps[clamps.length - 1]);
+  if (clamps) sel.value = String(clamps.includes(clamp) ? clamp : Math.min(16, clamps[clamps.length - 1]));
 }
 
 function syncControls() {

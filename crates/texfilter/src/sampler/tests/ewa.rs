@@ -197,6 +197,47 @@ fn ewa_eccentricity_clamp_bounds_the_texels_fetched() {
 }
 
 #[test]
+fn a_wider_eccentricity_clamp_acts_only_past_the_narrower_one() {
+    // `ewa64` differs from `ewa` only where the footprint is more eccentric than 16:1.
+    let t = rgba8_texture(
+        64,
+        64,
+        hashed_pixels(64 * 64, 2_654_435_761),
+        ColorSpace::Srgb,
+    );
+    let fp = |ratio: f32| Footprint {
+        uv: Vec2::new(0.37, 0.61),
+        duv_dx: Vec2::new(1.5 * ratio, 0.4) / 64.0,
+        duv_dy: Vec2::new(-0.1, 1.5) / 64.0,
+    };
+    for kernel in [Filter::Ewa(16), Filter::EwaPbrt(16)] {
+        let (s16, s64) = (
+            kernel.sampler(),
+            SamplerDescriptor {
+                anisotropy_clamp: crate::sampler::MAX_EWA_ECCENTRICITY,
+                ..kernel.sampler()
+            },
+        );
+        assert!(s64.validate().is_ok());
+        for ratio in [1.0, 3.0, 8.0, 12.0] {
+            let (a, b) = (sample(&t, &s16, &fp(ratio)), sample(&t, &s64, &fp(ratio)));
+            assert_eq!(
+                (a.color, a.texels),
+                (b.color, b.texels),
+                "{kernel} at {ratio}:1"
+            );
+        }
+        // At 40:1 the narrower clamp widens the minor axis; the wider one keeps it, so it
+        // reads a longer, thinner ellipse one or two levels finer: more texels.
+        let (a, b) = (sample(&t, &s16, &fp(40.0)), sample(&t, &s64, &fp(40.0)));
+        assert!(
+            a.color != b.color && b.texels > a.texels,
+            "{kernel}: {a:?} {b:?}"
+        );
+    }
+}
+
+#[test]
 fn ewa_falls_back_to_bilinear_when_magnifying() {
     let t = Texture::checker_default_in(ColorSpace::Linear);
     let fp = Footprint {
