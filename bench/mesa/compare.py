@@ -29,8 +29,10 @@ import subprocess
 import sys
 import tempfile
 
-# (GL mode for glbench, texfilter filter, label). EWA has no GL mode: it is set against
-# GL's best, 16x anisotropic.
+# (GL mode for glbench, texfilter filter, label[, scene]). EWA has no GL mode: it is set
+# against GL's best, 16x anisotropic. The scene is grazing-plane unless a fourth element
+# names another: the tessellated plane draws the same picture from 2 million triangles.
+TESSELLATED = "tessellated-plane"
 MODES = [
     ("nearest", "nearest", "GL_NEAREST"),
     ("linear", "bilinear", "GL_LINEAR"),
@@ -40,6 +42,7 @@ MODES = [
     ("aniso16", "ewa", "(EWA vs GL's 16x anisotropic)"),
     ("aniso16", "ewa-pbrt", "(pbrt's EWA vs GL's 16x anisotropic)"),
     ("aniso16", "feline16", "(Feline 16 vs GL's 16x anisotropic)"),
+    ("linear_mipmap_linear", "trilinear", "GL_LINEAR_MIPMAP_LINEAR, 2M triangles", TESSELLATED),
 ]
 DRIVERS = ["llvmpipe", "softpipe"]
 
@@ -60,28 +63,28 @@ def run_json(cmd, env=None):
         fail(f"{' '.join(cmd)} printed no JSON:\n{p.stdout}")
 
 
-def texfilter_bench(a, filt):
-    cmd = [a.texfilter, "bench", "--scene", "grazing-plane", "--size", a.size, "--color", "linear",
+def texfilter_bench(a, filt, scene):
+    cmd = [a.texfilter, "bench", "--scene", scene, "--size", a.size, "--color", "linear",
            "--filters", filt, "--frames", str(a.frames), "--warmup", str(a.warmup), "--json"]
     if a.threads:
         cmd += ["--threads", str(a.threads)]
     return run_json(cmd)[0]
 
 
-def mesa_bench(a, mode, driver, out_png):
+def mesa_bench(a, mode, driver, out_png, scene):
     env = dict(os.environ, GALLIUM_DRIVER=driver)
     if a.threads:
         env["LP_NUM_THREADS"] = str(a.threads)
     frames, warmup = (a.frames, a.warmup) if driver == "llvmpipe" else (a.softpipe_frames, 1)
-    r = run_json([a.glbench, "--mode", mode, "--size", a.size, "--frames", str(frames),
+    r = run_json([a.glbench, "--mode", mode, "--scene", scene, "--size", a.size, "--frames", str(frames),
                   "--warmup", str(warmup), "--out", out_png], env)
     if driver not in r["renderer"]:
         fail(f"asked Mesa for {driver} but GL_RENDERER is '{r['renderer']}'")
     return r
 
 
-def texfilter_render(a, filt, out_png):
-    p = subprocess.run([a.texfilter, "render", "--scene", "grazing-plane", "--size", a.size,
+def texfilter_render(a, filt, out_png, scene):
+    p = subprocess.run([a.texfilter, "render", "--scene", scene, "--size", a.size,
                         "--color", "linear", "--filter", filt, "-o", out_png],
                        capture_output=True, text=True)
     if p.returncode != 0:
@@ -128,28 +131,31 @@ def rounds_summary(runs):
 def measure(a):
     os.makedirs(a.out, exist_ok=True)
     rows, mesa_cache = [], {}
-    for mode, filt, label in MODES:
+    for mode, filt, label, *rest in MODES:
+        scene = rest[0] if rest else "grazing-plane"
+        tag = "" if scene == "grazing-plane" else f"{scene}-"
         tf_runs, lp_runs = [], []
-        png = os.path.join(a.out, f"mesa-llvmpipe-{mode}.png")
+        png = os.path.join(a.out, f"mesa-llvmpipe-{tag}{mode}.png")
         for k in range(a.rounds):
             print(f"  {label}: texfilter {filt}, round {k + 1}/{a.rounds} ...", file=sys.stderr)
-            tf_runs.append(texfilter_bench(a, filt))
+            tf_runs.append(texfilter_bench(a, filt, scene))
             # Every row interleaves its own llvmpipe runs (the EWA and Feline rows too), so
             # each ratio is of runs side by side.
             print(f"  {label}: Mesa llvmpipe, round {k + 1}/{a.rounds} ...", file=sys.stderr)
-            lp_runs.append(dict(mesa_bench(a, mode, "llvmpipe", png), png=png))
+            lp_runs.append(dict(mesa_bench(a, mode, "llvmpipe", png, scene), png=png))
         mesa = {"llvmpipe": rounds_summary(lp_runs)}
-        key = (mode, "softpipe")
+        key = (mode, "softpipe", scene)
         if key not in mesa_cache:  # the EWA and Feline rows reuse aniso16's softpipe run
             print(f"  {label}: Mesa softpipe ...", file=sys.stderr)
-            spng = os.path.join(a.out, f"mesa-softpipe-{mode}.png")
-            mesa_cache[key] = dict(mesa_bench(a, mode, "softpipe", spng), png=spng)
+            spng = os.path.join(a.out, f"mesa-softpipe-{tag}{mode}.png")
+            mesa_cache[key] = dict(mesa_bench(a, mode, "softpipe", spng, scene), png=spng)
         mesa["softpipe"] = mesa_cache[key]
-        rows.append({"mode": mode, "label": label, "filter": filt, "texfilter": rounds_summary(tf_runs),
-                     "mesa": mesa})
+        rows.append({"mode": mode, "label": label, "filter": filt, "scene": scene,
+                     "texfilter": rounds_summary(tf_runs), "mesa": mesa})
     for row in rows:
-        png = os.path.join(a.out, f"texfilter-{row['filter']}.png")
-        texfilter_render(a, row["filter"], png)
+        tag = "" if row["scene"] == "grazing-plane" else f"{row['scene']}-"
+        png = os.path.join(a.out, f"texfilter-{tag}{row['filter']}.png")
+        texfilter_render(a, row["filter"], png, row["scene"])
         row["texfilter"]["png"] = png
         row["diff"] = {d: run_json([a.imgdiff, png, row["mesa"][d]["png"]]) for d in DRIVERS}
     return rows
@@ -200,13 +206,15 @@ def memory_bench(a):
 
 
 def targets(rows, reference, memory):
-    by = {r["filter"]: r for r in rows}
-    t = lambda f: by[f]["texfilter"]["median_ms"]
-    m = lambda f, d: by[f]["mesa"][d]["median_ms"]
+    by = {(r["filter"], r["scene"]): r for r in rows}
+    t = lambda f, scene="grazing-plane": by[(f, scene)]["texfilter"]["median_ms"]
+    m = lambda f, d, scene="grazing-plane": by[(f, scene)]["mesa"][d]["median_ms"]
     checks = [
         ("trilinear: texfilter / llvmpipe trilinear", t("trilinear") / m("trilinear", "llvmpipe"), "<=", 1.0),
         ("nearest: texfilter / llvmpipe nearest", t("nearest") / m("nearest", "llvmpipe"), "<=", 1.0),
         ("bilinear: texfilter / llvmpipe bilinear", t("bilinear") / m("bilinear", "llvmpipe"), "<=", 1.0),
+        ("tessellated plane (2M triangles), trilinear: texfilter / llvmpipe",
+         t("trilinear", TESSELLATED) / m("trilinear", "llvmpipe", TESSELLATED), "<=", 1.0),
         ("ewa: texfilter / llvmpipe aniso16", t("ewa") / m("ewa", "llvmpipe"), "<=", 1.0),
         ("ewa: texfilter / softpipe aniso16", t("ewa") / m("ewa", "softpipe"), "<=", 0.1),
         ("feline16: texfilter / llvmpipe aniso16", t("feline16") / m("feline16", "llvmpipe"), "<=", 0.5),

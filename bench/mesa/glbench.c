@@ -16,6 +16,10 @@
  *     the view direction);
  *   tunnel: the inside of a cylinder of radius 1 along -z from z = 0 to -100, 64 facets,
  *     u = 4 turns round, v = -z / (2 pi / 4); eye (0,0,0) target (0,0,-10), same projection;
+ *   tessellated-plane[:N]: the grazing plane cut into N x N quads (default N = 1000: 2 million
+ *     triangles), vertex (i, j) at x, z = -50 + 100 i/N, -50 + 100 j/N (exactly 50 at i, j = N),
+ *     quad (i, j) as the triangles (a, b, c), (a, c, d) of its corners (x0,z0), (x1,z0), (x1,z1),
+ *     (x0,z1), as texfilter's `tessellated-plane:N`; same camera as grazing-plane;
  *   clear colour (64,128,192,255); default texture the 512x512 checker, texel (x,y) white when
  *   ((x>>3)+(y>>3)) even; --texture FILE.png uploads a PNG instead (any PNG colour type,
  *   expanded to RGBA8; its numbers are used as they are, as texfilter's --color linear does).
@@ -85,6 +89,22 @@ static int parse_count(const char *s, int lo, int *out) {
     return 0;
 }
 
+#define DEFAULT_TESSELLATION 1000
+#define MAX_TESSELLATION 2000
+
+/* N of "tessellated-plane[:N]" (texfilter's limits), or -1 for any other name. */
+static int tessellation(const char *scene) {
+    const char *name = "tessellated-plane";
+    size_t len = strlen(name);
+    if (strncmp(scene, name, len)) return -1;
+    if (scene[len] == '\0') return DEFAULT_TESSELLATION;
+    if (scene[len] != ':') return -1;
+    char *end;
+    long n = strtol(scene + len + 1, &end, 10);
+    if (scene[len + 1] == '\0' || *end != '\0' || n < 1 || n > MAX_TESSELLATION) return -1;
+    return (int)n;
+}
+
 static struct options parse_args(int argc, char **argv) {
     struct options o = {NULL, "grazing-plane", NULL, 1024, 1024, 10, 2, NULL, 0};
     for (int i = 1; i < argc; i++) {
@@ -103,8 +123,9 @@ static struct options parse_args(int argc, char **argv) {
         i++;
     }
     if (!o.mode) die("--mode is required");
-    if (strcmp(o.scene, "grazing-plane") && strcmp(o.scene, "rotated-plane") && strcmp(o.scene, "tunnel"))
-        die("unknown --scene (grazing-plane, rotated-plane, tunnel)");
+    if (strcmp(o.scene, "grazing-plane") && strcmp(o.scene, "rotated-plane") && strcmp(o.scene, "tunnel")
+        && tessellation(o.scene) < 0)
+        die("unknown --scene (grazing-plane, rotated-plane, tunnel, tessellated-plane[:N], N = 1..2000)");
     return o;
 }
 
@@ -273,12 +294,39 @@ static void setup_program(const char *scene, int w, int h) {
 #define MAX_VERTICES (2 * (TUNNEL_SIDES + 1))
 #define MAX_INDICES (6 * TUNNEL_SIDES)
 
+/* The grazing plane as n x n quads into vertices (x y z u v) and indices; returns the index count. */
+static int tessellated_plane(int n, float *vertices, GLuint *indices) {
+    int side = n + 1, ni = 0;
+    for (int j = 0; j < side; j++)
+        for (int i = 0; i < side; i++) {
+            float x = i == n ? 50.0f : -50.0f + 100.0f * ((float)i / (float)n);
+            float z = j == n ? 50.0f : -50.0f + 100.0f * ((float)j / (float)n);
+            float v[5] = {x, 0.0f, z, x / 2.0f, z / 2.0f};
+            memcpy(&vertices[(j * side + i) * 5], v, sizeof v);
+        }
+    for (int j = 0; j < n; j++)
+        for (int i = 0; i < n; i++) {
+            GLuint a = (GLuint)(j * side + i), b = a + 1, c = a + (GLuint)side + 1, d = a + (GLuint)side;
+            GLuint tri[6] = {a, b, c, a, c, d};
+            memcpy(&indices[ni], tri, sizeof tri);
+            ni += 6;
+        }
+    return ni;
+}
+
 /* The scene's triangles in a VAO (x y z u v per vertex); returns the index count. */
 static int setup_geometry(const char *scene) {
-    static float vertices[MAX_VERTICES * 5];
-    static GLuint indices[MAX_INDICES];
+    int n = tessellation(scene);
+    size_t max_vertices = n > 0 ? (size_t)(n + 1) * (size_t)(n + 1) : MAX_VERTICES;
+    size_t max_indices = n > 0 ? 6 * (size_t)n * (size_t)n : MAX_INDICES;
+    float *vertices = malloc(max_vertices * 5 * sizeof(float));
+    GLuint *indices = malloc(max_indices * sizeof(GLuint));
+    if (!vertices || !indices) die("out of memory for the scene's triangles");
     int nv = 0, ni = 0;
-    if (!strcmp(scene, "tunnel")) {
+    if (n > 0) {
+        nv = (int)max_vertices;
+        ni = tessellated_plane(n, vertices, indices);
+    } else if (!strcmp(scene, "tunnel")) {
         const float length = 100.0f, repeats = 4.0f, period = 2.0f * (float)M_PI / repeats;
         for (int i = 0; i <= TUNNEL_SIDES; i++) {
             float t = (float)i / TUNNEL_SIDES, s = sinf(t * 2.0f * (float)M_PI), c = cosf(t * 2.0f * (float)M_PI);
@@ -318,6 +366,8 @@ static int setup_geometry(const char *scene) {
     glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, 5 * sizeof(float), (void *)(3 * sizeof(float)));
     glEnableVertexAttribArray(0);
     glEnableVertexAttribArray(1);
+    free(vertices);
+    free(indices);
     return ni;
 }
 

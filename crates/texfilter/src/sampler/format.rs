@@ -199,17 +199,16 @@ impl TexelRead for Srgb8 {
         let byte = i32x8::splat(255);
         // The colour channels through the decode table (byte values index it: in range);
         // zero words (the lanes outside) decode to 0.
+        // Eight scalar loads, not AVX2's gather: the table is 1 KiB, always in L1, and on
+        // the Zen cores measured the gather cost more than the loads (512x512 sRGB `ewa`
+        // frame: 145 ms with three gathers per eight texels, 125 ms with loads). The texel
+        // words themselves stay gathered: loads were slower there (139 ms).
         let decode = |c: i32x8| -> f32x8 {
-            #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
-            // SAFETY: AVX2 is enabled at compile time; every lane is a byte, below the
-            // table's 256 entries; the wide and arch vector types have the same size.
-            unsafe {
-                use std::arch::x86_64::{__m256, __m256i, _mm256_i32gather_ps};
-                let c = std::mem::transmute::<i32x8, __m256i>(c);
-                std::mem::transmute::<__m256, f32x8>(_mm256_i32gather_ps::<4>(self.0.as_ptr(), c))
-            }
-            #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
-            f32x8::from(c.to_array().map(|b| self.0[b as usize]))
+            let c = c.to_array();
+            // SAFETY: every lane is a byte, below the table's 256 entries.
+            f32x8::from(std::array::from_fn::<f32, 8, _>(|k| unsafe {
+                *self.0.get_unchecked(c[k] as usize)
+            }))
         };
         [
             decode(words & byte),
