@@ -37,7 +37,9 @@ def block(browser, server, filt, presses):
     for i in range(presses + 2):
         n = browser.js("return explorer.frames;")
         browser.key("\ue012")  # ArrowLeft: a new view every time (no cached frame)
-        browser.wait(f"explorer.frames > {n}", what="frame after key press")
+        # Waited for inside the page: polling through WebDriver every 50 ms cost the
+        # server's ewa render 150 ms against 123 ms with no browser (2 cores shared).
+        browser.wait_in_page(f"explorer.frames > {n}", what="frame after key press")
         last = browser.js("return explorer.roundTrips[explorer.roundTrips.length - 1];")
         assert last["filter"] == filt and last["size"] == SIZE and last["kind"] == "full", last
         if i >= 2:  # the first two warm the caches

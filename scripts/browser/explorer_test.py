@@ -208,6 +208,10 @@ class Checks:
         self.b.key("\ue012")  # ArrowLeft
         self.b.wait(f"explorer.state.eye !== '{eye2}'", what="orbit by key")
         self.settle()
+        # The URL follows the camera once it rests (written after a pause, not per step).
+        eye3 = self.b.js("return explorer.state.eye;")
+        self.b.wait(f"new URLSearchParams(location.search).get('eye') === '{eye3}'",
+                    what="the URL holding the camera after a key")
         self.b.key("r")
         self.b.wait("explorer.state.eye === ''", what="reset")
         self.settle()

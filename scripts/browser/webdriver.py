@@ -110,6 +110,22 @@ class Browser:
             time.sleep(0.05)
         raise AssertionError(f"timed out after {timeout} s waiting for {what}: {condition}")
 
+    def wait_in_page(self, condition, timeout=60, what="condition"):
+        """As `wait`, but the page polls `condition` itself (every 5 ms, inside one
+        asynchronous script) instead of one WebDriver round trip per poll: for timing, where
+        the polling through chromedriver would share the cores with what is timed."""
+        self.cmd("POST", "/timeouts", {"script": int((timeout + 10) * 1000)})
+        script = ("const done = arguments[arguments.length - 1];"
+                  "const end = performance.now() + arguments[0];"
+                  "(function check() {"
+                  f"  let v = false; try {{ v = ({condition}); }} catch (e) {{}}"
+                  "  if (v) done(true);"
+                  "  else if (performance.now() > end) done(false);"
+                  "  else setTimeout(check, 5);"
+                  "})();")
+        if not self.js_async(script, timeout * 1000):
+            raise AssertionError(f"timed out after {timeout} s waiting for {what}: {condition}")
+
     def element(self, css):
         return self.cmd("POST", "/element", {"using": "css selector", "value": css})[ELEMENT]
 
