@@ -2,10 +2,10 @@
 //! in, [`texfilter::batch`] on all cores with the GIL released, numpy arrays out.
 
 use glam::Vec4;
-use numpy::PyArrayDyn;
+use numpy::{PyArray1, PyArrayDyn, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
-use texfilter::batch::{sample_footprints, sample_levels};
+use texfilter::batch::{sample_footprints_into, sample_levels, BatchOut};
 use texfilter::sampler::{self, Footprint, Sample};
 
 use crate::arrays::{new_array, points, scalars};
@@ -37,16 +37,43 @@ pub fn sample<'py>(
     extras: Extras,
 ) -> PyResult<Bound<'py, PyAny>> {
     let footprints = footprints(py, uv, duv_dx, duv_dy)?;
-    let tex = texture.texture.clone();
+    let n = footprints.len();
+    // The result arrays first, then the lookups write into them in parallel with the GIL
+    // released: no list of samples between, nothing copied after (numpy's zeroed pages are
+    // touched first by the workers that fill them).
+    let colors = PyArray1::<f32>::zeros(py, 4 * n, false);
+    let texels = extras.texels.then(|| PyArray1::<u32>::zeros(py, n, false));
+    let lod = extras.lod.then(|| PyArray1::<f32>::zeros(py, n, false));
+    // SAFETY: the arrays were created just above, are contiguous, and no other reference
+    // to them exists until this function returns them; the slices do not outlive it.
+    let out = unsafe {
+        BatchOut {
+            colors: colors
+                .as_slice_mut()
+                .map_err(|e| value_error(e.to_string()))?,
+            texels: texels
+                .as_ref()
+                .map(|t| t.as_slice_mut())
+                .transpose()
+                .map_err(|e| value_error(e.to_string()))?,
+            lod: lod
+                .as_ref()
+                .map(|l| l.as_slice_mut())
+                .transpose()
+                .map_err(|e| value_error(e.to_string()))?,
+        }
+    };
+    let tex = &texture.texture;
     let desc = sampler.descriptor;
-    let out = py.detach(|| {
-        guard_lib(|| {
-            let mut out = vec![NO_SAMPLE; footprints.len()];
-            sample_footprints(&tex, &desc, &footprints, &mut out)?;
-            Ok(out)
-        })
-    })?;
-    results(py, out, extras)
+    py.detach(|| guard_lib(|| sample_footprints_into(tex, &desc, &footprints, out)))?;
+    let colors = colors.reshape(vec![n, 4])?.into_any();
+    if texels.is_none() && lod.is_none() {
+        return Ok(colors);
+    }
+    let mut items = vec![colors];
+    items.extend(texels.map(Bound::into_any));
+    items.extend(lod.map(Bound::into_any));
+    Ok(PyTuple::new(py, items)?.into_any())
 }
 
 /// `texture.sample_level(sampler, uv, lod)`: lookups at explicit levels of detail.

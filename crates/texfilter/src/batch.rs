@@ -49,47 +49,173 @@ pub fn sample_footprints(
 ) -> Result<()> {
     check_length("results", footprints.len(), out.len())?;
     sampler.validate()?;
-    // Four at a time where the method's quad path shares work between lanes; one at a
-    // time where it does not (the quad path of these runs lane by lane or, for EWA on
-    // incoherent footprints, measured slower than four single lookups).
-    let by_quads = !matches!(
+    let by_quads = by_quads(sampler);
+    if footprints.len() <= CHUNK {
+        // One chunk: on this thread (handing it to the pool costs more than small
+        // batches take, a per-point loop from Python most of all).
+        filter_chunk(texture, sampler, by_quads, footprints, out);
+    } else {
+        out.par_chunks_mut(CHUNK)
+            .zip(footprints.par_chunks(CHUNK))
+            .for_each(|(out, fps)| filter_chunk(texture, sampler, by_quads, fps, out));
+    }
+    Ok(())
+}
+
+/// Where [`sample_footprints_into`] writes: per lookup, four colour channels (linear RGBA,
+/// lookup i at `colors[4 i..4 i + 4]`), and when given, the texels fetched and the level of
+/// detail. A binding allocates these as its own arrays (numpy's), so the results land
+/// where the caller reads them, written in parallel, with no list of [`Sample`]s between.
+pub struct BatchOut<'a> {
+    /// RGBA per lookup, 4 floats each.
+    pub colors: &'a mut [f32],
+    /// Texels fetched per lookup ([`Sample::texels`]).
+    pub texels: Option<&'a mut [u32]>,
+    /// Level of detail per lookup ([`Sample::lod`]).
+    pub lod: Option<&'a mut [f32]>,
+}
+
+/// [`sample_footprints`] into separate arrays: the same numbers, bit for bit.
+///
+/// ```
+/// use glam::Vec2;
+/// use texfilter::batch::{sample_footprints_into, BatchOut};
+/// use texfilter::sampler::{sample, Filter, Footprint};
+/// use texfilter::texture::Texture;
+/// let (tex, sampler) = (Texture::checker_default(), Filter::Trilinear.sampler());
+/// let fps = [Footprint { uv: Vec2::new(0.3, 0.7), duv_dx: Vec2::new(0.02, 0.0), duv_dy: Vec2::new(0.0, 0.01) }];
+/// let (mut colors, mut lod) = ([0.0f32; 4], [0.0f32; 1]);
+/// sample_footprints_into(&tex, &sampler, &fps, BatchOut { colors: &mut colors, texels: None, lod: Some(&mut lod) })?;
+/// let one = sample(&tex, &sampler, &fps[0]);
+/// assert_eq!((colors, lod[0]), (one.color.to_array(), one.lod));
+/// # Ok::<(), texfilter::Error>(())
+/// ```
+pub fn sample_footprints_into(
+    texture: &Texture,
+    sampler: &SamplerDescriptor,
+    footprints: &[Footprint],
+    out: BatchOut<'_>,
+) -> Result<()> {
+    let n = footprints.len();
+    if out.colors.len() != 4 * n {
+        return Err(Error::invalid(format!(
+            "batch of {n} lookups but {} colour channels (4 a lookup)",
+            out.colors.len()
+        )));
+    }
+    if let Some(t) = &out.texels {
+        check_length("texel counts", n, t.len())?;
+    }
+    if let Some(l) = &out.lod {
+        check_length("levels of detail", n, l.len())?;
+    }
+    sampler.validate()?;
+    let by_quads = by_quads(sampler);
+    // Chunk i of every output, as one task's handles (an absent output: no handles).
+    let chunks = n.div_ceil(CHUNK);
+    let (texels, lod) = (
+        chunk_handles(out.texels, chunks),
+        chunk_handles(out.lod, chunks),
+    );
+    let task = |(((colors, fps), texels), lod): ChunkTask| {
+        let mut samples = [NO_SAMPLE; CHUNK];
+        let samples = &mut samples[..fps.len()];
+        filter_chunk(texture, sampler, by_quads, fps, samples);
+        for (c, s) in colors.chunks_exact_mut(4).zip(samples.iter()) {
+            c.copy_from_slice(&s.color.to_array());
+        }
+        if let Some(t) = texels {
+            for (t, s) in t.iter_mut().zip(samples.iter()) {
+                *t = s.texels;
+            }
+        }
+        if let Some(l) = lod {
+            for (l, s) in l.iter_mut().zip(samples.iter()) {
+                *l = s.lod;
+            }
+        }
+    };
+    if n <= CHUNK {
+        // One chunk (or none), on this thread, as in `sample_footprints`.
+        out.colors
+            .chunks_mut(4 * CHUNK)
+            .zip(footprints.chunks(CHUNK))
+            .zip(texels)
+            .zip(lod)
+            .for_each(task);
+    } else {
+        out.colors
+            .par_chunks_mut(4 * CHUNK)
+            .zip(footprints.par_chunks(CHUNK))
+            .zip(texels)
+            .zip(lod)
+            .for_each(task);
+    }
+    Ok(())
+}
+
+/// One chunk of [`sample_footprints_into`]: its colours and footprints, and its pieces of
+/// the optional outputs.
+type ChunkTask<'a, 'b> = (
+    ((&'a mut [f32], &'b [Footprint]), Option<&'a mut [u32]>),
+    Option<&'a mut [f32]>,
+);
+
+/// `chunks` handles on consecutive CHUNK-long pieces of `o`, or `chunks` Nones.
+fn chunk_handles<T>(o: Option<&mut [T]>, chunks: usize) -> Vec<Option<&mut [T]>> {
+    match o {
+        Some(o) => o.chunks_mut(CHUNK).map(Some).collect(),
+        None => (0..chunks).map(|_| None).collect(),
+    }
+}
+
+/// What no lookup returns (the outputs' initial value).
+const NO_SAMPLE: Sample = Sample {
+    color: glam::Vec4::ZERO,
+    texels: 0,
+    lod: 0.0,
+};
+
+/// Whether the method's quad path shares work between lanes: four lookups at a time there,
+/// one at a time elsewhere (the quad path of these runs lane by lane or, for EWA on
+/// incoherent footprints, measured slower than four single lookups).
+fn by_quads(sampler: &SamplerDescriptor) -> bool {
+    !matches!(
         sampler.method(),
         Method::Level0 {
             filter: FilterMode::Nearest
         } | Method::Ewa { .. }
             | Method::Feline { .. }
-    );
-    let chunk = |(out, fps): (&mut [Sample], &[Footprint])| {
-        if !by_quads {
-            for (o, f) in out.iter_mut().zip(fps) {
-                *o = sampler::sample(texture, sampler, f);
-            }
-            return;
-        }
-        let mut quads_out = out.chunks_exact_mut(4);
-        let mut quads_in = fps.chunks_exact(4);
-        for (o, f) in (&mut quads_out).zip(&mut quads_in) {
-            let f: &[Footprint; 4] = f.try_into().expect("chunks of four");
-            o.copy_from_slice(&sampler::sample_quad(texture, sampler, f, 0b1111));
-        }
-        for (o, f) in quads_out
-            .into_remainder()
-            .iter_mut()
-            .zip(quads_in.remainder())
-        {
+    )
+}
+
+/// One chunk's lookups into `out` (as long as `fps`).
+fn filter_chunk(
+    texture: &Texture,
+    sampler: &SamplerDescriptor,
+    by_quads: bool,
+    fps: &[Footprint],
+    out: &mut [Sample],
+) {
+    if !by_quads {
+        for (o, f) in out.iter_mut().zip(fps) {
             *o = sampler::sample(texture, sampler, f);
         }
-    };
-    if footprints.len() <= CHUNK {
-        // One chunk: on this thread (handing it to the pool costs more than small
-        // batches take, a per-point loop from Python most of all).
-        chunk((out, footprints));
-    } else {
-        out.par_chunks_mut(CHUNK)
-            .zip(footprints.par_chunks(CHUNK))
-            .for_each(chunk);
+        return;
     }
-    Ok(())
+    let mut quads_out = out.chunks_exact_mut(4);
+    let mut quads_in = fps.chunks_exact(4);
+    for (o, f) in (&mut quads_out).zip(&mut quads_in) {
+        let f: &[Footprint; 4] = f.try_into().expect("chunks of four");
+        o.copy_from_slice(&sampler::sample_quad(texture, sampler, f, 0b1111));
+    }
+    for (o, f) in quads_out
+        .into_remainder()
+        .iter_mut()
+        .zip(quads_in.remainder())
+    {
+        *o = sampler::sample(texture, sampler, f);
+    }
 }
 
 /// Filters `texture` at every `uv[i]` at the explicit level of detail `lod[i]` (GLSL
@@ -186,6 +312,88 @@ mod tests {
         // of four; 1023: one chunk, on this thread.
         for n in [2051, 1023] {
             check_every_filter(&footprints(n));
+        }
+    }
+
+    #[test]
+    fn batch_into_arrays_equals_point_by_point() {
+        // As above: chunks on the pool with a ragged end, and one chunk on this thread.
+        let texture = Texture::checker_default();
+        for n in [2051, 1023, 0] {
+            let fps = footprints(n);
+            for filter in Filter::ALL {
+                let sampler = filter.sampler();
+                let (mut colors, mut texels, mut lod) =
+                    (vec![-1.0; 4 * n], vec![7; n], vec![-1.0; n]);
+                let out = BatchOut {
+                    colors: &mut colors,
+                    texels: Some(&mut texels),
+                    lod: Some(&mut lod),
+                };
+                sample_footprints_into(&texture, &sampler, &fps, out).unwrap();
+                // Colours alone: the same colours.
+                let mut alone = vec![-1.0; 4 * n];
+                let out = BatchOut {
+                    colors: &mut alone,
+                    texels: None,
+                    lod: None,
+                };
+                sample_footprints_into(&texture, &sampler, &fps, out).unwrap();
+                assert_eq!(
+                    alone.iter().map(|c| c.to_bits()).collect::<Vec<_>>(),
+                    colors.iter().map(|c| c.to_bits()).collect::<Vec<_>>()
+                );
+                for (i, fp) in fps.iter().enumerate() {
+                    let one = sampler::sample(&texture, &sampler, fp);
+                    let got = Sample {
+                        color: Vec4::from_slice(&colors[4 * i..4 * i + 4]),
+                        texels: texels[i],
+                        lod: lod[i],
+                    };
+                    assert!(same(&got, &one), "{filter} lookup {i}: {got:?} {one:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn batch_into_arrays_checks_every_length() {
+        let (texture, sampler, fps) = (
+            Texture::checker_default(),
+            Filter::Trilinear.sampler(),
+            footprints(5),
+        );
+        let (mut c5, mut c4, mut t4, mut l4) =
+            (vec![0.0; 20], vec![0.0; 16], vec![0; 4], vec![0.0; 4]);
+        let cases: [(BatchOut, &str); 3] = [
+            (
+                BatchOut {
+                    colors: &mut c4,
+                    texels: None,
+                    lod: None,
+                },
+                "16 colour channels",
+            ),
+            (
+                BatchOut {
+                    colors: &mut c5,
+                    texels: Some(&mut t4),
+                    lod: None,
+                },
+                "4 texel counts",
+            ),
+            (
+                BatchOut {
+                    colors: &mut [0.0; 20],
+                    texels: None,
+                    lod: Some(&mut l4),
+                },
+                "4 levels of detail",
+            ),
+        ];
+        for (out, message) in cases {
+            let e = sample_footprints_into(&texture, &sampler, &fps, out).unwrap_err();
+            assert!(e.to_string().contains(message), "{e}");
         }
     }
 
