@@ -115,12 +115,29 @@ impl Texture {
             .map_err(|e| Error::file(name, format!("not a readable image: {e}")))?;
         let rgba = img.into_rgba8();
         let (width, height) = rgba.dimensions();
-        let texels: Vec<[u8; 4]> = rgba.pixels().map(|p| p.0).collect();
-        drop(rgba);
+        let texels = texels_of(rgba.into_raw());
         let base = Level::from_rgba8(width, height, texels, color_space)
             .map_err(|e| Error::file(name, e))?;
         Ok(Texture::from_level(base, color_space, filter))
     }
+}
+
+/// RGBA bytes as texels, in the same allocation when it allows (an 8192x8192 texture's
+/// copy was 256 MiB more at the peak of a load).
+fn texels_of(bytes: Vec<u8>) -> Vec<[u8; 4]> {
+    if bytes.len() % 4 != 0 || bytes.capacity() % 4 != 0 {
+        return bytes
+            .chunks_exact(4)
+            .map(|p| [p[0], p[1], p[2], p[3]])
+            .collect();
+    }
+    let mut bytes = std::mem::ManuallyDrop::new(bytes);
+    let (ptr, len, capacity) = (bytes.as_mut_ptr(), bytes.len(), bytes.capacity());
+    // SAFETY: `[u8; 4]` has the size of four `u8`s and their alignment (1), so the
+    // allocation of `capacity` bytes is exactly one of `capacity / 4` texels, freed with
+    // the same layout; the first `len / 4` texels are the initialized bytes; `bytes` is
+    // not used or dropped again.
+    unsafe { Vec::from_raw_parts(ptr.cast::<[u8; 4]>(), len / 4, capacity / 4) }
 }
 
 fn check_size(path: &Path, w: u32, h: u32, limits: TextureLimits) -> Result<()> {

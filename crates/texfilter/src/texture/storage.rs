@@ -2,8 +2,8 @@
 
 use glam::Vec4;
 
-use super::pyramid::{next_level, DownsampleFilter, FloatImage};
-use crate::color::{linear_to_rgba8, rgba8_to_linear, ColorSpace};
+use super::pyramid::{levels_below, DownsampleFilter};
+use crate::color::{rgba8_to_linear, ColorSpace};
 use crate::{Error, Result};
 
 /// Largest texture side accepted by default (configurable through [`TextureLimits`]).
@@ -98,7 +98,8 @@ impl Level {
     }
 
     /// Linear texels stored in `format` (8-bit formats round to nearest).
-    fn encode(width: u32, height: u32, texels: Vec<Vec4>, format: TexelFormat) -> Level {
+    #[cfg(test)]
+    pub(super) fn encode(width: u32, height: u32, texels: Vec<Vec4>, format: TexelFormat) -> Level {
         let space = match format {
             TexelFormat::Rgba32Float => {
                 return Level::new(width, height, texels).expect("sizes match by construction")
@@ -106,7 +107,10 @@ impl Level {
             TexelFormat::Rgba8Unorm => ColorSpace::Linear,
             TexelFormat::Rgba8UnormSrgb => ColorSpace::Srgb,
         };
-        let bytes = texels.iter().map(|&t| linear_to_rgba8(t, space)).collect();
+        let bytes = texels
+            .iter()
+            .map(|&t| crate::color::linear_to_rgba8(t, space))
+            .collect();
         Level::from_rgba8(width, height, bytes, space).expect("sizes match by construction")
     }
 
@@ -229,21 +233,8 @@ impl Texture {
             TexelFormat::Rgba8UnormSrgb => ColorSpace::Srgb,
             TexelFormat::Rgba32Float => color_space,
         };
-        let mut exact = FloatImage {
-            width: base.width,
-            height: base.height,
-            texels: base.texels(),
-        };
-        let mut levels = vec![base];
-        while let Some(next) = next_level(&exact, filter) {
-            levels.push(Level::encode(
-                next.width,
-                next.height,
-                next.texels.clone(),
-                format,
-            ));
-            exact = next;
-        }
+        let mut levels = levels_below(&base, filter);
+        levels.insert(0, base);
         Texture {
             levels,
             color_space,
@@ -338,6 +329,7 @@ impl Texture {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::color::linear_to_rgba8;
 
     fn level_from_fn(w: u32, h: u32, f: impl Fn(u32, u32) -> Vec4) -> Level {
         let texels = (0..h)
