@@ -45,6 +45,11 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    // First, before any code that may use the instructions this build was compiled for.
+    if let Some(message) = texfilter::cpu::unsupported_cpu_message() {
+        eprintln!("texfilter: error: {message}");
+        return ExitCode::from(1);
+    }
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(a) => render::run(a),

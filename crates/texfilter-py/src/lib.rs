@@ -26,6 +26,10 @@ use pyo3::prelude::*;
 /// The extension module.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // An ImportError that says why, not SIGILL at the first AVX2 instruction.
+    if let Some(message) = texfilter::cpu::unsupported_cpu_message() {
+        return Err(pyo3::exceptions::PyImportError::new_err(message));
+    }
     m.add_class::<texture::PyTexture>()?;
     m.add_class::<sampler::PySampler>()?;
     m.add_class::<image::PyImage>()?;

@@ -16,6 +16,7 @@ pub mod api;
 pub mod batch;
 pub mod clip;
 pub mod color;
+pub mod cpu;
 pub mod error;
 pub mod framebuffer;
 pub mod lanes;

@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# The portable build: the core library's tests compiled for any x86-64 CPU
+# (-C target-cpu=x86-64: SSE2, no AVX2 or FMA), so the paths that a CPU without AVX2 runs,
+# the scalar twins of every SIMD path, are tested as well as the x86-64-v3 build's
+# (.cargo/config.toml) that `cargo test --workspace` tests. Its own target directory, so
+# the two builds do not invalidate each other.
+set -euo pipefail
+root="$(cd "$(dirname "$0")/../.." && pwd)"
+cd "$root"
+if [[ "$(uname -m)" != "x86_64" ]]; then
+  echo "15-portable: not an x86-64 machine; the default build is already portable here" >&2
+  exit 0
+fi
+CARGO_TARGET_DIR="$root/target/portable" RUSTFLAGS="-C target-cpu=x86-64" \
+  cargo test -p texfilter --lib
