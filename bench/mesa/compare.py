@@ -205,7 +205,37 @@ def memory_bench(a):
                          "--filters", "nearest", "--frames", "1", "--warmup", "0", "--json"])[0]
 
 
-def targets(rows, reference, memory):
+def peak_memory_bench(a):
+    """Peak resident memory of one 4096x4096 nearest frame of an 8192x8192 checker in a
+    process of its own (bench/plot.py's measurement), against the pyramid's bytes plus the
+    RGBA8 frame's: issue 14's target is 1.5."""
+    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+    from plot import checker_png, peak_rss
+
+    with tempfile.TemporaryDirectory() as tmp:
+        png = os.path.join(tmp, "checker8192.png")
+        with open(png, "wb") as f:
+            f.write(checker_png(8192))
+        rss, r = peak_rss(argparse.Namespace(texfilter=a.texfilter), 4096, png)
+    frame = 4096 * 4096 * 4
+    return {"peak_rss_bytes": rss, "pyramid_bytes": r["pyramid_bytes"], "frame_bytes": frame,
+            "ratio": rss / (r["pyramid_bytes"] + frame)}
+
+
+def scaling_bench(a):
+    """Trilinear frame time per pixel from 256x256 to 4096x4096 (median of 5 frames each,
+    all cores): the largest over the smallest, which issue 14 wants within 20 %."""
+    per_pixel = {}
+    for side in (256, 512, 1024, 2048, 4096):
+        cmd = [a.texfilter, "bench", "--scene", "grazing-plane", "--size", f"{side}x{side}", "--color", "linear",
+               "--filters", "trilinear", "--frames", "5", "--warmup", "1", "--json"]
+        if a.threads:
+            cmd += ["--threads", str(a.threads)]
+        per_pixel[side] = run_json(cmd)[0]["median_ms"] * 1e6 / (side * side)
+    return {"ns_per_pixel": per_pixel, "spread": max(per_pixel.values()) / min(per_pixel.values())}
+
+
+def targets(rows, reference, memory, peak=None, scaling=None):
     by = {(r["filter"], r["scene"]): r for r in rows}
     t = lambda f, scene="grazing-plane": by[(f, scene)]["texfilter"]["median_ms"]
     m = lambda f, d, scene="grazing-plane": by[(f, scene)]["mesa"][d]["median_ms"]
@@ -225,6 +255,14 @@ def targets(rows, reference, memory):
     if memory:
         checks.append(("memory: 8192x8192 pyramid bytes / level-0 RGBA8 bytes (issue 5)",
                        memory["pyramid_over_rgba8"], "<=", 1.4))
+    if peak:
+        checks.append((f"peak memory, 4096x4096 frame of an 8192x8192 texture: {peak['peak_rss_bytes'] / 2**20:.0f} "
+                       f"MiB / (pyramid + RGBA8 frame, {(peak['pyramid_bytes'] + peak['frame_bytes']) / 2**20:.0f} MiB)",
+                       peak["ratio"], "<=", 1.5))
+    if scaling:
+        shown = ", ".join(f"{k}^2 {v:.1f}" for k, v in scaling["ns_per_pixel"].items())
+        checks.append((f"trilinear ns per pixel, 256^2 to 4096^2 ({shown}): largest / smallest",
+                       scaling["spread"], "<=", 1.2))
     out = []
     for name, value, op, goal in checks:
         ok = value <= goal if op == "<=" else value >= goal
@@ -245,7 +283,8 @@ def main():
                    help="texfilter and llvmpipe runs per mode, alternating (default 3)")
     p.add_argument("--reference-frames", type=int, default=1,
                    help="timed frames of the 256x256 512-spp reference (0: skip it)")
-    p.add_argument("--no-memory", action="store_true", help="skip the 8192x8192 pyramid memory check")
+    p.add_argument("--no-memory", action="store_true", help="skip the 8192x8192 pyramid memory checks")
+    p.add_argument("--no-scaling", action="store_true", help="skip the time-per-pixel check over image sizes")
     p.add_argument("--threads", type=int, default=0, help="threads for both (default: all cores)")
     p.add_argument("--out", default="out", help="directory for images, table.md and results.json")
     a = p.parse_args()
@@ -259,10 +298,16 @@ def main():
     if a.reference_frames:
         print("  reference 256x256 at 512 spp ...", file=sys.stderr)
         reference = reference_bench(a)
-    memory = None
+    memory = peak = None
     if not a.no_memory:
         print("  memory of an 8192x8192 pyramid ...", file=sys.stderr)
         memory = memory_bench(a)
+        print("  peak memory of a 4096x4096 frame of it ...", file=sys.stderr)
+        peak = peak_memory_bench(a)
+    scaling = None
+    if not a.no_scaling:
+        print("  trilinear per pixel, 256x256 to 4096x4096 ...", file=sys.stderr)
+        scaling = scaling_bench(a)
     lp = rows[0]["mesa"]["llvmpipe"]
     header = (f"grazing-plane {a.size}, --color linear, median of {a.frames} frames after {a.warmup} "
               f"warm-up, {a.rounds} alternating rounds of texfilter and llvmpipe (the median of the "
@@ -272,11 +317,11 @@ def main():
               f"date: {started}; machine: {machine()}\n"
               f"Mesa: {lp['version']}, {lp['renderer']} / softpipe; texfilter commit {git_commit()}\n"
               f"diff: absolute 8-bit difference over R, G, B of the whole image (max / mean)")
-    text = f"{header}\n\n{table(rows)}\n\nTargets (issue 14, and two of issue 5):\n{targets(rows, reference, memory)}\n"
+    text = f"{header}\n\n{table(rows)}\n\nTargets (issue 14, and two of issue 5):\n{targets(rows, reference, memory, peak, scaling)}\n"
     print(text)
     write_atomic(os.path.join(a.out, "table.md"), text)
     results = {"date": started, "machine": machine(), "size": a.size, "rows": rows, "reference": reference,
-               "memory": memory}
+               "memory": memory, "peak_memory": peak, "scaling": scaling}
     write_atomic(os.path.join(a.out, "results.json"), json.dumps(results, indent=1))
 
 
