@@ -223,12 +223,14 @@ def peak_memory_bench(a):
 
 
 def scaling_bench(a):
-    """Trilinear frame time per pixel from 256x256 to 4096x4096 (median of 5 frames each,
-    all cores): the largest over the smallest, which issue 14 wants within 20 %."""
+    """Trilinear frame time per pixel from 256x256 to 4096x4096 (all cores; the median of
+    more frames for the small sizes, whose 1 ms frames a scheduler hiccup moves most): the
+    largest over the smallest, which issue 14 wants within 20 %."""
     per_pixel = {}
     for side in (256, 512, 1024, 2048, 4096):
+        frames = {256: 101, 512: 51, 1024: 15}.get(side, 5)
         cmd = [a.texfilter, "bench", "--scene", "grazing-plane", "--size", f"{side}x{side}", "--color", "linear",
-               "--filters", "trilinear", "--frames", "5", "--warmup", "1", "--json"]
+               "--filters", "trilinear", "--frames", str(frames), "--warmup", "3", "--json"]
         if a.threads:
             cmd += ["--threads", str(a.threads)]
         per_pixel[side] = run_json(cmd)[0]["median_ms"] * 1e6 / (side * side)
