@@ -234,13 +234,22 @@ pub fn feline_probes(
     let sigma = PixelFilter::GAUSSIAN_SIGMA;
     let s = sigma * big;
     let h_over_s = (1.0 - small / big) / sigma;
-    let mut sum = 0.0;
-    for i in 0..n {
-        let t = (2.0 * i as f32 - (n - 1) as f32) / (n - 1) as f32 * h_over_s;
-        probes.offsets[i] = t * s;
-        probes.weights[i] = (-0.5 * t * t).exp();
-        sum += probes.weights[i];
+    let mut t = [0.0f32; MAX_PROBES];
+    for (i, t) in t[..n].iter_mut().enumerate() {
+        *t = (2.0 * i as f32 - (n - 1) as f32) / (n - 1) as f32 * h_over_s;
+        probes.offsets[i] = *t * s;
     }
+    // Probe n - 1 - i's t is exactly -t_i (the same integers negated, then the same division
+    // and product), so its weight is probe i's: half the exponentials (they were 14 % of a
+    // feline16 frame).
+    let half = n.div_ceil(2);
+    for i in 0..half {
+        probes.weights[i] = (-0.5 * t[i] * t[i]).exp();
+    }
+    for i in half..n {
+        probes.weights[i] = probes.weights[n - 1 - i];
+    }
+    let sum = probes.weights[..n].iter().fold(0.0f32, |sum, &w| sum + w);
     for w in &mut probes.weights[..n] {
         *w /= sum;
     }

@@ -569,3 +569,36 @@ fn feline_eight_probes_at_a_time_equal_the_probe_by_probe_loop_bit_for_bit() {
         "two chunks of eight probes were reached {many_probes} times"
     );
 }
+
+#[test]
+fn feline_weights_are_the_gaussian_at_each_probe_bit_for_bit() {
+    // The weights, worked out naively (one exponential per probe, summed in order), equal
+    // the sampler's, which reuses each weight for the mirrored probe.
+    let texture = Texture::checker_default();
+    for n in [2u16, 3, 4, 7, 8, 16] {
+        let sampler = Filter::Feline(n).sampler();
+        for i in 0..2000 {
+            let fp = random_footprint(i);
+            let p = feline_probes(&texture, &sampler, &fp);
+            if p.count() == 1 {
+                continue;
+            }
+            let (count, (big, small)) = (p.count(), (p.sigma_major, p.sigma_minor));
+            let h_over_s = (1.0 - small / big) / PixelFilter::GAUSSIAN_SIGMA;
+            let raw: Vec<f32> = (0..count)
+                .map(|i| {
+                    let t = (2.0 * i as f32 - (count - 1) as f32) / (count - 1) as f32 * h_over_s;
+                    (-0.5 * t * t).exp()
+                })
+                .collect();
+            let sum = raw.iter().fold(0.0f32, |a, &w| a + w);
+            for (k, &w) in raw.iter().enumerate() {
+                assert_eq!(
+                    p.weight(k).to_bits(),
+                    (w / sum).to_bits(),
+                    "feline{n} footprint {i} probe {k}"
+                );
+            }
+        }
+    }
+}
