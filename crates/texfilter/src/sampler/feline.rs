@@ -243,8 +243,8 @@ pub fn feline_probes(
     // and product), so its weight is probe i's: half the exponentials (they were 14 % of a
     // feline16 frame).
     let half = n.div_ceil(2);
-    for i in 0..half {
-        probes.weights[i] = (-0.5 * t[i] * t[i]).exp();
+    for (w, &t) in probes.weights[..half].iter_mut().zip(&t[..half]) {
+        *w = (-0.5 * t * t).exp();
     }
     for i in half..n {
         probes.weights[i] = probes.weights[n - 1 - i];
