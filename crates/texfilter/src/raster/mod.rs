@@ -258,14 +258,33 @@ impl SamplePattern {
         self.samples
     }
 
+    /// The seed of the jitter.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
     /// Offset of sample `s` inside pixels of the quad containing pixel (x, y), in
     /// fixed-point units within [0, ONE).
     #[inline]
     pub fn offset(&self, x: i32, y: i32, s: u32) -> (i64, i64) {
+        self.offset_of_quad(self.quad_key(x, y), s)
+    }
+
+    /// The part of the jitter hash that depends on the quad alone (of the quad containing
+    /// pixel (x, y)): a pass over a region reuses it for every sample, hashing once per quad
+    /// and sample instead of four times.
+    #[inline]
+    pub fn quad_key(&self, x: i32, y: i32) -> u64 {
+        splitmix(splitmix(splitmix(self.seed) ^ (x >> 1) as u64) ^ (y >> 1) as u64)
+    }
+
+    /// [`SamplePattern::offset`] from the quad's [`SamplePattern::quad_key`].
+    #[inline]
+    pub fn offset_of_quad(&self, key: u64, s: u32) -> (i64, i64) {
         if self.samples == 1 {
             return (ONE / 2, ONE / 2);
         }
-        let h = hash4(self.seed, (x >> 1) as u64, (y >> 1) as u64, s as u64);
+        let h = splitmix(key ^ s as u64);
         let jx = (h >> 40) as f64 / (1u64 << 24) as f64;
         let jy = ((h >> 16) & 0xFF_FFFF) as f64 / (1u64 << 24) as f64;
         let sx = (s % self.nx) as f64;
@@ -283,13 +302,42 @@ fn splitmix(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-fn hash4(a: u64, b: u64, c: u64, d: u64) -> u64 {
-    splitmix(splitmix(splitmix(splitmix(a) ^ b) ^ c) ^ d)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn hash4(a: u64, b: u64, c: u64, d: u64) -> u64 {
+        splitmix(splitmix(splitmix(splitmix(a) ^ b) ^ c) ^ d)
+    }
+
+    #[test]
+    fn offsets_from_quad_keys_equal_the_whole_hash() {
+        // The pattern as defined: one hash of (seed, quad, sample), then the stratum.
+        let reference = |p: &SamplePattern, seed: u64, x: i32, y: i32, s: u32| -> (i64, i64) {
+            if p.samples() == 1 {
+                return (ONE / 2, ONE / 2);
+            }
+            let h = hash4(seed, (x >> 1) as u64, (y >> 1) as u64, s as u64);
+            let jx = (h >> 40) as f64 / (1u64 << 24) as f64;
+            let jy = ((h >> 16) & 0xFF_FFFF) as f64 / (1u64 << 24) as f64;
+            let (nx, ny) = (p.nx as f64, p.ny as f64);
+            let ox = (((s % p.nx) as f64 + jx) / nx * ONE as f64) as i64;
+            let oy = (((s / p.nx) as f64 + jy) / ny * ONE as f64) as i64;
+            (ox.min(ONE - 1), oy.min(ONE - 1))
+        };
+        for (samples, seed) in [(1, 0), (4, 1), (512, 7), (6, 0xDEAD_BEEF)] {
+            let p = SamplePattern::new(samples, seed);
+            for (x, y) in [(0, 0), (3, 5), (-7, 12), (1023, 4000), (-2, -3)] {
+                for s in [0, 1, samples / 2, samples - 1] {
+                    assert_eq!(
+                        p.offset(x, y, s),
+                        reference(&p, seed, x, y, s),
+                        "{samples} spp at ({x}, {y}), sample {s}"
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn pattern_is_stratified() {

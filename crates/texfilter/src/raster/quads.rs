@@ -41,6 +41,10 @@ pub(crate) struct PassBuffer {
     /// once per use).
     pub offsets: Vec<(i64, i64)>,
     pub quads_x: usize,
+    /// Every quad's [`SamplePattern::quad_key`], and the region and pattern they are for:
+    /// computed once for all the passes over a region.
+    keys: Vec<u64>,
+    keys_for: Option<(PixelRect, u64, u32)>,
 }
 
 impl PassBuffer {
@@ -65,13 +69,26 @@ impl PassBuffer {
         self.texels.fill(0);
         self.quads_x = self.width.div_ceil(2);
         let quads_y = ((self.ry1 - self.ry0) as usize).div_ceil(2);
-        self.offsets.clear();
-        for qy in 0..quads_y {
-            for qx in 0..self.quads_x {
-                let (x, y) = (self.rx0 + 2 * qx as i32, self.ry0 + 2 * qy as i32);
-                self.offsets.push(pattern.offset(x, y, sample));
+        let region = PixelRect {
+            x0: self.rx0,
+            y0: self.ry0,
+            x1: self.rx1,
+            y1: self.ry1,
+        };
+        let for_this = Some((region, pattern.seed(), pattern.samples()));
+        if self.keys_for != for_this {
+            self.keys.clear();
+            for qy in 0..quads_y {
+                for qx in 0..self.quads_x {
+                    let (x, y) = (self.rx0 + 2 * qx as i32, self.ry0 + 2 * qy as i32);
+                    self.keys.push(pattern.quad_key(x, y));
+                }
             }
+            self.keys_for = for_this;
         }
+        self.offsets.clear();
+        self.offsets
+            .extend(self.keys.iter().map(|&k| pattern.offset_of_quad(k, sample)));
     }
 
     /// The sample offset of the quad holding pixel (x, y) (inside the region).
