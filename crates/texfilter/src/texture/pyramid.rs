@@ -6,8 +6,6 @@ use std::collections::VecDeque;
 
 use glam::Vec4;
 
-use super::storage::{Level, TexelFormat};
-use crate::color::{linear_to_rgba8, ColorSpace};
 use crate::{Error, Result};
 
 /// How each mip level is made from the one above it.
@@ -40,37 +38,46 @@ impl std::str::FromStr for DownsampleFilter {
     }
 }
 
-/// Every level below `base`, made row by row: each level keeps only the few rows of the
-/// level above that its next row still needs (two for a power-of-two box), so building the
-/// pyramid of an 8192x8192 texture holds no full-size float copy of any level (level 0 at
-/// 16 bytes a texel was 1 GiB, and the horizontal pass another half of that). The values
-/// are exactly those of reducing whole levels one after the other (the same taps, applied
-/// in the same order: tested against [`next_level`]); every level is rounded to `base`'s
-/// format once, from the exact values.
-pub(super) fn levels_below(base: &Level, filter: DownsampleFilter) -> Vec<Level> {
-    let Some(mut first) = Reducer::new(base.width(), base.height(), filter, base.format()) else {
-        return Vec::new();
+/// Every level below a `width` x `height` level 0, made row by row: `row(y, out)` writes
+/// level 0's row y (exact linear values) into `out`, and `emit(k, row)` receives each row of
+/// level k (1, 2, ...) as soon as it is made, top to bottom within a level. Each level keeps
+/// only the few rows of the level above that its next row still needs (two for a
+/// power-of-two box), so building the pyramid of an 8192x8192 texture holds no full-size
+/// float copy of any level (level 0 at 16 bytes a texel was 1 GiB, and the horizontal pass
+/// another half of that). The values are exactly those of reducing whole levels one after
+/// the other (the same taps, applied in the same order: tested against [`next_level`]).
+pub(super) fn reduce_rows(
+    width: u32,
+    height: u32,
+    filter: DownsampleFilter,
+    mut row: impl FnMut(u32, &mut Vec<Vec4>),
+    mut emit: impl FnMut(usize, &[Vec4]),
+) {
+    let Some(mut first) = Reducer::new(width, height, filter) else {
+        return;
     };
-    let mut row = Vec::with_capacity(base.width() as usize);
-    for y in 0..base.height() {
-        row.clear();
-        row.extend((0..base.width()).map(|x| base.texel(x, y)));
-        first.push(y as usize, &row);
+    let mut texels = Vec::with_capacity(width as usize);
+    for y in 0..height {
+        texels.clear();
+        row(y, &mut texels);
+        first.push(y as usize, &texels, 1, &mut emit);
     }
-    let mut levels = Vec::new();
-    let mut next = Some(Box::new(first));
-    while let Some(r) = next {
-        let r = *r;
-        levels.push(r.out.finish(r.width, r.height));
-        next = r.below;
+}
+
+/// The sides of every level below a `width` x `height` level 0, halved (rounded down, at
+/// least 1) down to 1x1.
+pub(super) fn sizes_below(mut width: u32, mut height: u32) -> Vec<(u32, u32)> {
+    let mut sizes = Vec::new();
+    while width > 1 || height > 1 {
+        (width, height) = ((width / 2).max(1), (height / 2).max(1));
+        sizes.push((width, height));
     }
-    levels
+    sizes
 }
 
 /// One level being made from the rows of the level above, which arrive in order.
 struct Reducer {
     width: u32,
-    height: u32,
     taps_x: Vec<Vec<(usize, f32)>>,
     taps_y: Vec<Vec<(usize, f32)>>,
     /// Lanczos's negative lobes are clamped at zero (the box has none).
@@ -80,39 +87,37 @@ struct Reducer {
     window: VecDeque<(usize, Vec<Vec4>)>,
     /// This level's next row to make.
     next_row: usize,
-    out: LevelTexels,
     /// The level below, fed this level's rows as they are made (none at 1x1).
     below: Option<Box<Reducer>>,
 }
 
 impl Reducer {
     /// The reducer of the level below one of `src_width` x `src_height`, or `None` at 1x1.
-    fn new(
-        src_width: u32,
-        src_height: u32,
-        filter: DownsampleFilter,
-        format: TexelFormat,
-    ) -> Option<Self> {
+    fn new(src_width: u32, src_height: u32, filter: DownsampleFilter) -> Option<Self> {
         if src_width == 1 && src_height == 1 {
             return None;
         }
         let (width, height) = ((src_width / 2).max(1), (src_height / 2).max(1));
         Some(Reducer {
             width,
-            height,
             taps_x: reduction_taps(src_width, width, filter),
             taps_y: reduction_taps(src_height, height, filter),
             clamp: filter != DownsampleFilter::Box,
             window: VecDeque::new(),
             next_row: 0,
-            out: LevelTexels::new(format, width as usize * height as usize),
-            below: Reducer::new(width, height, filter, format).map(Box::new),
+            below: Reducer::new(width, height, filter).map(Box::new),
         })
     }
 
-    /// Row `y` of the level above, in order: makes every row of this level (and, through
-    /// them, of the levels below) that has all its input now.
-    fn push(&mut self, y: usize, row: &[Vec4]) {
+    /// Row `y` of the level above, in order: makes every row of this level (level `level`)
+    /// that has all its input now, hands it to `emit`, and feeds it to the levels below.
+    fn push(
+        &mut self,
+        y: usize,
+        row: &[Vec4],
+        level: usize,
+        emit: &mut impl FnMut(usize, &[Vec4]),
+    ) {
         let reduced = self
             .taps_x
             .iter()
@@ -133,9 +138,9 @@ impl Reducer {
                     *t = t.max(Vec4::ZERO);
                 }
             }
-            self.out.extend(&out);
+            emit(level, &out);
             if let Some(below) = &mut self.below {
-                below.push(self.next_row, &out);
+                below.push(self.next_row, &out, level + 1, emit);
             }
             self.next_row += 1;
             // Drop the rows that no later row of this level reads.
@@ -148,44 +153,6 @@ impl Reducer {
                 self.window.pop_front();
             }
         }
-    }
-}
-
-/// A level's texels as they are made, stored in the format of the texture.
-enum LevelTexels {
-    Rgba8(Vec<[u8; 4]>, ColorSpace),
-    Float(Vec<Vec4>),
-}
-
-impl LevelTexels {
-    fn new(format: TexelFormat, capacity: usize) -> Self {
-        match format {
-            TexelFormat::Rgba32Float => LevelTexels::Float(Vec::with_capacity(capacity)),
-            TexelFormat::Rgba8Unorm => {
-                LevelTexels::Rgba8(Vec::with_capacity(capacity), ColorSpace::Linear)
-            }
-            TexelFormat::Rgba8UnormSrgb => {
-                LevelTexels::Rgba8(Vec::with_capacity(capacity), ColorSpace::Srgb)
-            }
-        }
-    }
-
-    /// Appends exact linear texels (8-bit formats round to nearest, once).
-    fn extend(&mut self, texels: &[Vec4]) {
-        match self {
-            LevelTexels::Float(v) => v.extend_from_slice(texels),
-            LevelTexels::Rgba8(v, space) => {
-                v.extend(texels.iter().map(|&t| linear_to_rgba8(t, *space)))
-            }
-        }
-    }
-
-    fn finish(self, width: u32, height: u32) -> Level {
-        match self {
-            LevelTexels::Float(v) => Level::new(width, height, v),
-            LevelTexels::Rgba8(v, space) => Level::from_rgba8(width, height, v, space),
-        }
-        .expect("width x height texels by construction")
     }
 }
 
@@ -294,74 +261,55 @@ fn lanczos_taps(src: u32, i: u32, r: f64) -> Vec<(usize, f32)> {
 mod tests {
     use super::*;
 
-    /// The whole-level cascade: every level reduced from the exact values of the one above,
-    /// then stored in `format`.
-    fn reference(base: &Level, filter: DownsampleFilter) -> Vec<Level> {
-        let mut exact = FloatImage {
-            width: base.width(),
-            height: base.height(),
-            texels: base.texels(),
-        };
-        let mut levels = Vec::new();
-        while let Some(next) = next_level(&exact, filter) {
-            levels.push(Level::encode(
-                next.width,
-                next.height,
-                next.texels.clone(),
-                base.format(),
-            ));
-            exact = next;
-        }
-        levels
-    }
-
-    fn same(a: &Level, b: &Level) -> bool {
-        let bits = |l: &Level| -> Vec<u32> {
-            l.texels()
-                .iter()
-                .flat_map(|t| t.to_array())
-                .map(f32::to_bits)
-                .collect()
-        };
-        (a.width(), a.height(), a.format()) == (b.width(), b.height(), b.format())
-            && a.rgba8_texels() == b.rgba8_texels()
-            && bits(a) == bits(b)
-    }
-
     #[test]
     fn row_by_row_levels_equal_whole_level_reduction_bit_for_bit() {
         let mut state = 0x9E37_79B9_u32;
-        let mut byte = move || {
+        let mut value = move || {
             state = state.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            (state >> 24) as u8
+            (state >> 8) as f32 / (1u32 << 24) as f32
         };
         // Powers of two, odd sides (3-row box taps), a row and a column, one texel.
         for (w, h) in [(16, 16), (7, 5), (64, 33), (1, 9), (13, 1), (1, 1), (40, 3)] {
-            let bytes: Vec<[u8; 4]> = (0..w * h)
-                .map(|_| [byte(), byte(), byte(), byte()])
+            let texels: Vec<Vec4> = (0..w * h)
+                .map(|_| Vec4::new(value(), value(), value(), value()))
                 .collect();
-            let floats = bytes
-                .iter()
-                .map(|b| Vec4::from_array(b.map(|c| c as f32 / 97.0)))
-                .collect();
-            let bases = [
-                Level::from_rgba8(w, h, bytes.clone(), ColorSpace::Srgb).unwrap(),
-                Level::from_rgba8(w, h, bytes.clone(), ColorSpace::Linear).unwrap(),
-                Level::new(w, h, floats).unwrap(),
-            ];
-            for base in &bases {
-                for filter in [DownsampleFilter::Box, DownsampleFilter::Lanczos3] {
-                    let (got, want) = (levels_below(base, filter), reference(base, filter));
-                    assert_eq!(got.len(), want.len(), "{w}x{h} {filter:?}");
-                    for (k, (a, b)) in got.iter().zip(&want).enumerate() {
-                        assert!(
-                            same(a, b),
-                            "{w}x{h} {:?} {filter:?}: level {}",
-                            base.format(),
-                            k + 1
-                        );
-                    }
+            for filter in [DownsampleFilter::Box, DownsampleFilter::Lanczos3] {
+                let sizes = sizes_below(w, h);
+                let mut got: Vec<Vec<Vec4>> = vec![Vec::new(); sizes.len()];
+                let row = |y: u32, out: &mut Vec<Vec4>| {
+                    out.extend_from_slice(&texels[(y * w) as usize..((y + 1) * w) as usize])
+                };
+                reduce_rows(w, h, filter, row, |k, r| got[k - 1].extend_from_slice(r));
+                // The whole-level cascade, each level from the exact one above.
+                let mut exact = FloatImage {
+                    width: w,
+                    height: h,
+                    texels: texels.clone(),
+                };
+                let mut k = 0;
+                while let Some(next) = next_level(&exact, filter) {
+                    assert_eq!(
+                        (next.width, next.height),
+                        sizes[k],
+                        "{w}x{h} {filter:?} level {}",
+                        k + 1
+                    );
+                    let bits = |v: &[Vec4]| -> Vec<u32> {
+                        v.iter()
+                            .flat_map(|t| t.to_array())
+                            .map(f32::to_bits)
+                            .collect()
+                    };
+                    assert_eq!(
+                        bits(&got[k]),
+                        bits(&next.texels),
+                        "{w}x{h} {filter:?} level {}",
+                        k + 1
+                    );
+                    exact = next;
+                    k += 1;
                 }
+                assert_eq!(k, sizes.len(), "{w}x{h} {filter:?}");
             }
         }
     }

@@ -2,7 +2,7 @@
 
 use glam::Vec4;
 
-use super::pyramid::{levels_below, DownsampleFilter};
+use super::pyramid::{reduce_rows, sizes_below, DownsampleFilter};
 use crate::color::{rgba8_to_linear, ColorSpace};
 use crate::{Error, Result};
 
@@ -95,23 +95,6 @@ impl Level {
             rgba8: texels,
             float: Vec::new(),
         })
-    }
-
-    /// Linear texels stored in `format` (8-bit formats round to nearest).
-    #[cfg(test)]
-    pub(super) fn encode(width: u32, height: u32, texels: Vec<Vec4>, format: TexelFormat) -> Level {
-        let space = match format {
-            TexelFormat::Rgba32Float => {
-                return Level::new(width, height, texels).expect("sizes match by construction")
-            }
-            TexelFormat::Rgba8Unorm => ColorSpace::Linear,
-            TexelFormat::Rgba8UnormSrgb => ColorSpace::Srgb,
-        };
-        let bytes = texels
-            .iter()
-            .map(|&t| crate::color::linear_to_rgba8(t, space))
-            .collect();
-        Level::from_rgba8(width, height, bytes, space).expect("sizes match by construction")
     }
 
     /// Width in texels.
@@ -233,8 +216,21 @@ impl Texture {
             TexelFormat::Rgba8UnormSrgb => ColorSpace::Srgb,
             TexelFormat::Rgba32Float => color_space,
         };
-        let mut levels = levels_below(&base, filter);
-        levels.insert(0, base);
+        // The levels below, made row by row from level 0's exact values (pyramid.rs) and
+        // each stored in level 0's format as its rows arrive.
+        let mut below: Vec<LevelTexels> = sizes_below(base.width, base.height)
+            .into_iter()
+            .map(|(w, h)| LevelTexels::new(format, w, h))
+            .collect();
+        reduce_rows(
+            base.width,
+            base.height,
+            filter,
+            |y, row| row.extend((0..base.width).map(|x| base.texel(x, y))),
+            |k, row| below[k - 1].extend(row),
+        );
+        let mut levels = vec![base];
+        levels.extend(below.into_iter().map(LevelTexels::finish));
         Texture {
             levels,
             color_space,
@@ -323,6 +319,47 @@ impl Texture {
     /// Bytes held by all levels' texels.
     pub fn bytes(&self) -> usize {
         self.levels.iter().map(Level::bytes).sum()
+    }
+}
+
+/// A level's texels as the pyramid builder makes them, row by row, stored in the texture's
+/// format (8-bit formats round each exact value to nearest, once).
+enum LevelTexels {
+    Rgba8(u32, u32, Vec<[u8; 4]>, ColorSpace),
+    Float(u32, u32, Vec<Vec4>),
+}
+
+impl LevelTexels {
+    fn new(format: TexelFormat, width: u32, height: u32) -> Self {
+        let n = width as usize * height as usize;
+        match format {
+            TexelFormat::Rgba32Float => LevelTexels::Float(width, height, Vec::with_capacity(n)),
+            TexelFormat::Rgba8Unorm => {
+                LevelTexels::Rgba8(width, height, Vec::with_capacity(n), ColorSpace::Linear)
+            }
+            TexelFormat::Rgba8UnormSrgb => {
+                LevelTexels::Rgba8(width, height, Vec::with_capacity(n), ColorSpace::Srgb)
+            }
+        }
+    }
+
+    fn extend(&mut self, texels: &[Vec4]) {
+        match self {
+            LevelTexels::Float(_, _, v) => v.extend_from_slice(texels),
+            LevelTexels::Rgba8(_, _, v, space) => v.extend(
+                texels
+                    .iter()
+                    .map(|&t| crate::color::linear_to_rgba8(t, *space)),
+            ),
+        }
+    }
+
+    fn finish(self) -> Level {
+        match self {
+            LevelTexels::Float(w, h, v) => Level::new(w, h, v),
+            LevelTexels::Rgba8(w, h, v, space) => Level::from_rgba8(w, h, v, space),
+        }
+        .expect("width x height texels by construction")
     }
 }
 

@@ -578,8 +578,7 @@ fn feline_weights_are_the_gaussian_at_each_probe_bit_for_bit() {
     for n in [2u16, 3, 4, 7, 8, 16] {
         let sampler = Filter::Feline(n).sampler();
         for i in 0..2000 {
-            let fp = random_footprint(i);
-            let p = feline_probes(&texture, &sampler, &fp);
+            let p = feline_probes(&texture, &sampler, &random_footprint(i));
             if p.count() == 1 {
                 continue;
             }
@@ -592,13 +591,9 @@ fn feline_weights_are_the_gaussian_at_each_probe_bit_for_bit() {
                 })
                 .collect();
             let sum = raw.iter().fold(0.0f32, |a, &w| a + w);
-            for (k, &w) in raw.iter().enumerate() {
-                assert_eq!(
-                    p.weight(k).to_bits(),
-                    (w / sum).to_bits(),
-                    "feline{n} footprint {i} probe {k}"
-                );
-            }
+            let got: Vec<u32> = (0..count).map(|k| p.weight(k).to_bits()).collect();
+            let want: Vec<u32> = raw.iter().map(|w| (w / sum).to_bits()).collect();
+            assert_eq!(got, want, "feline{n} footprint {i}");
         }
     }
 }
