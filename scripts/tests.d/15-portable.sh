@@ -11,5 +11,8 @@ if [[ "$(uname -m)" != "x86_64" ]]; then
   echo "15-portable: not an x86-64 machine; the default build is already portable here" >&2
   exit 0
 fi
+# Optimization level 1 for this build and its dependencies: it compiles in about 3.5
+# minutes on 2 cores instead of about 5, and its 80-odd tests still run in seconds.
 CARGO_TARGET_DIR="$root/target/portable" RUSTFLAGS="-C target-cpu=x86-64" \
-  cargo test -p texfilter --lib
+  cargo test -p texfilter --lib \
+  --config 'profile.dev.package."*".opt-level=1' --config 'profile.test.opt-level=1'
