@@ -17,8 +17,32 @@ from __future__ import annotations
 import json as _json
 from typing import Any, Dict, Optional
 
-from . import _native
-from ._native import (
+
+def _check_cpu() -> None:
+    """Raises ImportError, before the native module's initialization runs, on a CPU without
+    the instructions it was compiled for (x86-64-v3): the library is loaded with ctypes,
+    which runs none of its code, and asked through `texfilter_runs_this_build`, a plain C
+    function of scalar code (texfilter::cpu). Without this, the first AVX2 instruction of
+    the module's initialization would end the interpreter with SIGILL."""
+    import ctypes
+    import importlib.util
+
+    spec = importlib.util.find_spec(f"{__name__}._native")
+    if spec is None or not spec.origin:
+        return  # the import below reports it
+    probe = getattr(ctypes.CDLL(spec.origin), "texfilter_runs_this_build", None)
+    if probe is not None and not probe():
+        raise ImportError(
+            "this build of texfilter uses x86-64-v3 instructions (AVX2, FMA, BMI1/2, LZCNT, "
+            "F16C) that this processor lacks; rebuild it for any x86-64 CPU with "
+            'RUSTFLAGS="-C target-cpu=x86-64" (slower; the images are the same)'
+        )
+
+
+_check_cpu()
+
+from . import _native  # noqa: E402
+from ._native import (  # noqa: E402
     DEFAULT_SEED,
     DEFAULT_SPP,
     Image,
@@ -34,7 +58,7 @@ from ._native import (
     temporal_error,
     threads,
 )
-from .sweeps import sweep
+from .sweeps import sweep  # noqa: E402
 
 __version__ = _native.__version__
 

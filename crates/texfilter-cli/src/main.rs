@@ -45,9 +45,14 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    // First, before any code that may use the instructions this build was compiled for.
-    if let Some(message) = texfilter::cpu::unsupported_cpu_message() {
-        eprintln!("texfilter: error: {message}");
+    // First, before any code that may use the instructions this build was compiled for
+    // (a static message: no formatting code runs).
+    if !texfilter::cpu::runs_this_build() {
+        use std::io::Write;
+        let mut err = std::io::stderr();
+        let _ = err.write_all(b"texfilter: error: ");
+        let _ = err.write_all(texfilter::cpu::UNSUPPORTED_CPU.as_bytes());
+        let _ = err.write_all(b"\n");
         return ExitCode::from(1);
     }
     let cli = Cli::parse();

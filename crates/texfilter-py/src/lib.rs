@@ -24,12 +24,17 @@ mod texture;
 use pyo3::prelude::*;
 
 /// The extension module.
+/// Whether this CPU runs this build (1) or lacks instructions it was compiled for (0):
+/// `texfilter/__init__.py` calls it through ctypes before importing the module, since the
+/// module's initialization itself may use those instructions. Scalar code only
+/// (`texfilter::cpu::runs_this_build`).
+#[no_mangle]
+pub extern "C" fn texfilter_runs_this_build() -> i32 {
+    texfilter::cpu::runs_this_build() as i32
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    // An ImportError that says why, not SIGILL at the first AVX2 instruction.
-    if let Some(message) = texfilter::cpu::unsupported_cpu_message() {
-        return Err(pyo3::exceptions::PyImportError::new_err(message));
-    }
     m.add_class::<texture::PyTexture>()?;
     m.add_class::<sampler::PySampler>()?;
     m.add_class::<image::PyImage>()?;

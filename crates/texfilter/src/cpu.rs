@@ -1,62 +1,198 @@
 //! What this build assumes of the CPU, checked at start-up.
 //!
-//! The workspace builds for x86-64-v3 (`.cargo/config.toml`: AVX2 and FMA, every x86 CPU
-//! since 2013 to 2015), so the compiler may use those instructions anywhere. On an older
-//! CPU the first of them would end the process with SIGILL and no word of why; the command
-//! line and the Python module call [`missing_features`] first and say what to do instead.
-//! A build with `RUSTFLAGS="-C target-cpu=x86-64"` runs on any x86-64 CPU, on the portable
-//! paths (scripts/tests.d/15-portable.sh tests them); choosing between the two at run time
-//! in one binary is not done yet.
+//! The workspace builds for x86-64-v3 (`.cargo/config.toml`: AVX2, FMA, BMI1/2, LZCNT,
+//! F16C, MOVBE; every x86 CPU since 2013 to 2015), so the compiler may use those
+//! instructions anywhere. On an older CPU the first of them ends the process with SIGILL
+//! and no word of why; the command line and the Python module call [`runs_this_build`]
+//! first and say what to do instead. A build with `RUSTFLAGS="-C target-cpu=x86-64"` runs
+//! on any x86-64 CPU, on the portable paths, with the same output
+//! (scripts/tests.d/15-portable.sh tests it); choosing between the two at run time in one
+//! binary is not done yet.
+//!
+//! The CPU is asked with CPUID directly: `std::is_x86_feature_detected!` answers true,
+//! without asking, for every feature the build was compiled with. The check is scalar
+//! integer code and its message a static string, so that it needs none of the instructions
+//! it checks for. The Python package calls it through ctypes (`texfilter_runs_this_build`)
+//! before the native module's initialization, whose own code may use them (measured: it
+//! does, in building an exception). `scripts/tests.d/25-old-cpu.sh` runs both under QEMU's
+//! emulation of a Westmere (no AVX) and of a Haswell.
 
-/// The instruction-set extensions this build was compiled to use that the CPU running it
-/// lacks (empty when it can run; always empty off x86-64).
+/// The features this project's x86-64-v3 build uses beyond baseline x86-64, by bit.
+const FEATURES: [&str; 14] = [
+    "sse3",
+    "ssse3",
+    "sse4.1",
+    "sse4.2",
+    "popcnt",
+    "cmpxchg16b",
+    "xsave",
+    "avx",
+    "avx2",
+    "fma",
+    "bmi1",
+    "bmi2",
+    "lzcnt",
+    "f16c",
+];
+// (MOVBE is in x86-64-v3 too; rustc has no target feature of that name to test here.)
+
+/// The bits of [`FEATURES`] this build was compiled to use.
+const NEEDED: u32 = (cfg!(target_feature = "sse3") as u32)
+    | (cfg!(target_feature = "ssse3") as u32) << 1
+    | (cfg!(target_feature = "sse4.1") as u32) << 2
+    | (cfg!(target_feature = "sse4.2") as u32) << 3
+    | (cfg!(target_feature = "popcnt") as u32) << 4
+    | (cfg!(target_feature = "cmpxchg16b") as u32) << 5
+    | (cfg!(target_feature = "xsave") as u32) << 6
+    | (cfg!(target_feature = "avx") as u32) << 7
+    | (cfg!(target_feature = "avx2") as u32) << 8
+    | (cfg!(target_feature = "fma") as u32) << 9
+    | (cfg!(target_feature = "bmi1") as u32) << 10
+    | (cfg!(target_feature = "bmi2") as u32) << 11
+    | (cfg!(target_feature = "lzcnt") as u32) << 12
+    | (cfg!(target_feature = "f16c") as u32) << 13;
+
+/// What the command line prints on a CPU that cannot run this build (the Python package
+/// raises ImportError with the same words).
+pub const UNSUPPORTED_CPU: &str = "this build of texfilter uses x86-64-v3 instructions \
+     (AVX2, FMA, BMI1/2, LZCNT, F16C) that this processor lacks; rebuild it for any x86-64 \
+     CPU with RUSTFLAGS=\"-C target-cpu=x86-64\" (slower; the images are the same)";
+
+/// Whether this CPU has every feature this build was compiled to use (always true off
+/// x86-64, and for a portable build). The command line calls it first thing.
 ///
 /// ```
 /// // The machine running the doc tests runs this build.
-/// assert!(texfilter::cpu::missing_features().is_empty());
+/// assert!(texfilter::cpu::runs_this_build());
 /// ```
+#[inline(never)]
+pub fn runs_this_build() -> bool {
+    NEEDED & !present() == 0
+}
+
+/// The features of [`FEATURES`] this build needs and this CPU lacks, by name.
 pub fn missing_features() -> Vec<&'static str> {
-    #[allow(unused_mut)]
-    let mut missing = Vec::new();
-    #[cfg(target_arch = "x86_64")]
-    {
-        macro_rules! check {
-            ($($feature:tt),*) => {
-                $(
-                    if cfg!(target_feature = $feature) && !std::is_x86_feature_detected!($feature) {
-                        missing.push($feature);
-                    }
-                )*
-            };
-        }
-        check!(
-            "sse4.1", "sse4.2", "popcnt", "avx", "avx2", "fma", "bmi1", "bmi2", "lzcnt", "f16c",
-            "movbe"
+    names(NEEDED & !present())
+}
+
+/// The names of the bits set in `mask`.
+fn names(mask: u32) -> Vec<&'static str> {
+    (0..FEATURES.len())
+        .filter(|&b| mask & (1 << b) != 0)
+        .map(|b| FEATURES[b])
+        .collect()
+}
+
+/// The features of [`FEATURES`] this CPU has, by bit, from CPUID.
+#[cfg(target_arch = "x86_64")]
+#[inline(never)]
+// (`__cpuid` is a safe function since Rust 1.89 and unsafe before; rust-version is 1.85.)
+#[allow(unused_unsafe)]
+fn present() -> u32 {
+    use std::arch::x86_64::{__cpuid, __cpuid_count};
+    // SAFETY: CPUID exists on every x86-64 CPU; leaves above the maximum are not read.
+    let (max, l1) = unsafe { (__cpuid(0).eax, __cpuid(1)) };
+    let l7_ebx = if max >= 7 {
+        unsafe { __cpuid_count(7, 0).ebx }
+    } else {
+        0
+    };
+    let ext_max = unsafe { __cpuid(0x8000_0000).eax };
+    let e1_ecx = if ext_max >= 0x8000_0001 {
+        unsafe { __cpuid(0x8000_0001).ecx }
+    } else {
+        0
+    };
+    // AVX needs the OS to save the YMM registers too: XCR0 bits 1 (SSE) and 2 (AVX),
+    // readable when OSXSAVE (leaf 1, ECX bit 27) is set.
+    let ymm_saved = l1.ecx & (1 << 27) != 0 && {
+        // SAFETY: XGETBV exists when the OS has enabled XSAVE (OSXSAVE, just checked).
+        unsafe { xcr0() & 0b110 == 0b110 }
+    };
+    decode(l1.ecx, l7_ebx, e1_ecx, ymm_saved)
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+fn present() -> u32 {
+    u32::MAX
+}
+
+/// XCR0 (XGETBV with ECX = 0), by instruction, as the `xsave` target feature may be off.
+///
+/// # Safety
+/// The CPU must support XGETBV (CPUID leaf 1, ECX bit 27).
+#[cfg(target_arch = "x86_64")]
+unsafe fn xcr0() -> u64 {
+    let (eax, edx): (u32, u32);
+    // SAFETY: the caller's contract; XGETBV reads a register and changes nothing else.
+    unsafe {
+        std::arch::asm!("xgetbv", in("ecx") 0u32, out("eax") eax, out("edx") edx,
+            options(nomem, nostack, preserves_flags));
+    }
+    (edx as u64) << 32 | eax as u64
+}
+
+/// [`FEATURES`]' bits from CPUID leaf 1 ECX, leaf 7 EBX, leaf 0x80000001 ECX and whether
+/// the OS saves the YMM registers (AVX and everything built on it count only then).
+fn decode(l1_ecx: u32, l7_ebx: u32, e1_ecx: u32, ymm_saved: bool) -> u32 {
+    let bit = |r: u32, b: u32| (r >> b) & 1;
+    let avx = bit(l1_ecx, 28) & ymm_saved as u32;
+    bit(l1_ecx, 0)
+        | bit(l1_ecx, 9) << 1
+        | bit(l1_ecx, 19) << 2
+        | bit(l1_ecx, 20) << 3
+        | bit(l1_ecx, 23) << 4
+        | bit(l1_ecx, 13) << 5
+        | bit(l1_ecx, 26) << 6
+        | avx << 7
+        | (bit(l7_ebx, 5) & avx) << 8
+        | (bit(l1_ecx, 12) & avx) << 9
+        | bit(l7_ebx, 3) << 10
+        | bit(l7_ebx, 8) << 11
+        | bit(e1_ecx, 5) << 12
+        | (bit(l1_ecx, 29) & avx) << 13
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cpuid_bits_decode_to_the_features() {
+        // A Haswell: every x86-64-v3 feature.
+        let l1 = 1
+            | 1 << 9
+            | 1 << 12
+            | 1 << 13
+            | 1 << 19
+            | 1 << 20
+            | 1 << 23
+            | 1 << 26
+            | 1 << 27
+            | 1 << 28
+            | 1 << 29;
+        let (l7, e1) = (1 << 3 | 1 << 5 | 1 << 8, 1 << 5);
+        assert_eq!(decode(l1, l7, e1, true), (1 << FEATURES.len()) - 1);
+        // A Sandy Bridge: AVX but no AVX2, FMA, BMI or LZCNT.
+        let sandy = decode(l1 & !(1 << 12 | 1 << 29), 0, 0, true);
+        assert_eq!(
+            names(!sandy & ((1 << FEATURES.len()) - 1)),
+            ["avx2", "fma", "bmi1", "bmi2", "lzcnt", "f16c"]
+        );
+        // An OS that does not save the YMM registers: no AVX of any kind.
+        let no_ymm = decode(l1, l7, e1, false);
+        assert_eq!(
+            names(!no_ymm & ((1 << FEATURES.len()) - 1)),
+            ["avx", "avx2", "fma", "f16c"]
         );
     }
-    missing
-}
 
-/// [`missing_features`] as the message a user reads, or `None` when the CPU runs this build.
-pub fn unsupported_cpu_message() -> Option<String> {
-    message_for(&missing_features())
-}
-
-/// The message for these missing features (`None` for none).
-///
-/// ```
-/// let m = texfilter::cpu::message_for(&["avx2", "fma"]).unwrap();
-/// assert!(m.contains("(avx2, fma)") && m.contains("RUSTFLAGS=\"-C target-cpu=x86-64\""));
-/// assert_eq!(texfilter::cpu::message_for(&[]), None);
-/// ```
-pub fn message_for(missing: &[&str]) -> Option<String> {
-    if missing.is_empty() {
-        return None;
+    #[test]
+    fn this_build_needs_what_it_was_compiled_for() {
+        // The x86-64-v3 build needs all of them; a portable build none; this CPU has them.
+        let v3 = cfg!(target_feature = "avx2");
+        let avx_class = 1 << 7 | 1 << 8 | 1 << 9 | 1 << 10 | 1 << 11 | 1 << 12 | 1 << 13;
+        assert_eq!(NEEDED & avx_class, if v3 { avx_class } else { 0 });
+        assert!(missing_features().is_empty() && runs_this_build());
     }
-    Some(format!(
-        "this build of texfilter uses CPU instructions this processor lacks ({}); rebuild it \
-         for any x86-64 CPU with RUSTFLAGS=\"-C target-cpu=x86-64\" (slower; the output is \
-         the same)",
-        missing.join(", ")
-    ))
 }
