@@ -165,7 +165,7 @@ pub(super) struct FloatImage {
 }
 
 /// The next smaller level (sides halved, rounded down, at least 1), or `None` at 1x1: the
-/// whole-level reduction that [`levels_below`] must equal (the tests' reference).
+/// whole-level reduction that [`reduce_rows`] must equal (the tests' reference).
 #[cfg(test)]
 pub(super) fn next_level(level: &FloatImage, filter: DownsampleFilter) -> Option<FloatImage> {
     if level.width == 1 && level.height == 1 {
