@@ -192,34 +192,23 @@ def reference_bench(a):
 
 
 def memory_bench(a):
-    """Bytes of the mip pyramid of an 8192x8192 checker over its level 0 as RGBA8 (the
-    issue's target: <= 1.4). The PNG is written to a temporary directory."""
+    """One 4096x4096 nearest frame of an 8192x8192 checker in a process of its own
+    (bench/plot.py's measurement): its bench row, whose pyramid bytes over level 0's RGBA8
+    bytes issue 5 wants <= 1.4, and its peak resident memory against the pyramid's bytes
+    plus the RGBA8 frame's, which issue 14 wants <= 1.5. The PNG is written to a temporary
+    directory."""
     sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-    from plot import checker_png  # bench/plot.py: the same checker at any size
+    from plot import checker_png, peak_rss  # bench/plot.py: the same checker at any size
 
     with tempfile.TemporaryDirectory() as tmp:
         png = os.path.join(tmp, "checker8192.png")
         with open(png, "wb") as f:
             f.write(checker_png(8192))
-        return run_json([a.texfilter, "bench", "--scene", "grazing-plane", "--texture", png, "--size", "16x16",
-                         "--filters", "nearest", "--frames", "1", "--warmup", "0", "--json"])[0]
-
-
-def peak_memory_bench(a):
-    """Peak resident memory of one 4096x4096 nearest frame of an 8192x8192 checker in a
-    process of its own (bench/plot.py's measurement), against the pyramid's bytes plus the
-    RGBA8 frame's: issue 14's target is 1.5."""
-    sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-    from plot import checker_png, peak_rss
-
-    with tempfile.TemporaryDirectory() as tmp:
-        png = os.path.join(tmp, "checker8192.png")
-        with open(png, "wb") as f:
-            f.write(checker_png(8192))
-        rss, r = peak_rss(argparse.Namespace(texfilter=a.texfilter), 4096, png)
+        rss, row = peak_rss(argparse.Namespace(texfilter=a.texfilter), 4096, png)
     frame = 4096 * 4096 * 4
-    return {"peak_rss_bytes": rss, "pyramid_bytes": r["pyramid_bytes"], "frame_bytes": frame,
-            "ratio": rss / (r["pyramid_bytes"] + frame)}
+    peak = {"peak_rss_bytes": rss, "pyramid_bytes": row["pyramid_bytes"], "frame_bytes": frame,
+            "ratio": rss / (row["pyramid_bytes"] + frame)}
+    return row, peak
 
 
 def scaling_bench(a):
@@ -302,10 +291,8 @@ def main():
         reference = reference_bench(a)
     memory = peak = None
     if not a.no_memory:
-        print("  memory of an 8192x8192 pyramid ...", file=sys.stderr)
-        memory = memory_bench(a)
-        print("  peak memory of a 4096x4096 frame of it ...", file=sys.stderr)
-        peak = peak_memory_bench(a)
+        print("  memory of an 8192x8192 pyramid and a 4096x4096 frame of it ...", file=sys.stderr)
+        memory, peak = memory_bench(a)
     scaling = None
     if not a.no_scaling:
         print("  trilinear per pixel, 256x256 to 4096x4096 ...", file=sys.stderr)

@@ -30,13 +30,12 @@ def _check_cpu() -> None:
     spec = importlib.util.find_spec(f"{__name__}._native")
     if spec is None or not spec.origin:
         return  # the import below reports it
-    probe = getattr(ctypes.CDLL(spec.origin), "texfilter_runs_this_build", None)
+    lib = ctypes.CDLL(spec.origin)
+    probe = getattr(lib, "texfilter_runs_this_build", None)
     if probe is not None and not probe():
-        raise ImportError(
-            "this build of texfilter uses x86-64-v3 instructions (AVX2, FMA, BMI1/2, LZCNT, "
-            "F16C) that this processor lacks; rebuild it for any x86-64 CPU with "
-            'RUSTFLAGS="-C target-cpu=x86-64" (slower; the images are the same)'
-        )
+        message = lib.texfilter_unsupported_cpu_message
+        message.restype = ctypes.c_char_p
+        raise ImportError(message().decode())
 
 
 _check_cpu()

@@ -33,6 +33,13 @@ pub extern "C" fn texfilter_runs_this_build() -> i32 {
     texfilter::cpu::runs_this_build() as i32
 }
 
+/// What `texfilter/__init__.py` raises when [`texfilter_runs_this_build`] says 0: a static,
+/// NUL-terminated string (`texfilter::cpu::UNSUPPORTED_CPU`).
+#[no_mangle]
+pub extern "C" fn texfilter_unsupported_cpu_message() -> *const std::ffi::c_char {
+    texfilter::cpu::UNSUPPORTED_CPU_NUL.as_ptr().cast()
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<texture::PyTexture>()?;

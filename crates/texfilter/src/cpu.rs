@@ -17,46 +17,53 @@
 //! does, in building an exception). `scripts/tests.d/25-old-cpu.sh` runs both under QEMU's
 //! emulation of a Westmere (no AVX) and of a Haswell.
 
-/// The features this project's x86-64-v3 build uses beyond baseline x86-64, by bit.
-const FEATURES: [&str; 14] = [
-    "sse3",
-    "ssse3",
-    "sse4.1",
-    "sse4.2",
-    "popcnt",
-    "cmpxchg16b",
-    "xsave",
-    "avx",
-    "avx2",
-    "fma",
-    "bmi1",
-    "bmi2",
-    "lzcnt",
-    "f16c",
+/// The features this project's x86-64-v3 build uses beyond baseline x86-64, by bit, and
+/// whether this build was compiled to use each.
+const FEATURES: [(&str, bool); 14] = [
+    ("sse3", cfg!(target_feature = "sse3")),
+    ("ssse3", cfg!(target_feature = "ssse3")),
+    ("sse4.1", cfg!(target_feature = "sse4.1")),
+    ("sse4.2", cfg!(target_feature = "sse4.2")),
+    ("popcnt", cfg!(target_feature = "popcnt")),
+    ("cmpxchg16b", cfg!(target_feature = "cmpxchg16b")),
+    ("xsave", cfg!(target_feature = "xsave")),
+    ("avx", cfg!(target_feature = "avx")),
+    ("avx2", cfg!(target_feature = "avx2")),
+    ("fma", cfg!(target_feature = "fma")),
+    ("bmi1", cfg!(target_feature = "bmi1")),
+    ("bmi2", cfg!(target_feature = "bmi2")),
+    ("lzcnt", cfg!(target_feature = "lzcnt")),
+    ("f16c", cfg!(target_feature = "f16c")),
 ];
 // (MOVBE is in x86-64-v3 too; rustc has no target feature of that name to test here.)
 
 /// The bits of [`FEATURES`] this build was compiled to use.
-const NEEDED: u32 = (cfg!(target_feature = "sse3") as u32)
-    | (cfg!(target_feature = "ssse3") as u32) << 1
-    | (cfg!(target_feature = "sse4.1") as u32) << 2
-    | (cfg!(target_feature = "sse4.2") as u32) << 3
-    | (cfg!(target_feature = "popcnt") as u32) << 4
-    | (cfg!(target_feature = "cmpxchg16b") as u32) << 5
-    | (cfg!(target_feature = "xsave") as u32) << 6
-    | (cfg!(target_feature = "avx") as u32) << 7
-    | (cfg!(target_feature = "avx2") as u32) << 8
-    | (cfg!(target_feature = "fma") as u32) << 9
-    | (cfg!(target_feature = "bmi1") as u32) << 10
-    | (cfg!(target_feature = "bmi2") as u32) << 11
-    | (cfg!(target_feature = "lzcnt") as u32) << 12
-    | (cfg!(target_feature = "f16c") as u32) << 13;
+const NEEDED: u32 = {
+    let (mut mask, mut bit) = (0, 0);
+    while bit < FEATURES.len() {
+        if FEATURES[bit].1 {
+            mask |= 1 << bit;
+        }
+        bit += 1;
+    }
+    mask
+};
+
+/// The words of [`UNSUPPORTED_CPU`], as a literal for `concat!`.
+macro_rules! unsupported_cpu {
+    () => {
+        "this build of texfilter uses x86-64-v3 instructions (AVX2, FMA, BMI1/2, LZCNT, F16C) \
+         that this processor lacks; rebuild it for any x86-64 CPU with \
+         RUSTFLAGS=\"-C target-cpu=x86-64\" (slower; the images are the same)"
+    };
+}
 
 /// What the command line prints on a CPU that cannot run this build (the Python package
-/// raises ImportError with the same words).
-pub const UNSUPPORTED_CPU: &str = "this build of texfilter uses x86-64-v3 instructions \
-     (AVX2, FMA, BMI1/2, LZCNT, F16C) that this processor lacks; rebuild it for any x86-64 \
-     CPU with RUSTFLAGS=\"-C target-cpu=x86-64\" (slower; the images are the same)";
+/// raises ImportError with the same words, [`UNSUPPORTED_CPU_NUL`]).
+pub const UNSUPPORTED_CPU: &str = unsupported_cpu!();
+
+/// [`UNSUPPORTED_CPU`] ending in a NUL byte, for C callers (the Python package's ctypes).
+pub const UNSUPPORTED_CPU_NUL: &str = concat!(unsupported_cpu!(), "\0");
 
 /// Whether this CPU has every feature this build was compiled to use (always true off
 /// x86-64, and for a portable build). The command line calls it first thing.
@@ -68,19 +75,6 @@ pub const UNSUPPORTED_CPU: &str = "this build of texfilter uses x86-64-v3 instru
 #[inline(never)]
 pub fn runs_this_build() -> bool {
     NEEDED & !present() == 0
-}
-
-/// The features of [`FEATURES`] this build needs and this CPU lacks, by name.
-pub fn missing_features() -> Vec<&'static str> {
-    names(NEEDED & !present())
-}
-
-/// The names of the bits set in `mask`.
-fn names(mask: u32) -> Vec<&'static str> {
-    (0..FEATURES.len())
-        .filter(|&b| mask & (1 << b) != 0)
-        .map(|b| FEATURES[b])
-        .collect()
 }
 
 /// The features of [`FEATURES`] this CPU has, by bit, from CPUID.
@@ -157,6 +151,14 @@ fn decode(l1_ecx: u32, l7_ebx: u32, e1_ecx: u32, ymm_saved: bool) -> u32 {
 mod tests {
     use super::*;
 
+    /// The names of the bits set in `mask`.
+    fn names(mask: u32) -> Vec<&'static str> {
+        (0..FEATURES.len())
+            .filter(|&b| mask & (1 << b) != 0)
+            .map(|b| FEATURES[b].0)
+            .collect()
+    }
+
     #[test]
     fn cpuid_bits_decode_to_the_features() {
         // A Haswell: every x86-64-v3 feature.
@@ -193,6 +195,6 @@ mod tests {
         let v3 = cfg!(target_feature = "avx2");
         let avx_class = 1 << 7 | 1 << 8 | 1 << 9 | 1 << 10 | 1 << 11 | 1 << 12 | 1 << 13;
         assert_eq!(NEEDED & avx_class, if v3 { avx_class } else { 0 });
-        assert!(missing_features().is_empty() && runs_this_build());
+        assert!(runs_this_build());
     }
 }

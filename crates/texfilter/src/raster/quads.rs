@@ -41,10 +41,10 @@ pub(crate) struct PassBuffer {
     /// once per use).
     pub offsets: Vec<(i64, i64)>,
     pub quads_x: usize,
-    /// Every quad's [`SamplePattern::quad_key`], and the region and pattern they are for:
+    /// Every quad's [`SamplePattern::quad_key`], and the region and seed they are for:
     /// computed once for all the passes over a region.
     keys: Vec<u64>,
-    keys_for: Option<(PixelRect, u64, u32)>,
+    keys_for: Option<(PixelRect, u64)>,
 }
 
 impl PassBuffer {
@@ -75,7 +75,7 @@ impl PassBuffer {
             x1: self.rx1,
             y1: self.ry1,
         };
-        let for_this = Some((region, pattern.seed(), pattern.samples()));
+        let for_this = Some((region, pattern.seed()));
         if self.keys_for != for_this {
             self.keys.clear();
             for qy in 0..quads_y {
