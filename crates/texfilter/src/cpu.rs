@@ -1,24 +1,37 @@
-//! What this build assumes of the CPU, checked at start-up.
+//! What the CPU can run: the choice between the x86-64-v3 and the baseline x86-64 code of
+//! the hot paths, made at run time, and the start-up check of a build compiled for more.
 //!
-//! The workspace builds for x86-64-v3 (`.cargo/config.toml`: AVX2, FMA, BMI1/2, LZCNT,
-//! F16C, MOVBE; every x86 CPU since 2013 to 2015), so the compiler may use those
-//! instructions anywhere. On an older CPU the first of them ends the process with SIGILL
-//! and no word of why; the command line and the Python module call [`runs_this_build`]
-//! first and say what to do instead. A build with `RUSTFLAGS="-C target-cpu=x86-64"` runs
-//! on any x86-64 CPU, on the portable paths, with the same output
-//! (scripts/tests.d/15-portable.sh tests it); choosing between the two at run time in one
-//! binary is not done yet.
+//! The default build targets baseline x86-64 (SSE2), so that one binary and one Python
+//! wheel run on any x86-64 CPU. The hot paths (the rasterizer's per-triangle loop, the
+//! sampler's lookups, the resolve) exist twice in it: once compiled for x86-64-v3 (AVX2,
+//! FMA, BMI1/2, LZCNT, F16C, MOVBE: every x86 CPU since 2013 to 2015) and once for the
+//! baseline. [`dispatch!`] picks one per call from [`has_v3`], which asks CPUID once. Both
+//! compute the same bits: the filters use no fused multiply-adds and no approximate
+//! instructions, and the few explicit AVX2 kernels (gathers) have scalar twins that the
+//! tests hold equal. `TEXFILTER_DISPATCH=portable` in the environment forces the baseline
+//! code (the test suite runs the library's tests both ways: scripts/tests.d/15-portable.sh).
 //!
-//! The CPU is asked with CPUID directly: `std::is_x86_feature_detected!` answers true,
-//! without asking, for every feature the build was compiled with. The check is scalar
-//! integer code and its message a static string, so that it needs none of the instructions
-//! it checks for. The Python package calls it through ctypes (`texfilter_runs_this_build`)
-//! before the native module's initialization, whose own code may use them (measured: it
-//! does, in building an exception). `scripts/tests.d/25-old-cpu.sh` runs both under QEMU's
+//! How the v3 copy comes about: a function compiled with `#[target_feature]` may use those
+//! instructions, and so may every function inlined into it. The hot paths' functions are
+//! therefore `#[inline(always)]` below each [`dispatch!`] entry; a hot function left out
+//! of line is compiled once, for the baseline, and shows up in a profile under its own
+//! name.
+//!
+//! A build with `RUSTFLAGS="-C target-cpu=x86-64-v3"` (or `native`) compiles everything
+//! for that CPU; on an older CPU its first AVX instruction would end the process with
+//! SIGILL and no word of why, so the command line and the Python module call
+//! [`runs_this_build`] first and say what to do instead. It asks CPUID directly:
+//! `std::is_x86_feature_detected!` answers true, without asking, for every feature the
+//! build was compiled with. The check is scalar integer code and its message a static
+//! string, so that it needs none of the instructions it checks for. The Python package
+//! calls it through ctypes (`texfilter_runs_this_build`) before the native module's
+//! initialization. `scripts/tests.d/25-old-cpu.sh` runs the default build under QEMU's
 //! emulation of a Westmere (no AVX) and of a Haswell.
 
-/// The features this project's x86-64-v3 build uses beyond baseline x86-64, by bit, and
-/// whether this build was compiled to use each.
+use std::sync::atomic::{AtomicU8, Ordering};
+
+/// The features of x86-64-v3 beyond baseline x86-64, by bit, and whether this build was
+/// compiled to use each everywhere (only with a `target-cpu` of v3 or above).
 const FEATURES: [(&str, bool); 14] = [
     ("sse3", cfg!(target_feature = "sse3")),
     ("ssse3", cfg!(target_feature = "ssse3")),
@@ -52,9 +65,10 @@ const NEEDED: u32 = {
 /// The words of [`UNSUPPORTED_CPU`], as a literal for `concat!`.
 macro_rules! unsupported_cpu {
     () => {
-        "this build of texfilter uses x86-64-v3 instructions (AVX2, FMA, BMI1/2, LZCNT, F16C) \
-         that this processor lacks; rebuild it for any x86-64 CPU with \
-         RUSTFLAGS=\"-C target-cpu=x86-64\" (slower; the images are the same)"
+        "this build of texfilter was compiled for x86-64-v3 instructions (AVX2, FMA, BMI1/2, \
+         LZCNT, F16C) that this processor lacks; build it without a target-cpu in RUSTFLAGS \
+         (the default build runs on any x86-64 CPU and uses AVX2 where there is one; the \
+         images are the same)"
     };
 }
 
@@ -66,7 +80,7 @@ pub const UNSUPPORTED_CPU: &str = unsupported_cpu!();
 pub const UNSUPPORTED_CPU_NUL: &str = concat!(unsupported_cpu!(), "\0");
 
 /// Whether this CPU has every feature this build was compiled to use (always true off
-/// x86-64, and for a portable build). The command line calls it first thing.
+/// x86-64, and for the default build). The command line calls it first thing.
 ///
 /// ```
 /// // The machine running the doc tests runs this build.
@@ -76,6 +90,90 @@ pub const UNSUPPORTED_CPU_NUL: &str = concat!(unsupported_cpu!(), "\0");
 pub fn runs_this_build() -> bool {
     NEEDED & !present() == 0
 }
+
+/// Whether the hot paths run their x86-64-v3 code: this CPU has every feature of
+/// [`FEATURES`] (and the OS saves the AVX registers), and `TEXFILTER_DISPATCH` is not
+/// `portable`. Asked once; then one load per call.
+///
+/// ```
+/// // Either answer renders the same images; the doc tests only check that it answers.
+/// let _ = texfilter::cpu::has_v3();
+/// ```
+#[inline(always)]
+pub fn has_v3() -> bool {
+    match V3.load(Ordering::Relaxed) {
+        V3_YES => true,
+        V3_NO => false,
+        _ => detect_v3(),
+    }
+}
+
+/// [`has_v3`]'s answer once known ([`V3_YES`] or [`V3_NO`]; 0 before).
+static V3: AtomicU8 = AtomicU8::new(0);
+const V3_NO: u8 = 1;
+const V3_YES: u8 = 2;
+
+/// The environment variable that forces the baseline code ([`DISPATCH_PORTABLE`]).
+pub const DISPATCH_VARIABLE: &str = "TEXFILTER_DISPATCH";
+/// The value of [`DISPATCH_VARIABLE`] that forces the baseline code.
+pub const DISPATCH_PORTABLE: &str = "portable";
+
+/// Which code the hot paths run: `"x86-64-v3"` or `"portable"` (for `--version`-like
+/// reports and the benchmarks' records).
+pub fn dispatch_name() -> &'static str {
+    if has_v3() {
+        "x86-64-v3"
+    } else {
+        "portable"
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn detect_v3() -> bool {
+    let all = (1 << FEATURES.len()) - 1;
+    let forced = std::env::var_os(DISPATCH_VARIABLE).is_some_and(|v| v == DISPATCH_PORTABLE);
+    let yes = cfg!(target_arch = "x86_64") && !forced && present() & all == all;
+    V3.store(if yes { V3_YES } else { V3_NO }, Ordering::Relaxed);
+    yes
+}
+
+/// Evaluates `$body` compiled for x86-64-v3 when [`has_v3`] says so, else compiled for
+/// the build's target. Everything `$body` calls that should get the v3 instructions must
+/// be `#[inline(always)]` (the module docs say why).
+///
+/// The v3 copy is a closure called from a `#[target_feature]` function: the closure is
+/// inlined into it (one call site), and its callees after it.
+macro_rules! dispatch {
+    ($body:expr) => {{
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(
+                enable = "avx,avx2,fma,bmi1,bmi2,lzcnt,popcnt,f16c,sse3,ssse3,sse4.1,sse4.2"
+            )]
+            unsafe fn v3<R>(body: impl FnOnce() -> R) -> R {
+                body()
+            }
+            if $crate::cpu::has_v3() {
+                // SAFETY: the CPU has every feature enabled on `v3` (has_v3 asked CPUID,
+                // and the OS saves the AVX registers).
+                unsafe {
+                    v3(
+                        #[inline(always)]
+                        || $body,
+                    )
+                }
+            } else {
+                $body
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            $body
+        }
+    }};
+}
+pub(crate) use dispatch;
 
 /// The features of [`FEATURES`] this CPU has, by bit, from CPUID.
 #[cfg(target_arch = "x86_64")]

@@ -207,7 +207,7 @@ pub(crate) trait TileWriter: Sync {
 }
 
 impl TileWriter for ImageWriter {
-    #[inline]
+    #[inline(always)]
     unsafe fn write_row(&self, x0: i32, y: i32, row: TileRow<'_>) {
         // SAFETY: the caller's contract.
         let (pixels, texels, coverage) = unsafe { self.row(x0, y, row.pixels.len()) };
@@ -257,7 +257,7 @@ impl Rgba8Writer {
 }
 
 impl TileWriter for Rgba8Writer {
-    #[inline]
+    #[inline(always)]
     unsafe fn write_row(&self, x0: i32, y: i32, row: TileRow<'_>) {
         let n = row.pixels.len();
         let start = y as usize * self.width + x0 as usize;
@@ -266,8 +266,16 @@ impl TileWriter for Rgba8Writer {
         let out = unsafe { std::slice::from_raw_parts_mut(self.pixels.add(start), n) };
         match self.encoding {
             ColorSpace::Linear => {
+                #[cfg(target_arch = "x86_64")]
+                if crate::cpu::has_v3() {
+                    for (o, &c) in out.iter_mut().zip(row.pixels) {
+                        // SAFETY: the CPU has SSE4.1 (has_v3).
+                        *o = unsafe { encode_linear_rgba8_sse41(c) };
+                    }
+                    return self.count_texels(row.texels);
+                }
                 for (o, &c) in out.iter_mut().zip(row.pixels) {
-                    *o = encode_linear_rgba8(c);
+                    *o = linear_to_rgba8(c, ColorSpace::Linear);
                 }
             }
             ColorSpace::Srgb => {
@@ -277,20 +285,31 @@ impl TileWriter for Rgba8Writer {
                 }
             }
         }
-        let texels: u64 = row.texels.iter().map(|&t| t as u64).sum();
-        self.texels
-            .fetch_add(texels, std::sync::atomic::Ordering::Relaxed);
+        self.count_texels(row.texels);
     }
 }
 
-/// [`linear_to_rgba8`] with [`ColorSpace::Linear`], in a few vector instructions where
-/// SSE4.1 is available (the scalar form was 35 instructions a pixel): the same clamp to
-/// [0, 1] (NaN kept), `e * 255 + 0.5` and truncation, NaN to 0, so the same bytes (tested
-/// on every float class in `tests`).
+impl Rgba8Writer {
+    /// Adds a row's texel counts to the frame's.
+    #[inline(always)]
+    fn count_texels(&self, texels: &[u32]) {
+        let sum: u64 = texels.iter().map(|&t| t as u64).sum();
+        self.texels
+            .fetch_add(sum, std::sync::atomic::Ordering::Relaxed);
+    }
+}
+
+/// [`linear_to_rgba8`] with [`ColorSpace::Linear`], in a few SSE4.1 instructions (the
+/// scalar form was 35 instructions a pixel): the same clamp to [0, 1] (NaN kept),
+/// `e * 255 + 0.5` and truncation, NaN to 0, so the same bytes (tested on every float class
+/// in `tests`).
+///
+/// # Safety
+/// The CPU must have SSE4.1.
+#[cfg(target_arch = "x86_64")]
 #[inline(always)]
-fn encode_linear_rgba8(c: Vec4) -> [u8; 4] {
-    #[cfg(all(target_arch = "x86_64", target_feature = "sse4.1"))]
-    // SAFETY: SSE4.1 is enabled at compile time; __m128i and [u8; 16] have the same size.
+unsafe fn encode_linear_rgba8_sse41(c: Vec4) -> [u8; 4] {
+    // SAFETY: the caller's contract; __m128i and [u8; 16] have the same size.
     unsafe {
         use std::arch::x86_64::*;
         // minps/maxps return their second operand when either is NaN: NaN stays NaN, as
@@ -303,10 +322,6 @@ fn encode_linear_rgba8(c: Vec4) -> [u8; 4] {
         let bytes = _mm_packus_epi16(_mm_packus_epi32(i, i), _mm_setzero_si128());
         let b: [u8; 16] = std::mem::transmute(bytes);
         [b[0], b[1], b[2], b[3]]
-    }
-    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse4.1")))]
-    {
-        linear_to_rgba8(c, ColorSpace::Linear)
     }
 }
 
@@ -384,11 +399,15 @@ mod tests {
         values.extend((0..5000).map(|i| i as f32 / 4000.0 - 0.1));
         values.extend((0..=255).map(|b| b as f32 / 255.0));
         values.extend((0..=255).map(|b| (b as f32 + 0.5) / 255.0));
+        // (Every x86-64 CPU since 2008 has SSE4.1; the test runs the kernel whatever the
+        // dispatch chose.)
+        assert!(std::is_x86_feature_detected!("sse4.1"));
         for (k, &v) in values.iter().enumerate() {
             let w = values[(k * 7 + 3) % values.len()];
             let c = Vec4::new(v, w, -v, 1.0 - w);
             assert_eq!(
-                encode_linear_rgba8(c),
+                // SAFETY: the CPU has SSE4.1 (asserted above).
+                unsafe { encode_linear_rgba8_sse41(c) },
                 linear_to_rgba8(c, ColorSpace::Linear),
                 "{c:?}"
             );

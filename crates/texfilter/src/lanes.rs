@@ -18,10 +18,33 @@ pub const LANES: usize = 4;
 /// ```
 /// use texfilter::lanes::lanes_in;
 /// assert_eq!(lanes_in(0b1010).collect::<Vec<_>>(), vec![1, 3]);
+/// assert_eq!(lanes_in(0b1111_0100).collect::<Vec<_>>(), vec![2]); // bits past the quad
 /// ```
 #[inline(always)]
-pub fn lanes_in(mask: u8) -> impl Iterator<Item = usize> {
-    (0..LANES).filter(move |l| mask & (1 << l) != 0)
+pub fn lanes_in(mask: u8) -> LanesIn {
+    LanesIn(mask & ((1 << LANES) - 1))
+}
+
+/// [`lanes_in`]'s iterator: the lowest set bit, then the next.
+///
+/// (Its own type with an `#[inline(always)]` `next`, not `(0..4).filter(..)`: the
+/// standard adaptors' `try_fold` was left out of line in the hot paths, and out of line it
+/// is compiled without their x86-64-v3 features: see [`crate::cpu`].)
+#[derive(Clone, Copy, Debug)]
+pub struct LanesIn(u8);
+
+impl Iterator for LanesIn {
+    type Item = usize;
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<usize> {
+        if self.0 == 0 {
+            return None;
+        }
+        let l = self.0.trailing_zeros() as usize;
+        self.0 &= self.0 - 1;
+        Some(l)
+    }
 }
 
 /// `[f(0), f(1), f(2), f(3)]`, written out: `std::array::from_fn` in the per-quad paths

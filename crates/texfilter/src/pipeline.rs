@@ -21,6 +21,7 @@ use rayon::prelude::*;
 
 use crate::clip::{clip_triangle, trivially_inside, ClipVertex};
 use crate::color::ColorSpace;
+use crate::cpu::dispatch;
 use crate::framebuffer::{
     check_size, Coverage, ImageWriter, PixelFilter, RenderedImage, Rgba8Frame, Rgba8Writer,
     TileRow, TileWriter,
@@ -319,7 +320,44 @@ impl Frame {
         out
     }
 
+    /// Renders one tile: every pass of its samples (clear, rasterize, shade), the resolve
+    /// and the write-out, as x86-64-v3 code where the CPU has it ([`crate::cpu`]).
     fn render_tile(
+        &self,
+        pass: &mut PassBuffer,
+        rect: &TileRect,
+        triangles: &[SetupTriangle],
+        bin: &[u32],
+        weights: &FilterTable,
+        out: &impl TileWriter,
+    ) {
+        dispatch!(self.render_tile_body(pass, rect, triangles, bin, weights, out))
+    }
+
+    /// Rasterizes and shades the tile's triangles `bin` into the pass buffer.
+    ///
+    /// (A method, not a closure: a closure is a function of its own, and one called twice
+    /// may stay out of line, compiled for the baseline only, without its caller's v3
+    /// features; closures cannot be marked `#[inline(always)]` on stable Rust.)
+    #[inline(always)]
+    fn render_pass(&self, pass: &mut PassBuffer, triangles: &[SetupTriangle], bin: &[u32]) {
+        for &ti in bin {
+            let tri = &triangles[ti as usize];
+            let draw = &self.draws[tri.draw as usize];
+            let depth_test = draw.state.depth_test.then_some(draw.state.depth_func);
+            rasterize_into(
+                pass,
+                tri,
+                &*draw.program,
+                depth_test,
+                self.settings.derivatives,
+            );
+        }
+    }
+
+    /// [`Frame::render_tile`]'s work, compiled into each of its copies.
+    #[inline(always)]
+    fn render_tile_body(
         &self,
         pass: &mut PassBuffer,
         rect: &TileRect,
@@ -331,18 +369,10 @@ impl Frame {
         let s = &self.settings;
         let pattern = SamplePattern::new(s.samples_per_pixel, s.seed);
         pass.resize_for(rect.region());
-        let render_pass = |pass: &mut PassBuffer| {
-            for &ti in bin {
-                let tri = &triangles[ti as usize];
-                let draw = &self.draws[tri.draw as usize];
-                let depth_test = draw.state.depth_test.then_some(draw.state.depth_func);
-                rasterize_into(pass, tri, &*draw.program, depth_test, s.derivatives);
-            }
-        };
         if pattern.samples() == 1 && s.pixel_filter == PixelFilter::Box {
             // One sample, box resolve: the pass is the tile (the region has no margin).
             pass.reset(self.clear_color, &pattern, 0);
-            render_pass(pass);
+            self.render_pass(pass, triangles, bin);
             for (row, y) in (rect.y0..rect.y1).enumerate() {
                 let src = row * pass.width..(row + 1) * pass.width;
                 let row = TileRow {
@@ -358,7 +388,7 @@ impl Frame {
         let mut acc = TileAccumulator::new(rect, s.pixel_filter, weights);
         for sample in 0..pattern.samples() {
             pass.reset(self.clear_color, &pattern, sample);
-            render_pass(pass);
+            self.render_pass(pass, triangles, bin);
             acc.gather(pass);
         }
         acc.finish(self.clear_color, |y, pixels, texels, coverage| {

@@ -173,6 +173,7 @@ pub struct QuadFragment<'a> {
 impl<'a> QuadFragment<'a> {
     /// A quad for the fragment stage: lanes `mask` to shade, their sample positions and
     /// depths, and the first `varyings` interpolated varyings with their derivatives.
+    #[inline(always)]
     pub(crate) fn new(
         mask: u8,
         positions: [Vec2; 4],
@@ -195,12 +196,13 @@ impl<'a> QuadFragment<'a> {
     }
 
     /// The lanes to shade, in order.
-    pub fn lanes(&self) -> impl Iterator<Item = usize> {
+    #[inline(always)]
+    pub fn lanes(&self) -> crate::lanes::LanesIn {
         lanes_in(self.mask)
     }
 
     /// Texels fetched so far by each lane.
-    #[inline]
+    #[inline(always)]
     pub fn texels(&self) -> [u32; 4] {
         self.texels
     }
@@ -221,7 +223,7 @@ impl<'a> QuadFragment<'a> {
 
     /// Varyings i and i+1 of lane `l` with their derivatives (i + 1 below
     /// [`MAX_VARYINGS`]; past the program's varying count they read 0).
-    #[inline]
+    #[inline(always)]
     pub fn grad2(&self, l: usize, i: usize) -> Grad2 {
         Grad2 {
             value: Vec2::new(self.values[l][i], self.values[l][i + 1]),
@@ -231,7 +233,7 @@ impl<'a> QuadFragment<'a> {
     }
 
     /// Counts `n` texels fetched for lane `l`.
-    #[inline]
+    #[inline(always)]
     pub fn add_texels(&mut self, l: usize, n: u32) {
         self.texels[l] += n;
     }

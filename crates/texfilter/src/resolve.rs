@@ -85,6 +85,7 @@ impl<'a> TileAccumulator<'a> {
     }
 
     /// Adds one sample pass.
+    #[inline(always)]
     pub fn gather(&mut self, pass: &PassBuffer) {
         // The pixel's own samples: cost, coverage, and the whole box filter.
         // (Row slices and separate loops: they vectorize, and index checks go per row.)
@@ -123,6 +124,7 @@ impl<'a> TileAccumulator<'a> {
     /// weighted by the separable w(dx) w(dy). The 1D weights depend only on a quad's sample
     /// offset, so they are tabulated once per quad and pass; every pixel adds its
     /// contributions in the same order on any thread.
+    #[inline(always)]
     fn splat(&mut self, pass: &PassBuffer) {
         let m = self.margin;
         debug_assert!(m as usize <= MAX_MARGIN);
@@ -209,6 +211,7 @@ impl<'a> TileAccumulator<'a> {
     /// times per tap, and (with AVX) two neighbours side by side, one in each half of a
     /// register. (The resolve was 44 % of the 512-sample reference, most of it bounds checks
     /// and index arithmetic.)
+    #[inline(always)]
     fn splat_row_3x3(&mut self, pass: &PassBuffer, ty: usize, from: usize, to: usize) {
         if from >= to {
             return;
@@ -231,12 +234,15 @@ impl<'a> TileAccumulator<'a> {
             (color.add(row * width + col), qw)
         };
         let mut tx = from;
-        #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
-        while tx + 2 <= to {
+        #[cfg(target_arch = "x86_64")]
+        let pairs = crate::cpu::has_v3();
+        #[cfg(not(target_arch = "x86_64"))]
+        let pairs = false;
+        #[cfg(target_arch = "x86_64")]
+        while pairs && tx + 2 <= to {
             use std::arch::x86_64::*;
-            // SAFETY: AVX is enabled at compile time (cfg above); each load reads two
-            // adjacent in-range `Vec4`s (asserted above: the second is column col + 1 of
-            // pixel tx + 1 < to).
+            // SAFETY: the CPU has AVX (has_v3); each load reads two adjacent in-range
+            // `Vec4`s (asserted above: the second is column col + 1 of pixel tx + 1 < to).
             unsafe {
                 let mut c = _mm256_setzero_ps();
                 let mut wsum = [0.0f32; 2];
@@ -282,6 +288,7 @@ impl<'a> TileAccumulator<'a> {
 
     /// Normalizes by the weights (pixels with no weight read `clear`) and hands each row
     /// to `write(y, pixels, texels, coverage)`, top to bottom.
+    #[inline(always)]
     pub fn finish(mut self, clear: Vec4, mut write: impl FnMut(i32, &[Vec4], &[u32], &[u32])) {
         for (c, &w) in self.color.iter_mut().zip(&self.weight_sum) {
             *c = if w > 0.0 { *c / w } else { clear };

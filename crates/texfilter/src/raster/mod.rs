@@ -265,7 +265,7 @@ impl SamplePattern {
 
     /// Offset of sample `s` inside pixels of the quad containing pixel (x, y), in
     /// fixed-point units within [0, ONE).
-    #[inline]
+    #[inline(always)]
     pub fn offset(&self, x: i32, y: i32, s: u32) -> (i64, i64) {
         self.offset_of_quad(self.quad_key(x, y), s)
     }
@@ -273,13 +273,13 @@ impl SamplePattern {
     /// The part of the jitter hash that depends on the quad alone (of the quad containing
     /// pixel (x, y)): a pass over a region reuses it for every sample, hashing once per quad
     /// and sample instead of four times.
-    #[inline]
+    #[inline(always)]
     pub fn quad_key(&self, x: i32, y: i32) -> u64 {
         splitmix(splitmix(splitmix(self.seed) ^ (x >> 1) as u64) ^ (y >> 1) as u64)
     }
 
     /// [`SamplePattern::offset`] from the quad's [`SamplePattern::quad_key`].
-    #[inline]
+    #[inline(always)]
     pub fn offset_of_quad(&self, key: u64, s: u32) -> (i64, i64) {
         if self.samples == 1 {
             return (ONE / 2, ONE / 2);
@@ -295,6 +295,7 @@ impl SamplePattern {
     }
 }
 
+#[inline(always)]
 fn splitmix(mut z: u64) -> u64 {
     z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);

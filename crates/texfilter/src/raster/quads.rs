@@ -62,6 +62,7 @@ impl PassBuffer {
     }
 
     /// Clears the buffers and computes the sample offsets of pass `sample`.
+    #[inline(always)]
     pub fn reset(&mut self, clear: Vec4, pattern: &SamplePattern, sample: u32) {
         self.color.fill(clear);
         self.depth.fill(1.0);
@@ -111,6 +112,10 @@ impl PassBuffer {
 /// values, the other lanes' by adding whole-pixel steps, within an ulp or so of their own.
 ///
 /// `depth_test`: the comparison when depth testing (and writing) is on.
+///
+/// `#[inline(always)]`: it is compiled into the tile loop's x86-64-v3 and baseline copies
+/// (`Frame::render_tile`, [`crate::cpu`]).
+#[inline(always)]
 pub(crate) fn rasterize_into(
     pass: &mut PassBuffer,
     tri: &SetupTriangle,
@@ -152,12 +157,15 @@ pub(crate) fn rasterize_into(
             let px = qx as i64 * ONE + ox;
             let py = qy as i64 * ONE + oy;
             let w00 = tri.edges_at(px, py);
-            if (0..3).any(|i| w00[i] + highest[i] < 0) {
+            // (Written out, not `any`/`all`: see `lanes::LanesIn`.)
+            let outside = |i: usize| w00[i] + highest[i] < 0;
+            if outside(0) || outside(1) || outside(2) {
                 continue; // every lane outside one edge
             }
             let cols = (qx >= bx0) as u8 | (((qx + 1 < x1) as u8) << 1);
             let bounds = row_mask & (cols | (cols << 2));
-            let mut mask = if (0..3).all(|i| w00[i] + lowest[i] >= 0) {
+            let inside = |i: usize| w00[i] + lowest[i] >= 0;
+            let mut mask = if inside(0) && inside(1) && inside(2) {
                 0b1111
             } else {
                 let mut m = 0u8;

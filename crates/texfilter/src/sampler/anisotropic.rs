@@ -24,6 +24,7 @@ use crate::texture::Texture;
 
 /// GPU-style anisotropic filtering (EXT_texture_filter_anisotropic): equally weighted
 /// isotropic lookups at the probes of [`anisotropic_probes`].
+#[inline(always)]
 pub(super) fn sample_anisotropic<F: TexelRead>(
     texture: &Texture,
     f: F,
@@ -158,7 +159,7 @@ impl AnisotropicProbes {
 /// the same as the extension whenever the ratio is a whole number or clamped, continuous
 /// in between. Measured (128x128, 128 spp Gaussian reference, PSNR over covered pixels):
 /// grazing plane 20.6 -> 21.9 dB, rotated plane 18.1 -> 24.9 dB, tunnel 17.3 -> 22.6 dB.
-#[inline]
+#[inline(always)]
 pub fn anisotropic_probes(
     texture: &Texture,
     sampler: &SamplerDescriptor,
@@ -262,7 +263,7 @@ const PROBE_OFFSETS: [[f32; 16]; 17] = {
 };
 
 /// N of EXT_texture_filter_anisotropic: min(ceil(Pmax/Pmin), max_anisotropy), at least 1.
-#[inline]
+#[inline(always)]
 pub fn anisotropic_probe_count(p_max: f32, p_min: f32, max_anisotropy: u16) -> u32 {
     let max = max_anisotropy.max(1) as u32;
     if p_max.is_nan() || p_max <= 0.0 || p_max.is_infinite() {

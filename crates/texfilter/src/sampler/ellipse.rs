@@ -64,6 +64,7 @@ impl FootprintEllipse {
 /// let e = footprint_ellipse(Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0));
 /// assert!((e.sigma_minor - 0.618034).abs() < 1e-5 && (e.sigma_major - 1.618034).abs() < 1e-5);
 /// ```
+#[inline(always)]
 pub fn footprint_ellipse(dx: Vec2, dy: Vec2) -> FootprintEllipse {
     if !(dx.is_finite() && dy.is_finite()) {
         return FootprintEllipse::NON_FINITE;

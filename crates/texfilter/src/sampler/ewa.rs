@@ -31,7 +31,7 @@ use super::descriptor::{EwaKernel, FilterMode, Footprint, Sample, SamplerDescrip
 use super::ellipse::footprint_ellipse;
 use super::format::TexelRead;
 use super::level;
-use crate::lanes::lanes;
+use crate::lanes::lanes_in;
 use crate::pixel_filter::PixelFilter;
 use crate::texture::{Level, Texture};
 
@@ -98,6 +98,7 @@ impl Kernel {
 
 /// EWA lookup; magnification (the major axis within one texel) falls back to the sampler's
 /// magnification filter.
+#[inline(always)]
 pub(super) fn sample_ewa<F: TexelRead>(
     texture: &Texture,
     f: F,
@@ -110,6 +111,7 @@ pub(super) fn sample_ewa<F: TexelRead>(
 /// [`sample_ewa`] for the lanes of a quad set in `mask` (the others return a zero sample),
 /// bit for bit: every lane's level geometry is worked out before any walk, so that the
 /// chains of divisions and square roots of the (up to) eight walks overlap.
+#[inline(always)]
 pub(super) fn sample_quad_ewa<F: TexelRead>(
     texture: &Texture,
     f: F,
@@ -117,8 +119,12 @@ pub(super) fn sample_quad_ewa<F: TexelRead>(
     footprints: &[Footprint; 4],
     mask: u8,
 ) -> [Sample; 4] {
-    let prepared =
-        lanes(|l| (mask & (1 << l) != 0).then(|| prepare(texture, sampler, &footprints[l])));
+    // (Loops, not closures, here and below: a closure is a function of its own, and one
+    // left out of line would be compiled without the v3 features: see `crate::cpu`.)
+    let mut prepared: [Option<Prepared>; 4] = [None, None, None, None];
+    for l in lanes_in(mask) {
+        prepared[l] = Some(prepare(texture, sampler, &footprints[l]));
+    }
     let mut out = [NO_SAMPLE; 4];
     for (l, p) in prepared.iter().enumerate() {
         if let Some(p) = p {
@@ -191,21 +197,33 @@ fn prepare(texture: &Texture, sampler: &SamplerDescriptor, fp: &Footprint) -> Pr
     // Both levels' geometry first: two independent chains of divisions and square roots
     // the core can overlap, rather than one exposed before each level's walk.
     let (major_uv, minor_uv) = (major / size, minor / size);
-    let walk = |level: usize| {
-        let w = LevelWalk::new(
-            texture.level(level),
+    // (Two calls, not a closure: see `sample_quad_ewa`.)
+    let walk_hi = LevelWalk::new(
+        texture.level(hi),
+        sampler,
+        kernel,
+        fp.uv,
+        major_uv,
+        minor_uv,
+    );
+    let blends = !(delta == 0.0 || hi == lo);
+    let lo = if blends {
+        let walk_lo = LevelWalk::new(
+            texture.level(lo),
             sampler,
             kernel,
             fp.uv,
             major_uv,
             minor_uv,
         );
-        (level, w)
+        Some((lo, walk_lo))
+    } else {
+        None
     };
-    let blends = !(delta == 0.0 || hi == lo);
+    let hi = (hi, walk_hi);
     Prepared::Walks {
-        hi: walk(hi),
-        lo: blends.then(|| walk(lo)),
+        hi,
+        lo,
         delta,
         lod: if blends { lod } else { lod.min(last as f32) },
     }
@@ -262,6 +280,7 @@ pub(super) struct Ellipse {
     pub shear: f32,
 }
 
+#[inline(always)]
 pub(super) fn ellipse(axis0: Vec2, axis1: Vec2) -> Ellipse {
     let a = axis0.y * axis0.y + axis1.y * axis1.y + 1.0;
     let b = -2.0 * (axis0.x * axis0.y + axis1.x * axis1.y);
@@ -463,19 +482,65 @@ impl LevelWalk {
                 i32x8::splat(l.height() as i32 - 1),
             );
             let shift = l.width().trailing_zeros() as i32;
-            walk.sums(e, st, table, |s, t, inside| {
-                // Any integer masks into the level, so no clamp (NaN or huge: i32::MIN).
-                let (s, t) = (s.fast_trunc_int(), t.fast_trunc_int());
-                let idx = ((t & y_mask) << shift) | (s & x_mask);
-                // SAFETY: masked coordinates lie in the level.
-                unsafe { f.load8(l, idx.to_array().map(|i| i as u32), inside) }
-            })
+            let texels = RepeatTexels {
+                l,
+                f,
+                x_mask,
+                y_mask,
+                shift,
+            };
+            walk.sums(e, st, table, texels)
         } else {
-            walk.sums(e, st, table, |s, t, inside| {
-                let (s, t) = (to_column(s).to_array(), to_column(t).to_array());
-                super::format::soa8(inside, |k| level::fetch_raw(l, f, sampler, s[k], t[k]))
-            })
+            walk.sums(e, st, table, AddressedTexels { l, f, sampler })
         }
+    }
+}
+
+/// Where a [`Walk`] reads its texels: the eight at columns `s`, rows `t` (integer-valued
+/// floats), raw and SoA, zero in the lanes outside `inside`.
+///
+/// (A trait, not a closure: a closure is a function of its own, and the walk's was left
+/// out of line, compiled without the v3 features: see `crate::cpu`.)
+trait WalkTexels {
+    fn texels(&self, s: f32x8, t: f32x8, inside: f32x8) -> [f32x8; 4];
+}
+
+/// A power-of-two level under `Repeat`: coordinates wrap with masks.
+struct RepeatTexels<'a, F> {
+    l: &'a Level,
+    f: F,
+    x_mask: i32x8,
+    y_mask: i32x8,
+    shift: i32,
+}
+
+impl<F: TexelRead> WalkTexels for RepeatTexels<'_, F> {
+    #[inline(always)]
+    fn texels(&self, s: f32x8, t: f32x8, inside: f32x8) -> [f32x8; 4] {
+        // Any integer masks into the level, so no clamp (NaN or huge: i32::MIN).
+        let (s, t) = (s.fast_trunc_int(), t.fast_trunc_int());
+        let idx = ((t & self.y_mask) << self.shift) | (s & self.x_mask);
+        // SAFETY: masked coordinates lie in the level.
+        unsafe {
+            self.f
+                .load8(self.l, idx.to_array().map(|i| i as u32), inside)
+        }
+    }
+}
+
+/// Any level and address modes: texel by texel through the sampler's address modes.
+struct AddressedTexels<'a, F> {
+    l: &'a Level,
+    f: F,
+    sampler: &'a SamplerDescriptor,
+}
+
+impl<F: TexelRead> WalkTexels for AddressedTexels<'_, F> {
+    #[inline(always)]
+    fn texels(&self, s: f32x8, t: f32x8, inside: f32x8) -> [f32x8; 4] {
+        let (s, t) = (to_column(s).to_array(), to_column(t).to_array());
+        let (l, f, sampler) = (self.l, self.f, self.sampler);
+        super::format::soa8(inside, |k| level::fetch_raw(l, f, sampler, s[k], t[k]))
     }
 }
 
@@ -506,16 +571,14 @@ impl Walk {
         }
     }
 
-    /// The weighted sums over the texels inside the ellipse; `texels(s, t, inside)` fetches
-    /// the eight texels at columns `s`, rows `t` (integer-valued floats), raw and SoA, zero
-    /// in the lanes outside.
+    /// The weighted sums over the texels inside the ellipse, read from `texels`.
     #[inline(always)]
     fn sums(
         &self,
         e: &Ellipse,
         st: Vec2,
         table: &[f32; WEIGHT_TABLE_SIZE],
-        texels: impl Fn(f32x8, f32x8, f32x8) -> [f32x8; 4],
+        texels: impl WalkTexels,
     ) -> EwaSums {
         // Lane k starts at texel k of the walk (row-major): row k / columns, column
         // k % columns, and steps 8 texels on. Rows and columns are kept in floats (exact
@@ -548,7 +611,7 @@ impl Walk {
             // rounding: tested like the others, and counted if found inside.)
             let inside = r2.cmp_lt(f32x8::ONE);
             let w = weights(table, r2, inside);
-            let texel = texels(s, t, inside);
+            let texel = texels.texels(s, t, inside);
             for (sum, channel) in weighted.iter_mut().zip(texel) {
                 *sum += w * channel;
             }
@@ -591,21 +654,23 @@ pub(super) fn weights(table: &[f32; WEIGHT_TABLE_SIZE], r2: f32x8, inside: f32x8
         .fast_trunc_int()
         .max(i32x8::ZERO)
         .min(i32x8::splat(WEIGHT_TABLE_SIZE as i32 - 1));
-    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
-    // SAFETY: AVX2 is enabled at compile time; every lane is clamped to the table (and
-    // only the lanes inside are read); the wide and arch vector types have the same size.
-    unsafe {
-        use std::arch::x86_64::{__m256, __m256i, _mm256_mask_i32gather_ps, _mm256_setzero_ps};
-        let i = std::mem::transmute::<i32x8, __m256i>(i);
-        let mask = std::mem::transmute::<f32x8, __m256>(inside);
-        std::mem::transmute::<__m256, f32x8>(_mm256_mask_i32gather_ps::<4>(
-            _mm256_setzero_ps(),
-            table.as_ptr(),
-            i,
-            mask,
-        ))
+    #[cfg(target_arch = "x86_64")]
+    if crate::cpu::has_v3() {
+        // SAFETY: the CPU has AVX2 (has_v3); every lane is clamped to the table (and
+        // only the lanes inside are read); the wide and arch vector types have the same
+        // size.
+        return unsafe {
+            use std::arch::x86_64::{__m256, __m256i, _mm256_mask_i32gather_ps, _mm256_setzero_ps};
+            let i = std::mem::transmute::<i32x8, __m256i>(i);
+            let mask = std::mem::transmute::<f32x8, __m256>(inside);
+            std::mem::transmute::<__m256, f32x8>(_mm256_mask_i32gather_ps::<4>(
+                _mm256_setzero_ps(),
+                table.as_ptr(),
+                i,
+                mask,
+            ))
+        };
     }
-    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
     {
         // SAFETY: clamped to the table.
         let w = f32x8::from(

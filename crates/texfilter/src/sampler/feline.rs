@@ -51,6 +51,7 @@ const MAX_PROBES: usize = 16;
 
 /// Feline lookup: the Gaussian-weighted isotropic lookups at the probes of
 /// [`feline_probes`], all in the levels that lambda chooses.
+#[inline(always)]
 pub(super) fn sample_feline<F: TexelRead>(
     texture: &Texture,
     f: F,
@@ -197,6 +198,7 @@ impl FelineProbes {
 /// let total: f32 = (0..7).map(|i| p.weight(i)).sum();
 /// assert!((total - 1.0).abs() < 1e-6);
 /// ```
+#[inline(always)]
 pub fn feline_probes(
     texture: &Texture,
     sampler: &SamplerDescriptor,

@@ -78,22 +78,11 @@ pub(super) struct Srgb8(&'static [f32; 256]);
 #[derive(Clone, Copy)]
 pub(super) struct Float32;
 
-/// Four bytes to four floats 0..255 (one pmovzxbd and one cvtdq2ps where available).
+/// Four bytes to four floats 0..255 (in the v3 code the compiler makes it one vpmovzxbd
+/// and one vcvtdq2ps).
 #[inline(always)]
 fn bytes_to_vec4(p: [u8; 4]) -> Vec4 {
-    #[cfg(all(target_arch = "x86_64", target_feature = "sse4.1"))]
-    {
-        use std::arch::x86_64::{_mm_cvtepi32_ps, _mm_cvtepu8_epi32, _mm_cvtsi32_si128};
-        // SAFETY: the target feature is enabled at compile time (cfg above).
-        unsafe {
-            let v = _mm_cvtepu8_epi32(_mm_cvtsi32_si128(i32::from_ne_bytes(p)));
-            Vec4::from(_mm_cvtepi32_ps(v))
-        }
-    }
-    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse4.1")))]
-    {
-        Vec4::new(p[0] as f32, p[1] as f32, p[2] as f32, p[3] as f32)
-    }
+    Vec4::new(p[0] as f32, p[1] as f32, p[2] as f32, p[3] as f32)
 }
 
 /// Eight RGBA8 words (`r` in the low byte) to four channels of 0..255 floats.
@@ -117,12 +106,12 @@ fn words_to_soa(words: [u32; 8]) -> [f32x8; 4] {
 #[inline(always)]
 unsafe fn load_words8(level: &Level, idx: [u32; 8], inside: f32x8) -> [u32; 8] {
     let texels = level.rgba8_texels();
-    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
-    {
+    #[cfg(target_arch = "x86_64")]
+    if crate::cpu::has_v3() {
         use std::arch::x86_64::{__m256i, _mm256_mask_i32gather_epi32, _mm256_setzero_si256};
-        // SAFETY: AVX2 is enabled at compile time; the lanes read are in range (the
-        // caller's contract); the wide, array and arch vector types have the same size.
-        unsafe {
+        // SAFETY: the CPU has AVX2 (has_v3); the lanes read are in range (the caller's
+        // contract); the wide, array and arch vector types have the same size.
+        return unsafe {
             let v = std::mem::transmute::<[u32; 8], __m256i>(idx);
             let mask = std::mem::transmute::<f32x8, __m256i>(inside);
             let base = texels.as_ptr() as *const i32;
@@ -132,9 +121,8 @@ unsafe fn load_words8(level: &Level, idx: [u32; 8], inside: f32x8) -> [u32; 8] {
                 v,
                 mask,
             ))
-        }
+        };
     }
-    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx2")))]
     {
         let bits = inside.move_mask();
         std::array::from_fn(|k| {

@@ -296,8 +296,11 @@ fn sample_quad_trilinear<F: TexelRead>(
     };
     let first = lanes_in(mask).next().unwrap_or(0);
     let hi = level(first);
-    if lanes_in(mask).any(|k| level(k) != hi) {
-        return None;
+    // (Loops rather than `any`/`all`/`find` in this file: see `lanes::LanesIn`.)
+    for k in lanes_in(mask) {
+        if level(k) != hi {
+            return None;
+        }
     }
     let u = Vec4::from_array(footprints.map(|fp| fp.uv.x));
     let v = Vec4::from_array(footprints.map(|fp| fp.uv.y));
@@ -344,9 +347,10 @@ fn sample_quad_levels<F: TexelRead>(
     let mut out = [NO_SAMPLE; 4];
     let first = lanes_in(mask).next().unwrap_or(0);
     let hi = choices[first].hi;
-    let uniform = (0..4).all(|l| {
-        mask & (1 << l) == 0 || (choices[l].hi == hi && choices[l].filter == FilterMode::Linear)
-    });
+    let mut uniform = true;
+    for l in lanes_in(mask) {
+        uniform &= choices[l].hi == hi && choices[l].filter == FilterMode::Linear;
+    }
     if !uniform {
         for l in lanes_in(mask) {
             out[l] = choices[l].sample(texture, f, sampler, footprints[l].uv);
@@ -357,7 +361,12 @@ fn sample_quad_levels<F: TexelRead>(
     let v = Vec4::from_array(footprints.map(|fp| fp.uv.y));
     // Lanes that blend in the coarser level (which is hi + 1 for all of them).
     let blends = |l: usize| mask & (1 << l) != 0 && choices[l].blends();
-    let lo = (0..4).find(|&l| blends(l)).map(|l| choices[l].lo);
+    let mut lo = None;
+    for l in (0..4).rev() {
+        if blends(l) {
+            lo = Some(choices[l].lo);
+        }
+    }
     let (c_hi, c_lo) = two_levels(texture, f, hi, lo, u, v);
     let colors = if let Some(c_lo) = c_lo {
         let delta = Vec4::from_array(choices.map(|c| c.delta));
@@ -380,7 +389,7 @@ fn sample_quad_levels<F: TexelRead>(
 }
 
 /// Bilinear lookups of the four lanes in level `hi` and, if given, level `lo`: both levels
-/// in one eight-lane pass for linear 8-bit textures where AVX2 is available
+/// in one eight-lane pass for linear 8-bit textures where the CPU has AVX2
 /// ([`simd::bilinear4_two_levels`]), [`simd::bilinear4`] per level otherwise; the same
 /// results either way.
 #[inline(always)]
@@ -392,7 +401,7 @@ fn two_levels<F: TexelRead>(
     u: Vec4,
     v: Vec4,
 ) -> (simd::Soa, Option<simd::Soa>) {
-    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    #[cfg(target_arch = "x86_64")]
     if let Some((c_hi, c_lo)) =
         simd::bilinear4_two_levels(texture.level(hi), lo.map(|l| texture.level(l)), u, v)
     {

@@ -41,6 +41,7 @@ pub fn wrap_coordinate(i: i32, n: i32, mode: AddressMode) -> Option<i32> {
 }
 
 /// The linear texel (ix, iy) of level `level`, with the sampler's address modes applied.
+#[inline(always)]
 pub fn fetch(
     texture: &Texture,
     level: usize,

@@ -7,6 +7,7 @@ use crate::texture::Texture;
 
 /// The scale factors (rho_x, rho_y) of the footprint in level-0 texels: each direction's
 /// length, or its largest component for `MaxAbs`.
+#[inline(always)]
 pub fn scale_factors(texture: &Texture, fp: &Footprint, formula: LodFormula) -> (f32, f32) {
     let size = glam::Vec2::new(texture.width() as f32, texture.height() as f32);
     let (dx, dy) = (fp.duv_dx * size, fp.duv_dy * size);
@@ -25,6 +26,7 @@ pub fn scale_factors(texture: &Texture, fp: &Footprint, formula: LodFormula) -> 
 /// assert_eq!(combined_scale_factor(LodFormula::Min, 2.0, 8.0), 2.0);
 /// assert_eq!(combined_scale_factor(LodFormula::Mean, 2.0, 8.0), 5.0);
 /// ```
+#[inline(always)]
 pub fn combined_scale_factor(formula: LodFormula, rho_x: f32, rho_y: f32) -> f32 {
     match formula {
         LodFormula::Length | LodFormula::MaxAbs => rho_x.max(rho_y),
@@ -42,7 +44,7 @@ pub fn combined_scale_factor(formula: LodFormula, rho_x: f32, rho_y: f32) -> f32
 /// assert_eq!(level_of_detail(64.0, &s), 3.0);
 /// assert_eq!(level_of_detail(0.25, &s), 0.0); // lod_min_clamp 0
 /// ```
-#[inline]
+#[inline(always)]
 pub fn level_of_detail(rho: f32, sampler: &SamplerDescriptor) -> f32 {
     bias_and_clamp(log2(rho), sampler)
 }
@@ -153,7 +155,7 @@ fn log2_normal(bits: u32) -> f32 {
 }
 
 /// Adds the bias and applies the clamps (NaN stays NaN: treated as magnification).
-#[inline]
+#[inline(always)]
 pub fn bias_and_clamp(lambda_base: f32, sampler: &SamplerDescriptor) -> f32 {
     let l = lambda_base + sampler.lod_bias;
     if l.is_nan() {
@@ -163,6 +165,7 @@ pub fn bias_and_clamp(lambda_base: f32, sampler: &SamplerDescriptor) -> f32 {
 }
 
 /// Nearest mip level: ceil(lambda + 1/2) - 1 (rounds halves down), within [0, last].
+#[inline(always)]
 pub fn nearest_level(lambda: f32, last: usize) -> usize {
     let d = (lambda + 0.5).ceil() - 1.0;
     (d.max(0.0) as usize).min(last)
@@ -170,6 +173,7 @@ pub fn nearest_level(lambda: f32, last: usize) -> usize {
 
 /// Linear mip mode: the finer level floor(lambda), the coarser one above it, and the blend
 /// weight of the coarser; all clamped to the pyramid.
+#[inline(always)]
 pub fn linear_levels(lambda: f32, last: usize) -> (usize, usize, f32) {
     // A pyramid of u32-sided levels has at most 32; the clamp keeps the unchecked
     // conversion below sound for any argument.

@@ -42,6 +42,7 @@ mod simd;
 
 use glam::Vec2;
 
+use crate::cpu::dispatch;
 use crate::texture::Texture;
 use format::{with_format, TexelRead};
 
@@ -150,7 +151,9 @@ impl SamplerDescriptor {
 /// ```
 pub fn sample(texture: &Texture, sampler: &SamplerDescriptor, footprint: &Footprint) -> Sample {
     let method = sampler.method();
-    with_format!(texture, f => finish(f, sample_raw(texture, f, sampler, method, footprint)))
+    dispatch!(
+        with_format!(texture, f => finish(f, sample_raw(texture, f, sampler, method, footprint)))
+    )
 }
 
 /// Filters at an explicit level of detail (GLSL `textureLod`): `lod` is lambda before the
@@ -158,7 +161,9 @@ pub fn sample(texture: &Texture, sampler: &SamplerDescriptor, footprint: &Footpr
 /// method filters isotropically here, as `textureLod` does.
 pub fn sample_level(texture: &Texture, sampler: &SamplerDescriptor, uv: Vec2, lod: f32) -> Sample {
     let lambda = lod::bias_and_clamp(lod, sampler);
-    with_format!(texture, f => finish(f, isotropic::sample_at_lod(texture, f, sampler, uv, lambda)))
+    dispatch!(
+        with_format!(texture, f => finish(f, isotropic::sample_at_lod(texture, f, sampler, uv, lambda)))
+    )
 }
 
 /// Four lookups at once, lane l at `footprints[l]` for the lanes set in `mask` (the others
@@ -166,6 +171,18 @@ pub fn sample_level(texture: &Texture, sampler: &SamplerDescriptor, uv: Vec2, lo
 /// detail of the four lanes computed together and the lookups side by side where the
 /// method has a quad path.
 pub fn sample_quad(
+    texture: &Texture,
+    sampler: &SamplerDescriptor,
+    footprints: &[Footprint; 4],
+    mask: u8,
+) -> [Sample; 4] {
+    dispatch!(sample_quad_inline(texture, sampler, footprints, mask))
+}
+
+/// [`sample_quad`] without the choice of code: for callers that made it already (a
+/// program's quad stage under its own [`dispatch!`]), so that the v3 code stays inline.
+#[inline(always)]
+pub(crate) fn sample_quad_inline(
     texture: &Texture,
     sampler: &SamplerDescriptor,
     footprints: &[Footprint; 4],
@@ -204,6 +221,7 @@ fn sample_raw<F: TexelRead>(
 }
 
 /// [`sample_quad`] in the format's raw units: the same dispatch, to each family's quad path.
+#[inline(always)]
 fn sample_quad_raw<F: TexelRead>(
     texture: &Texture,
     f: F,
@@ -211,16 +229,19 @@ fn sample_quad_raw<F: TexelRead>(
     footprints: &[Footprint; 4],
     mask: u8,
 ) -> [Sample; 4] {
-    // Lane by lane, where a method has no quad path. (Behind `dyn`, which the compiler
-    // devirtualizes: as a generic function the per-lane lookups came out so that the
-    // anisotropic loop below spilled a register, 3 % more instructions per aniso16 frame.)
-    let each_lane = |lookup: &dyn Fn(&Footprint) -> Sample| {
-        let mut out = [NO_SAMPLE; 4];
-        for l in lanes_in(mask) {
-            out[l] = lookup(&footprints[l]);
-        }
-        out
-    };
+    // Lane by lane, where a method has no quad path. (A macro, not a closure: a closure is
+    // a function of its own, and one left out of line is compiled without the v3
+    // features: see `crate::cpu`.)
+    macro_rules! each_lane {
+        (|$fp:ident| $lookup:expr) => {{
+            let mut out = [NO_SAMPLE; 4];
+            for l in lanes_in(mask) {
+                let $fp = &footprints[l];
+                out[l] = $lookup;
+            }
+            out
+        }};
+    }
     match sampler.method() {
         // GL_LINEAR: four bilinear lookups in level 0, side by side.
         Method::Level0 {
@@ -236,21 +257,21 @@ fn sample_quad_raw<F: TexelRead>(
         }
         // A texture the four-lane lookups do not serve.
         Method::Level0 { filter } => {
-            each_lane(&|fp| isotropic::sample_level0(texture, f, sampler, filter, fp.uv))
+            each_lane!(|fp| isotropic::sample_level0(texture, f, sampler, filter, fp.uv))
         }
         Method::Isotropic {
             formula: LodFormula::Length,
         } => isotropic::sample_quad(texture, f, sampler, footprints, mask),
         // The max-abs, min and mean formulas have no four-lane form.
         Method::Isotropic { formula } => {
-            each_lane(&|fp| isotropic::sample(texture, f, sampler, formula, fp))
+            each_lane!(|fp| isotropic::sample(texture, f, sampler, formula, fp))
         }
         Method::Anisotropic { .. } => {
             anisotropic::sample_quad_anisotropic(texture, f, sampler, footprints, mask)
         }
         Method::Ewa { .. } => ewa::sample_quad_ewa(texture, f, sampler, footprints, mask),
         // No quad path: the probes' weights differ lane by lane.
-        Method::Feline { .. } => each_lane(&|fp| feline::sample_feline(texture, f, sampler, fp)),
+        Method::Feline { .. } => each_lane!(|fp| feline::sample_feline(texture, f, sampler, fp)),
     }
 }
 

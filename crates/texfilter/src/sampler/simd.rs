@@ -21,7 +21,7 @@ pub(super) type Soa = [Vec4; 4];
 
 /// Whether [`bilinear4`] serves this texture and sampler: `Repeat` on both axes and
 /// power-of-two sides (so every level is power-of-two and wraps with a mask).
-#[inline]
+#[inline(always)]
 pub(super) fn applies(texture: &Texture, sampler: &SamplerDescriptor) -> bool {
     sampler.address_mode_u == AddressMode::Repeat
         && sampler.address_mode_v == AddressMode::Repeat
@@ -30,7 +30,7 @@ pub(super) fn applies(texture: &Texture, sampler: &SamplerDescriptor) -> bool {
 }
 
 /// [`applies`] for one level.
-#[inline]
+#[inline(always)]
 pub(super) fn applies_to_level(l: &Level, sampler: &SamplerDescriptor) -> bool {
     sampler.address_mode_u == AddressMode::Repeat
         && sampler.address_mode_v == AddressMode::Repeat
@@ -75,26 +75,25 @@ pub(super) fn sum_lanes(v: f32x8) -> f32 {
 }
 
 /// Four channels' lane sums as one colour: [`sum_lanes`] of each, in three horizontal
-/// adds where AVX is available (whose pairings are exactly `sum_lanes`'s).
+/// adds in the x86-64-v3 code (whose pairings are exactly `sum_lanes`'s).
 #[inline(always)]
 pub(super) fn sum_lanes4(v: [f32x8; 4]) -> Vec4 {
-    #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
-    // SAFETY: AVX is enabled at compile time; the wide and arch vector types have the same
-    // size.
-    unsafe {
-        use std::arch::x86_64::{
-            __m256, _mm256_castps256_ps128, _mm256_extractf128_ps, _mm256_hadd_ps, _mm_add_ps,
-        };
-        let [r, g, b, a]: [__m256; 4] = std::mem::transmute(v);
-        // [r01, r23, g01, g23 | r45, r67, g45, g67], then [r0123, g0123, b0123, a0123 | r4567..].
-        let sums = _mm256_hadd_ps(_mm256_hadd_ps(r, g), _mm256_hadd_ps(b, a));
-        let low = _mm256_castps256_ps128(sums);
-        Vec4::from(_mm_add_ps(low, _mm256_extractf128_ps::<1>(sums)))
+    #[cfg(target_arch = "x86_64")]
+    if crate::cpu::has_v3() {
+        // SAFETY: the CPU has AVX (has_v3); the wide and arch vector types have the same
+        // size.
+        unsafe {
+            use std::arch::x86_64::{
+                __m256, _mm256_castps256_ps128, _mm256_extractf128_ps, _mm256_hadd_ps, _mm_add_ps,
+            };
+            let [r, g, b, a]: [__m256; 4] = std::mem::transmute(v);
+            // [r01, r23, g01, g23 | r45, r67, g45, g67], then [r0123, g0123, b0123, a0123 | r4567..].
+            let sums = _mm256_hadd_ps(_mm256_hadd_ps(r, g), _mm256_hadd_ps(b, a));
+            let low = _mm256_castps256_ps128(sums);
+            return Vec4::from(_mm_add_ps(low, _mm256_extractf128_ps::<1>(sums)));
+        }
     }
-    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
-    {
-        Vec4::from_array(v.map(sum_lanes))
-    }
+    Vec4::from_array(v.map(sum_lanes))
 }
 
 /// Eight bilinear lookups' geometry in one level, worked out side by side: lookup k reads
@@ -159,15 +158,15 @@ impl RepeatLevel<'_> {
     }
 }
 
-/// floor-ed values to i32 as `level::to_i32` does: NaN and out of range to i32::MIN.
+/// floor-ed values to i32 as `level::to_i32` does: NaN and out of range to i32::MIN
+/// (cvttps2dq, on x86-64 in both the v3 and the baseline code).
 #[inline(always)]
 fn to_i32x8(x: f32x8) -> i32x8 {
-    #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+    #[cfg(target_arch = "x86_64")]
     {
-        // vcvttps2dq: NaN and out of range give i32::MIN.
         x.fast_trunc_int()
     }
-    #[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
+    #[cfg(not(target_arch = "x86_64"))]
     {
         i32x8::from(x.to_array().map(|v| to_i32x4(Vec4::splat(v))[0]))
     }
@@ -214,7 +213,8 @@ pub(super) fn bilinear4<F: TexelRead>(l: &Level, f: F, u: Vec4, v: Vec4) -> Soa 
 /// [`bilinear4`] of the same four lanes in two levels at once, for linear 8-bit textures:
 /// lanes 0..4 of AVX2's eight read `hi`, lanes 4..8 read `lo` (a trilinear quad's two
 /// levels); with `lo` `None` the upper lanes read nothing and their half of the result is
-/// unspecified. `None` for float and sRGB textures (the caller uses [`bilinear4`]).
+/// unspecified. `None` for float and sRGB textures, and where the CPU lacks AVX2
+/// ([`crate::cpu::has_v3`]): the caller uses [`bilinear4`].
 ///
 /// Why not sRGB: decoding its colour bytes here takes twelve table gathers of eight lanes,
 /// and gathers are slow on AMD's cores: on the development machine's EPYC a 1024x1024 sRGB
@@ -228,7 +228,7 @@ pub(super) fn bilinear4<F: TexelRead>(l: &Level, f: F, u: Vec4, v: Vec4) -> Soa 
 /// mask, `a * (1 - s) + b * s`), and the raw units are the formats' own (`format.rs`: 0..255
 /// floats), so the results are bit-identical
 /// (tested against the scalar path in `sampler::tests`).
-#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+#[cfg(target_arch = "x86_64")]
 #[inline(always)]
 pub(super) fn bilinear4_two_levels(
     hi: &Level,
@@ -237,35 +237,63 @@ pub(super) fn bilinear4_two_levels(
     v: Vec4,
 ) -> Option<(Soa, Soa)> {
     use crate::texture::TexelFormat;
-    use std::arch::x86_64::*;
-    if hi.format() != TexelFormat::Rgba8Unorm {
+    if hi.format() != TexelFormat::Rgba8Unorm || !crate::cpu::has_v3() {
         return None;
     }
+    // SAFETY: the CPU has AVX2 (has_v3).
+    Some(unsafe { bilinear4_two_levels_avx2(hi, lo, u, v) })
+}
+
+/// [`bilinear4_two_levels`]' kernel (an 8-bit level `hi`).
+///
+/// Its helpers are local macros, not closures: a closure is a function of its own, which
+/// the compiler left out of line here, compiled without the v3 features and so with every
+/// intrinsic a call ([`crate::cpu`]).
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn bilinear4_two_levels_avx2(
+    hi: &Level,
+    lo: Option<&Level>,
+    u: Vec4,
+    v: Vec4,
+) -> (Soa, Soa) {
+    use std::arch::x86_64::*;
     let second = lo.unwrap_or(hi);
     debug_assert_eq!(second.format(), hi.format());
     let (wh, hh) = (hi.width() as i32, hi.height() as i32);
     let (wl, hl) = (second.width() as i32, second.height() as i32);
     debug_assert!([wh, hh, wl, hl].iter().all(|n| n.count_ones() == 1));
-    // SAFETY: AVX2 is enabled at compile time (cfg above). Every gathered index is a
+    // SAFETY: the CPU has AVX2 (the caller's contract). Every gathered index is a
     // masked coordinate pair of its own level (`(y & (h - 1)) << log2 w | (x & (w - 1))`),
     // below that level's texel count; the glam, array and arch vector types have the same
     // size.
     unsafe {
         // Per-half constants: the low 128 bits for `hi`, the high for `lo`.
-        let halves_ps = |a: f32, b: f32| _mm256_set_m128(_mm_set1_ps(b), _mm_set1_ps(a));
-        let halves_epi = |a: i32, b: i32| _mm256_set_m128i(_mm_set1_epi32(b), _mm_set1_epi32(a));
+        macro_rules! halves_ps {
+            ($a:expr, $b:expr) => {
+                _mm256_set_m128(_mm_set1_ps($b), _mm_set1_ps($a))
+            };
+        }
+        macro_rules! halves_epi {
+            ($a:expr, $b:expr) => {
+                _mm256_set_m128i(_mm_set1_epi32($b), _mm_set1_epi32($a))
+            };
+        }
         let (u, v) = (__m128::from(u), __m128::from(v));
         let (u8, v8) = (_mm256_set_m128(u, u), _mm256_set_m128(v, v));
         let half = _mm256_set1_ps(0.5);
-        let x = _mm256_sub_ps(_mm256_mul_ps(u8, halves_ps(wh as f32, wl as f32)), half);
-        let y = _mm256_sub_ps(_mm256_mul_ps(v8, halves_ps(hh as f32, hl as f32)), half);
+        let x = _mm256_sub_ps(_mm256_mul_ps(u8, halves_ps!(wh as f32, wl as f32)), half);
+        let y = _mm256_sub_ps(_mm256_mul_ps(v8, halves_ps!(hh as f32, hl as f32)), half);
         let (x0, y0) = (_mm256_floor_ps(x), _mm256_floor_ps(y));
         let (s, t) = (_mm256_sub_ps(x, x0), _mm256_sub_ps(y, y0));
         // vcvttps2dq: NaN and out of range give i32::MIN, as `to_i32x4`.
         let (ix, iy) = (_mm256_cvttps_epi32(x0), _mm256_cvttps_epi32(y0));
         let one = _mm256_set1_epi32(1);
-        let (x_mask, y_mask) = (halves_epi(wh - 1, wl - 1), halves_epi(hh - 1, hl - 1));
-        let shift = halves_epi(wh.trailing_zeros() as i32, wl.trailing_zeros() as i32);
+        let (x_mask, y_mask) = (halves_epi!(wh - 1, wl - 1), halves_epi!(hh - 1, hl - 1));
+        let shift = halves_epi!(wh.trailing_zeros() as i32, wl.trailing_zeros() as i32);
         let (xa, xb) = (
             _mm256_and_si256(ix, x_mask),
             _mm256_and_si256(_mm256_add_epi32(ix, one), x_mask),
@@ -278,48 +306,53 @@ pub(super) fn bilinear4_two_levels(
             hi.rgba8_texels().as_ptr() as *const i32,
             second.rgba8_texels().as_ptr() as *const i32,
         );
-        let gather = |row: __m256i, column: __m256i| -> __m256i {
-            let idx = _mm256_or_si256(row, column);
-            let low = _mm_i32gather_epi32::<4>(hi_base, _mm256_castsi256_si128(idx));
-            let high = if lo.is_some() {
-                _mm_i32gather_epi32::<4>(lo_base, _mm256_extracti128_si256::<1>(idx))
-            } else {
-                _mm_setzero_si128()
-            };
-            _mm256_set_m128i(high, low)
-        };
+        macro_rules! gather {
+            ($row:expr, $column:expr) => {{
+                let idx = _mm256_or_si256($row, $column);
+                let low = _mm_i32gather_epi32::<4>(hi_base, _mm256_castsi256_si128(idx));
+                let high = if lo.is_some() {
+                    _mm_i32gather_epi32::<4>(lo_base, _mm256_extracti128_si256::<1>(idx))
+                } else {
+                    _mm_setzero_si128()
+                };
+                _mm256_set_m128i(high, low)
+            }};
+        }
         let words = [
-            gather(ra, xa),
-            gather(ra, xb),
-            gather(rb, xa),
-            gather(rb, xb),
+            gather!(ra, xa),
+            gather!(ra, xb),
+            gather!(rb, xa),
+            gather!(rb, xb),
         ];
         let byte = _mm256_set1_epi32(255);
         // Channel c of eight words in the format's raw units (0..255 floats).
-        let channel = |w: __m256i, c: i32| -> __m256 {
-            _mm256_cvtepi32_ps(_mm256_and_si256(
-                _mm256_srlv_epi32(w, _mm256_set1_epi32(8 * c)),
-                byte,
-            ))
-        };
+        macro_rules! channel {
+            ($w:expr, $c:expr) => {
+                _mm256_cvtepi32_ps(_mm256_and_si256(
+                    _mm256_srlv_epi32($w, _mm256_set1_epi32(8 * $c)),
+                    byte,
+                ))
+            };
+        }
         let one_f = _mm256_set1_ps(1.0);
         let (one_s, one_t) = (_mm256_sub_ps(one_f, s), _mm256_sub_ps(one_f, t));
-        let lerp = |a: __m256, b: __m256, w_a: __m256, w_b: __m256| {
-            _mm256_add_ps(_mm256_mul_ps(a, w_a), _mm256_mul_ps(b, w_b))
-        };
+        macro_rules! lerp {
+            ($a:expr, $b:expr, $w_a:expr, $w_b:expr) => {
+                _mm256_add_ps(_mm256_mul_ps($a, $w_a), _mm256_mul_ps($b, $w_b))
+            };
+        }
         let mut hi_soa = [Vec4::ZERO; 4];
         let mut lo_soa = [Vec4::ZERO; 4];
-        for (c, (hi_c, lo_c)) in hi_soa.iter_mut().zip(&mut lo_soa).enumerate() {
-            let c = c as i32;
-            let (c00, c10) = (channel(words[0], c), channel(words[1], c));
-            let (c01, c11) = (channel(words[2], c), channel(words[3], c));
-            let top = lerp(c00, c10, one_s, s);
-            let bottom = lerp(c01, c11, one_s, s);
-            let r = lerp(top, bottom, one_t, t);
-            *hi_c = Vec4::from(_mm256_castps256_ps128(r));
-            *lo_c = Vec4::from(_mm256_extractf128_ps::<1>(r));
+        for c in 0..4 {
+            let (c00, c10) = (channel!(words[0], c), channel!(words[1], c));
+            let (c01, c11) = (channel!(words[2], c), channel!(words[3], c));
+            let top = lerp!(c00, c10, one_s, s);
+            let bottom = lerp!(c01, c11, one_s, s);
+            let r = lerp!(top, bottom, one_t, t);
+            hi_soa[c as usize] = Vec4::from(_mm256_castps256_ps128(r));
+            lo_soa[c as usize] = Vec4::from(_mm256_extractf128_ps::<1>(r));
         }
-        Some((hi_soa, lo_soa))
+        (hi_soa, lo_soa)
     }
 }
 

@@ -115,6 +115,15 @@ impl Program for TexturedProgram {
     }
 
     fn fragment_quad(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4] {
+        crate::cpu::dispatch!(self.shade_quad(quad))
+    }
+}
+
+impl TexturedProgram {
+    /// [`Program::fragment_quad`]'s work, compiled into each of its copies
+    /// ([`crate::cpu`]).
+    #[inline(always)]
+    fn shade_quad(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4] {
         if self.view == View::Flat {
             return [FLAT_COLOR; 4];
         }
@@ -126,7 +135,8 @@ impl Program for TexturedProgram {
                 duv_dy: uv.ddy,
             }
         });
-        let samples = sampler::sample_quad(&self.texture, &self.sampler, &footprints, quad.mask);
+        let samples =
+            sampler::sample_quad_inline(&self.texture, &self.sampler, &footprints, quad.mask);
         let mut out = [Vec4::ZERO; 4];
         for l in quad.lanes() {
             quad.add_texels(l, samples[l].texels);
@@ -134,9 +144,7 @@ impl Program for TexturedProgram {
         }
         out
     }
-}
 
-impl TexturedProgram {
     /// What the view shows for a lookup's result.
     #[inline(always)]
     fn view_color(&self, s: &Sample) -> Vec4 {

@@ -269,7 +269,7 @@ fn simd_bilinear_lookups_equal_the_scalar_bilinear_bit_for_bit() {
     }
 }
 
-#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+#[cfg(target_arch = "x86_64")]
 #[test]
 fn two_level_gathers_equal_the_scalar_bilinear_bit_for_bit() {
     // `simd::bilinear4_two_levels` (a quad's lanes in two levels, eight AVX2 lanes, whole
@@ -317,13 +317,18 @@ fn two_level_gathers_equal_the_scalar_bilinear_bit_for_bit() {
                 let v: [f32; 4] = std::array::from_fn(|k| coordinate(4 * q + k as u32 + 17));
                 let (u4, v4) = (Vec4::from_array(u), Vec4::from_array(v));
                 for second in [lo, None] {
-                    let (a, b) = simd::bilinear4_two_levels(
+                    let served = simd::bilinear4_two_levels(
                         tex.level(hi),
                         second.map(|l| tex.level(l)),
                         u4,
                         v4,
-                    )
-                    .expect("8-bit textures are served");
+                    );
+                    // The baseline code (TEXFILTER_DISPATCH=portable) declines; the v3
+                    // code serves 8-bit textures.
+                    let Some((a, b)) = served else {
+                        assert!(!crate::cpu::has_v3(), "8-bit textures are served");
+                        continue;
+                    };
                     let (a, b) = (simd::colors(&a), simd::colors(&b));
                     with_format!(tex, f => {
                         for k in 0..4 {
