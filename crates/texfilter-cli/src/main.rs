@@ -6,6 +6,7 @@ mod args;
 mod bench;
 mod compare;
 mod demo;
+mod export;
 mod render;
 mod score;
 mod serve;
@@ -42,6 +43,10 @@ enum Command {
     /// Measure every combination of a TOML sweep file (textures x scenes x sizes x camera
     /// paths x filters) as one table, locally or on Ray (runs the Python package's sweep).
     Sweep(sweep::SweepArgs),
+    /// Write a scene's draw as files another renderer can draw exactly: the triangles with
+    /// the clip-from-world matrix (triangles.bin), the texture (texture.png) and the rest
+    /// (draw.json); bench/mesa's glbench draws them with --draw DIR.
+    Export(export::ExportArgs),
 }
 
 fn main() -> ExitCode {
@@ -64,6 +69,7 @@ fn main() -> ExitCode {
         Command::Score(a) => score::run(a),
         Command::Serve(a) => serve::run(a),
         Command::Sweep(a) => sweep::run(a),
+        Command::Export(a) => export::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
