@@ -26,12 +26,17 @@
  * --srgb: texture and render target are GL_SRGB8_ALPHA8 with GL_FRAMEBUFFER_SRGB, so filtering
  *   happens in linear light as in texfilter's default --color srgb (the clear colour is
  *   given decoded, so that the stored sky is the same (64,128,192)).
+ * --draw DIR: instead of a built-in scene, the draw that `texfilter export --out DIR` wrote
+ *   (docs/export.md; read by drawfile.c): its triangles (glDrawArrays, three vertices each),
+ *   its clip-from-world matrix, DIR/texture.png, its address modes and clear colour; the size
+ *   is draw.json's (--size must equal it), and --srgb must be given exactly when its
+ *   color_space is srgb, so that GL draws the picture texfilter draws.
  * Texture rows are uploaded first row first, so t = v with v down, as texfilter's glTF
  * convention (docs/design.md: "Same as OpenGL when the image's first row is uploaded first").
  *
- * Build: cc -O2 -o glbench glbench.c -lEGL -lOpenGL -lpng -lm
- * Usage: glbench --mode MODE [--scene NAME] [--texture FILE.png] [--srgb] [--size WxH]
- *                [--frames N] [--warmup N] [--out FILE.png]
+ * Build: cc -O2 -o glbench glbench.c drawfile.c -lEGL -lOpenGL -lpng -lm
+ * Usage: glbench --mode MODE [--scene NAME | --draw DIR] [--texture FILE.png] [--srgb]
+ *                [--size WxH] [--frames N] [--warmup N] [--out FILE.png]
  *   MODE: nearest | linear | linear_mipmap_nearest | linear_mipmap_linear | anisoN (N = 2..16)
  * The driver is Mesa's choice: set GALLIUM_DRIVER=llvmpipe or softpipe; the JSON says which
  * renderer GL reports, so a wrong driver cannot go unnoticed.
@@ -47,6 +52,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+
+#include "drawfile.h"
 
 #ifndef EGL_PLATFORM_SURFACELESS_MESA
 #define EGL_PLATFORM_SURFACELESS_MESA 0x31DD
@@ -68,10 +75,10 @@ static void die(const char *what) {
 }
 
 struct options {
-    const char *mode, *scene, *texture;
+    const char *mode, *scene, *texture, *draw;
     int width, height, frames, warmup;
     const char *out;
-    int srgb;
+    int srgb, size_given, scene_given;
 };
 
 /* Parses "WxH" into *w, *h; returns 0 on success. */
@@ -106,23 +113,26 @@ static int tessellation(const char *scene) {
 }
 
 static struct options parse_args(int argc, char **argv) {
-    struct options o = {NULL, "grazing-plane", NULL, 1024, 1024, 10, 2, NULL, 0};
+    struct options o = {NULL, "grazing-plane", NULL, NULL, 1024, 1024, 10, 2, NULL, 0, 0, 0};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "--srgb")) { o.srgb = 1; continue; }
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!v) die("every option takes a value (see the header of glbench.c)");
         if (!strcmp(a, "--mode")) o.mode = v;
-        else if (!strcmp(a, "--scene")) o.scene = v;
+        else if (!strcmp(a, "--scene")) { o.scene = v; o.scene_given = 1; }
+        else if (!strcmp(a, "--draw")) o.draw = v;
         else if (!strcmp(a, "--texture")) o.texture = v;
-        else if (!strcmp(a, "--size")) { if (parse_size(v, &o.width, &o.height)) die("--size must be WxH"); }
+        else if (!strcmp(a, "--size")) { if (parse_size(v, &o.width, &o.height)) die("--size must be WxH"); o.size_given = 1; }
         else if (!strcmp(a, "--frames")) { if (parse_count(v, 1, &o.frames)) die("--frames must be >= 1"); }
         else if (!strcmp(a, "--warmup")) { if (parse_count(v, 0, &o.warmup)) die("--warmup must be >= 0"); }
         else if (!strcmp(a, "--out")) o.out = v;
-        else die("unknown option (expected --mode, --scene, --texture, --srgb, --size, --frames, --warmup, --out)");
+        else die("unknown option (expected --mode, --scene, --draw, --texture, --srgb, --size, --frames, --warmup, --out)");
         i++;
     }
     if (!o.mode) die("--mode is required");
+    if (o.draw && (o.scene_given || o.texture)) die("--draw brings its own triangles and texture: no --scene or --texture");
+    if (o.draw) return o;
     if (strcmp(o.scene, "grazing-plane") && strcmp(o.scene, "rotated-plane") && strcmp(o.scene, "tunnel")
         && tessellation(o.scene) < 0)
         die("unknown --scene (grazing-plane, rotated-plane, tunnel, tessellated-plane[:N], N = 1..2000)");
@@ -273,8 +283,15 @@ static void scene_camera(const char *scene, float eye[3], float target[3], float
     }
 }
 
-/* The program with the scene's transform set. */
-static void setup_program(const char *scene, int w, int h) {
+/* The built-in scene's clip-from-world matrix for a w x h image. */
+static mat4 scene_matrix(const char *scene, int w, int h) {
+    float eye[3], target[3], up[3];
+    scene_camera(scene, eye, target, up);
+    return mat_mul(perspective(60.0f, (float)w / (float)h, 0.1f, 1000.0f), look_at(eye, target, up));
+}
+
+/* The program with its transform (column-major) set. */
+static void setup_program(const float transform[16]) {
     GLuint prog = glCreateProgram();
     glAttachShader(prog, compile(GL_VERTEX_SHADER, VS));
     glAttachShader(prog, compile(GL_FRAGMENT_SHADER, FS));
@@ -283,10 +300,7 @@ static void setup_program(const char *scene, int w, int h) {
     glGetProgramiv(prog, GL_LINK_STATUS, &ok);
     if (!ok) die("program does not link");
     glUseProgram(prog);
-    float eye[3], target[3], up[3];
-    scene_camera(scene, eye, target, up);
-    mat4 t = mat_mul(perspective(60.0f, (float)w / (float)h, 0.1f, 1000.0f), look_at(eye, target, up));
-    glUniformMatrix4fv(glGetUniformLocation(prog, "transform"), 1, GL_FALSE, t.m);
+    glUniformMatrix4fv(glGetUniformLocation(prog, "transform"), 1, GL_FALSE, transform);
     glUniform1i(glGetUniformLocation(prog, "tex"), 0);
 }
 
@@ -312,6 +326,20 @@ static int tessellated_plane(int n, float *vertices, GLuint *indices) {
             ni += 6;
         }
     return ni;
+}
+
+/* n vertices of x y z u v into a new VAO (left bound): attributes 0 (position) and 1 (uv). */
+static void upload_vertices(const float *vertices, size_t n) {
+    GLuint vao, vbo;
+    glGenVertexArrays(1, &vao);
+    glBindVertexArray(vao);
+    glGenBuffers(1, &vbo);
+    glBindBuffer(GL_ARRAY_BUFFER, vbo);
+    glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(n * 5 * sizeof(float)), vertices, GL_STATIC_DRAW);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 5 * sizeof(float), (void *)0);
+    glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, 5 * sizeof(float), (void *)(3 * sizeof(float)));
+    glEnableVertexAttribArray(0);
+    glEnableVertexAttribArray(1);
 }
 
 /* The scene's triangles in a VAO (x y z u v per vertex); returns the index count. */
@@ -353,19 +381,11 @@ static int setup_geometry(const char *scene) {
         memcpy(indices, quad, sizeof quad);
         ni = 6;
     }
-    GLuint vao, vbo, ibo;
-    glGenVertexArrays(1, &vao);
-    glBindVertexArray(vao);
-    glGenBuffers(1, &vbo);
-    glBindBuffer(GL_ARRAY_BUFFER, vbo);
-    glBufferData(GL_ARRAY_BUFFER, (GLsizeiptr)nv * 5 * sizeof(float), vertices, GL_STATIC_DRAW);
+    upload_vertices(vertices, nv);
+    GLuint ibo;
     glGenBuffers(1, &ibo);
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo);
     glBufferData(GL_ELEMENT_ARRAY_BUFFER, (GLsizeiptr)ni * sizeof(GLuint), indices, GL_STATIC_DRAW);
-    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 5 * sizeof(float), (void *)0);
-    glVertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, 5 * sizeof(float), (void *)(3 * sizeof(float)));
-    glEnableVertexAttribArray(0);
-    glEnableVertexAttribArray(1);
     free(vertices);
     free(indices);
     return ni;
@@ -404,7 +424,8 @@ static unsigned char *read_png(const char *path, int *w, int *h) {
 
 /* The checker or the --texture file, uploaded first row first, mipmapped by GL; filters
  * per the mode. */
-static void setup_texture(const char *file, int srgb, GLint min, GLint mag, float aniso) {
+static void setup_texture(const char *file, int srgb, GLint min, GLint mag, float aniso, GLint wrap_s,
+                          GLint wrap_t) {
     static unsigned char checker[TEX_SIDE * TEX_SIDE * 4];
     unsigned char *texels = checker;
     int tw = TEX_SIDE, th = TEX_SIDE;
@@ -425,21 +446,22 @@ static void setup_texture(const char *file, int srgb, GLint min, GLint mag, floa
                  texels);
     if (texels != checker) free(texels);
     glGenerateMipmap(GL_TEXTURE_2D);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
-    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, wrap_s);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, wrap_t);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, min);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, mag);
     if (aniso > 1.0f) glTexParameterf(GL_TEXTURE_2D, GL_TEXTURE_MAX_ANISOTROPY, aniso);
 }
 
-/* An RGBA8 + depth FBO of the image size, bound for drawing and reading. */
 /* An sRGB-encoded 8-bit value decoded to linear light. */
 static float srgb_decode(int v) {
     float c = v / 255.0f;
     return c <= 0.04045f ? c / 12.92f : powf((c + 0.055f) / 1.055f, 2.4f);
 }
 
-static void setup_framebuffer(int w, int h, int srgb) {
+/* An RGBA8 + depth FBO of the image size, bound for drawing and reading, cleared to `clear`
+ * (8-bit RGBA in the render target's colour space, alpha linear). */
+static void setup_framebuffer(int w, int h, int srgb, const int clear[4]) {
     GLuint fbo, rb[2];
     glGenFramebuffers(1, &fbo);
     glBindFramebuffer(GL_FRAMEBUFFER, fbo);
@@ -456,15 +478,17 @@ static void setup_framebuffer(int w, int h, int srgb) {
     glDepthFunc(GL_LESS);
     if (srgb) {
         glEnable(GL_FRAMEBUFFER_SRGB);
-        glClearColor(srgb_decode(64), srgb_decode(128), srgb_decode(192), 1.0f);
+        glClearColor(srgb_decode(clear[0]), srgb_decode(clear[1]), srgb_decode(clear[2]), clear[3] / 255.0f);
     } else {
-        glClearColor(64 / 255.0f, 128 / 255.0f, 192 / 255.0f, 1.0f);
+        glClearColor(clear[0] / 255.0f, clear[1] / 255.0f, clear[2] / 255.0f, clear[3] / 255.0f);
     }
 }
 
-static void draw_frame(int index_count) {
+/* indexed: glDrawElements of `count` indices; otherwise glDrawArrays of `count` vertices. */
+static void draw_frame(int count, int indexed) {
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    glDrawElements(GL_TRIANGLES, index_count, GL_UNSIGNED_INT, (void *)0);
+    if (indexed) glDrawElements(GL_TRIANGLES, count, GL_UNSIGNED_INT, (void *)0);
+    else glDrawArrays(GL_TRIANGLES, 0, count);
     glFinish();
 }
 
@@ -523,19 +547,36 @@ int main(int argc, char **argv) {
     float aniso;
     if (mode_filters(o.mode, &min, &mag, &aniso))
         die("unknown --mode (nearest, linear, linear_mipmap_nearest, linear_mipmap_linear, aniso2..16)");
+    struct draw d;
+    if (o.draw) {
+        read_draw(o.draw, &d);
+        check_draw(&d, o.size_given, o.width, o.height, o.srgb);
+        o.width = d.width, o.height = d.height;
+    }
     make_context();
-    setup_framebuffer(o.width, o.height, o.srgb);
-    setup_program(o.scene, o.width, o.height);
-    int index_count = setup_geometry(o.scene);
-    setup_texture(o.texture, o.srgb, min, mag, aniso);
+    const int sky[4] = {64, 128, 192, 255};
+    setup_framebuffer(o.width, o.height, o.srgb, o.draw ? d.clear : sky);
+    int count, indexed = !o.draw;
+    if (o.draw) {
+        setup_program(d.matrix);
+        upload_vertices(d.vertices, (size_t)d.triangles * 3);
+        free(d.vertices);
+        count = (int)(d.triangles * 3);
+        setup_texture(d.texture, o.srgb, min, mag, aniso, d.wrap_s, d.wrap_t);
+    } else {
+        mat4 t = scene_matrix(o.scene, o.width, o.height);
+        setup_program(t.m);
+        count = setup_geometry(o.scene);
+        setup_texture(o.texture, o.srgb, min, mag, aniso, GL_REPEAT, GL_REPEAT);
+    }
     if (glGetError() != GL_NO_ERROR) die("GL error during setup");
 
-    for (int i = 0; i < o.warmup; i++) draw_frame(index_count);
+    for (int i = 0; i < o.warmup; i++) draw_frame(count, indexed);
     double *times = malloc(sizeof(double) * o.frames);
     if (!times) die("out of memory");
     for (int i = 0; i < o.frames; i++) {
         double t0 = now_ms();
-        draw_frame(index_count);
+        draw_frame(count, indexed);
         times[i] = now_ms() - t0;
     }
     double min_ms = times[0];
@@ -549,9 +590,10 @@ int main(int argc, char **argv) {
     GLfloat max_aniso = 0;
     glGetFloatv(GL_MAX_TEXTURE_MAX_ANISOTROPY, &max_aniso);
     if (glGetError() != GL_NO_ERROR) max_aniso = 0; /* not supported: report 0 */
-    printf("{\"mode\": \"%s\", \"scene\": \"%s\", \"renderer\": \"%s\", \"version\": \"%s\", \"width\": %d, \"height\": %d, "
-           "\"frames\": %d, \"warmup\": %d, \"median_ms\": %.4f, \"min_ms\": %.4f, \"max_anisotropy\": %.0f}\n",
-           o.mode, o.scene, (const char *)glGetString(GL_RENDERER), (const char *)glGetString(GL_VERSION), o.width,
-           o.height, o.frames, o.warmup, med, min_ms, max_aniso);
+    printf("{\"mode\": \"%s\", \"scene\": \"%s\", \"draw\": %s, \"triangles\": %d, \"renderer\": \"%s\", "
+           "\"version\": \"%s\", \"width\": %d, \"height\": %d, \"frames\": %d, \"warmup\": %d, "
+           "\"median_ms\": %.4f, \"min_ms\": %.4f, \"max_anisotropy\": %.0f}\n",
+           o.mode, o.draw ? d.scene : o.scene, o.draw ? "true" : "false", count / 3, (const char *)glGetString(GL_RENDERER),
+           (const char *)glGetString(GL_VERSION), o.width, o.height, o.frames, o.warmup, med, min_ms, max_aniso);
     return 0;
 }
