@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# On a CPU older than the x86-64-v3 build (texfilter::cpu), under QEMU's user-mode
-# emulation of a Westmere (SSE4.2, no AVX): the command line must stop at start-up with
-# the message that says how to build for any x86-64 and exit 1, not die of SIGILL, and the
-# Python module must raise ImportError with that message; on an emulated Haswell (all of
-# x86-64-v3) both must run. Installs qemu-user with apt-get when missing. A few seconds.
+# The default build on CPUs without and with x86-64-v3, under QEMU's user-mode emulation:
+# on a Westmere (SSE4.2, no AVX) the command line must run the baseline code, on a Haswell
+# (AVX2, FMA) the v3 code (`bench --json` says which: texfilter::cpu), and on both it must
+# render the same bytes as this machine does for the kernels whose two codes differ most
+# (trilinear's AVX2 gathers, EWA's texel and weight gathers, Feline, the wide resolve).
+# The Python module must import and render the same image on both. Installs qemu-user
+# with apt-get when missing. Under a minute.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 cd "$root"
@@ -21,49 +23,67 @@ fi
 # The binary `cargo test --workspace` built (see 30-browser.sh).
 cargo test --workspace --no-run --quiet
 bin="$root/target/debug/texfilter"
-expect="rebuild it for any x86-64 CPU with RUSTFLAGS"
+out="$(mktemp -d)"
+trap 'rm -rf "$out"' EXIT
 failed=0
+ok() { echo "ok     $*" >&2; }
+fail() { echo "FAILED $*" >&2; failed=1; }
 
-set +e
-out="$(qemu-x86_64 -cpu Westmere "$bin" --version 2>&1)"
-rc=$?
-set -e
-if [[ $rc -eq 1 && "$out" == *"$expect"* ]]; then
-  echo "ok     the command line on a Westmere: exit 1 with the message" >&2
-else
-  echo "FAILED the command line on a Westmere: exit $rc, output: $out" >&2
-  failed=1
-fi
-if qemu-x86_64 -cpu Haswell "$bin" --version 2>/dev/null | grep -q "^texfilter "; then
-  echo "ok     the command line on a Haswell: runs" >&2
-else
-  echo "FAILED the command line on a Haswell does not run" >&2
-  failed=1
-fi
+renders=(
+  "trilinear --color linear"
+  "ewa --color linear"
+  "feline16"
+  "trilinear --spp 4 --pixel-filter gaussian"
+)
+for i in "${!renders[@]}"; do
+  # shellcheck disable=SC2086
+  "$bin" render --size 64x48 --filter ${renders[$i]} -o "$out/native-$i.png"
+done
+declare -A code=([Westmere]=portable [Haswell]=x86-64-v3)
+for cpu in Westmere Haswell; do
+  got="$(qemu-x86_64 -cpu "$cpu" "$bin" bench --size 16x16 --frames 1 --warmup 0 \
+    --filters trilinear --json 2>&1 | grep -o '"code": "[^"]*"' || true)"
+  if [[ "$got" == "\"code\": \"${code[$cpu]}\"" ]]; then
+    ok "the command line on a $cpu runs the ${code[$cpu]} code"
+  else
+    fail "the command line on a $cpu: expected the ${code[$cpu]} code, got: $got"
+  fi
+  for i in "${!renders[@]}"; do
+    set +e
+    # shellcheck disable=SC2086
+    qemu-x86_64 -cpu "$cpu" "$bin" render --size 64x48 --filter ${renders[$i]} \
+      -o "$out/$cpu-$i.png" 2>"$out/err"
+    rc=$?
+    set -e
+    if [[ $rc -eq 0 ]] && cmp -s "$out/native-$i.png" "$out/$cpu-$i.png"; then
+      ok "$cpu renders ${renders[$i]} as this machine does"
+    else
+      fail "$cpu render ${renders[$i]}: exit $rc, $(head -c 300 "$out/err"), same bytes: $(cmp -s "$out/native-$i.png" "$out/$cpu-$i.png" && echo yes || echo no)"
+    fi
+  done
+done
 
 py="$root/target/py-venv/bin/python"
 if [[ -x "$py" ]] && "$py" -c "import texfilter" 2>/dev/null; then
-  check='
-import sys
-try:
-    import texfilter
-except ImportError as e:
-    sys.exit(0 if "rebuild it for any x86-64" in str(e) else 3)
-sys.exit(0 if sys.argv[1] == "Haswell" else 4)
+  render='
+import hashlib, sys
+import texfilter
+img = texfilter.render("grazing-plane", "trilinear", size=(48, 32), color="linear")
+print(hashlib.sha256(img.color.tobytes()).hexdigest())
 '
+  native="$("$py" -c "$render")"
   for cpu in Westmere Haswell; do
     set +e
-    qemu-x86_64 -cpu "$cpu" "$py" -c "$check" "$cpu" 2>/dev/null
+    got="$(qemu-x86_64 -cpu "$cpu" "$py" -c "$render" 2>"$out/err")"
     rc=$?
     set -e
-    if [[ $rc -eq 0 ]]; then
-      echo "ok     the Python module on a $cpu" >&2
+    if [[ $rc -eq 0 && "$got" == "$native" ]]; then
+      ok "the Python module on a $cpu renders as this machine does"
     else
-      echo "FAILED the Python module on a $cpu (exit $rc)" >&2
-      failed=1
+      fail "the Python module on a $cpu: exit $rc, $(head -c 300 "$out/err"), digest $got against $native"
     fi
   done
 else
-  echo "25-old-cpu: no Python venv with texfilter (20-python.sh makes it); its check skipped" >&2
+  fail "no Python venv with texfilter (20-python.sh makes it, and runs before this)"
 fi
 exit $failed

@@ -110,6 +110,8 @@ pub struct BenchResult {
     /// `pyramid_bytes` over the bytes of level 0 as RGBA8 (4 per texel): the memory cost
     /// of the texel format and the pyramid together (a bare RGBA8 pyramid is 4/3).
     pub pyramid_over_rgba8: f64,
+    /// Which code the hot paths ran: "x86-64-v3" or "portable" (`texfilter::cpu`).
+    pub code: &'static str,
 }
 
 pub fn run(a: BenchArgs) -> Result<()> {
@@ -217,6 +219,7 @@ fn bench_filter(
         texture_height: tex.height(),
         pyramid_bytes: tex.bytes(),
         pyramid_over_rgba8: tex.bytes() as f64 / (4.0 * tex.width() as f64 * tex.height() as f64),
+        code: texfilter::cpu::dispatch_name(),
     })
 }
 
@@ -255,13 +258,14 @@ fn table(results: &[BenchResult]) -> String {
         return String::new();
     };
     let mut out = format!(
-        "{} {}x{}, {} colour, {} spp, {} target, median of {} frames after {} warm-up\n",
+        "{} {}x{}, {} colour, {} spp, {} target, {} code, median of {} frames after {} warm-up\n",
         first.scene,
         first.width,
         first.height,
         first.color,
         first.spp,
         first.target.name(),
+        first.code,
         first.frames,
         first.warmup
     );
