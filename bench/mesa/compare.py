@@ -12,6 +12,11 @@ against Mesa's. Prints one Markdown table (texfilter and Mesa side by side per m
 ratios, the image differences) and the targets of issues 14 and 5 with their ratios; writes the same
 to OUT/table.md and every number to OUT/results.json, the images to OUT/*.png.
 
+The real-mesh row draws bench/mesa/spider.toml (or --mesh-scene): `texfilter export` writes
+its triangles, matrix and texture to OUT/mesh-draw first, texfilter times the scene itself and
+glbench times `--draw OUT/mesh-draw`, the same triangles. `--only KEY,...` runs only the named
+rows and measurements (keys: see --help), e.g. `--only trilinear,mesh`.
+
 Ratios are texfilter's median frame time over Mesa's: below 1 means texfilter is faster.
 Colour is linear on both sides (GL's RGBA8 texture is plain numbers; its mipmaps are box
 averages of the stored values, as texfilter's are in linear mode).
@@ -29,22 +34,28 @@ import subprocess
 import sys
 import tempfile
 
-# (GL mode for glbench, texfilter filter, label[, scene]). EWA has no GL mode: it is set
-# against GL's best, 16x anisotropic. The scene is grazing-plane unless a fourth element
-# names another: the tessellated plane draws the same picture from 2 million triangles.
+# (key for --only, GL mode for glbench, texfilter filter, label[, scene]). EWA has no GL
+# mode: it is set against GL's best, 16x anisotropic. The scene is grazing-plane unless a
+# fifth element names another: the tessellated plane draws the same picture from 2 million
+# triangles; MESH is the real mesh (--mesh-scene), which glbench draws from its export.
 TESSELLATED = "tessellated-plane"
+MESH = "mesh"
 MODES = [
-    ("nearest", "nearest", "GL_NEAREST"),
-    ("linear", "bilinear", "GL_LINEAR"),
-    ("linear_mipmap_nearest", "bilinear-mip-nearest", "GL_LINEAR_MIPMAP_NEAREST"),
-    ("linear_mipmap_linear", "trilinear", "GL_LINEAR_MIPMAP_LINEAR"),
-    ("aniso16", "aniso16", "GL_LINEAR_MIPMAP_LINEAR + MAX_ANISOTROPY 16"),
-    ("aniso16", "ewa", "(EWA vs GL's 16x anisotropic)"),
-    ("aniso16", "ewa-pbrt", "(pbrt's EWA vs GL's 16x anisotropic)"),
-    ("aniso16", "feline16", "(Feline 16 vs GL's 16x anisotropic)"),
-    ("linear_mipmap_linear", "trilinear", "GL_LINEAR_MIPMAP_LINEAR, 2M triangles", TESSELLATED),
+    ("nearest", "nearest", "nearest", "GL_NEAREST"),
+    ("bilinear", "linear", "bilinear", "GL_LINEAR"),
+    ("bilinear-mip-nearest", "linear_mipmap_nearest", "bilinear-mip-nearest", "GL_LINEAR_MIPMAP_NEAREST"),
+    ("trilinear", "linear_mipmap_linear", "trilinear", "GL_LINEAR_MIPMAP_LINEAR"),
+    ("aniso16", "aniso16", "aniso16", "GL_LINEAR_MIPMAP_LINEAR + MAX_ANISOTROPY 16"),
+    ("ewa", "aniso16", "ewa", "(EWA vs GL's 16x anisotropic)"),
+    ("ewa-pbrt", "aniso16", "ewa-pbrt", "(pbrt's EWA vs GL's 16x anisotropic)"),
+    ("feline16", "aniso16", "feline16", "(Feline 16 vs GL's 16x anisotropic)"),
+    ("tessellated", "linear_mipmap_linear", "trilinear", "GL_LINEAR_MIPMAP_LINEAR, 2M triangles", TESSELLATED),
+    ("mesh", "linear_mipmap_linear", "trilinear", "GL_LINEAR_MIPMAP_LINEAR, real mesh", MESH),
 ]
+# Measurements after the table, also selectable with --only.
+EXTRAS = ["reference", "memory", "scaling"]
 DRIVERS = ["llvmpipe", "softpipe"]
+HERE = os.path.dirname(os.path.abspath(__file__))
 
 
 def fail(msg):
@@ -71,12 +82,15 @@ def texfilter_bench(a, filt, scene):
     return run_json(cmd)[0]
 
 
-def mesa_bench(a, mode, driver, out_png, scene):
+def mesa_bench(a, mode, driver, out_png, scene, draw=None):
+    """glbench on `driver`: the built-in `scene`, or with `draw` the directory `texfilter
+    export` wrote (glbench checks that --size is the draw's)."""
     env = dict(os.environ, GALLIUM_DRIVER=driver)
     if a.threads:
         env["LP_NUM_THREADS"] = str(a.threads)
     frames, warmup = (a.frames, a.warmup) if driver == "llvmpipe" else (a.softpipe_frames, 1)
-    r = run_json([a.glbench, "--mode", mode, "--scene", scene, "--size", a.size, "--frames", str(frames),
+    what = ["--draw", draw] if draw else ["--scene", scene]
+    r = run_json([a.glbench, "--mode", mode, *what, "--size", a.size, "--frames", str(frames),
                   "--warmup", str(warmup), "--out", out_png], env)
     if driver not in r["renderer"]:
         fail(f"asked Mesa for {driver} but GL_RENDERER is '{r['renderer']}'")
@@ -89,6 +103,19 @@ def texfilter_render(a, filt, out_png, scene):
                        capture_output=True, text=True)
     if p.returncode != 0:
         fail(f"texfilter render --filter {filt} failed:\n{p.stderr}")
+
+
+def export_mesh(a):
+    """`texfilter export` of the real mesh at --size in linear colour into OUT/mesh-draw, for
+    glbench --draw; returns (directory, draw.json's scene name and triangle count)."""
+    out = os.path.join(a.out, "mesh-draw")
+    p = subprocess.run([a.texfilter, "export", "--scene", a.mesh_scene, "--size", a.size, "--color", "linear",
+                        "--out", out], capture_output=True, text=True)
+    if p.returncode != 0:
+        fail(f"texfilter export --scene {a.mesh_scene} failed:\n{p.stderr}")
+    with open(os.path.join(out, "draw.json")) as f:
+        draw = json.load(f)
+    return out, draw["scene"], draw["triangles"]
 
 
 def machine():
@@ -131,9 +158,15 @@ def rounds_summary(runs):
 def measure(a):
     os.makedirs(a.out, exist_ok=True)
     rows, mesa_cache = [], {}
-    for mode, filt, label, *rest in MODES:
-        scene = rest[0] if rest else "grazing-plane"
-        tag = "" if scene == "grazing-plane" else f"{scene}-"
+    for row_key, mode, filt, label, *rest in MODES:
+        if row_key not in a.only:
+            continue
+        scene, draw, mesh = rest[0] if rest else "grazing-plane", None, None
+        if scene == MESH:
+            draw, name, triangles = export_mesh(a)
+            scene, mesh = a.mesh_scene, f"{name}, {triangles} triangles"
+            label = f"{label} ({mesh})"
+        tag = {"grazing-plane": "", a.mesh_scene: "mesh-"}.get(scene, f"{scene}-")
         tf_runs, lp_runs = [], []
         png = os.path.join(a.out, f"mesa-llvmpipe-{tag}{mode}.png")
         for k in range(a.rounds):
@@ -142,19 +175,18 @@ def measure(a):
             # Every row interleaves its own llvmpipe runs (the EWA and Feline rows too), so
             # each ratio is of runs side by side.
             print(f"  {label}: Mesa llvmpipe, round {k + 1}/{a.rounds} ...", file=sys.stderr)
-            lp_runs.append(dict(mesa_bench(a, mode, "llvmpipe", png, scene), png=png))
+            lp_runs.append(dict(mesa_bench(a, mode, "llvmpipe", png, scene, draw), png=png))
         mesa = {"llvmpipe": rounds_summary(lp_runs)}
         key = (mode, "softpipe", scene)
         if key not in mesa_cache:  # the EWA and Feline rows reuse aniso16's softpipe run
             print(f"  {label}: Mesa softpipe ...", file=sys.stderr)
             spng = os.path.join(a.out, f"mesa-softpipe-{tag}{mode}.png")
-            mesa_cache[key] = dict(mesa_bench(a, mode, "softpipe", spng, scene), png=spng)
+            mesa_cache[key] = dict(mesa_bench(a, mode, "softpipe", spng, scene, draw), png=spng)
         mesa["softpipe"] = mesa_cache[key]
-        rows.append({"mode": mode, "label": label, "filter": filt, "scene": scene,
-                     "texfilter": rounds_summary(tf_runs), "mesa": mesa})
+        rows.append({"key": row_key, "mode": mode, "label": label, "filter": filt, "scene": scene, "tag": tag,
+                     "mesh": mesh, "texfilter": rounds_summary(tf_runs), "mesa": mesa})
     for row in rows:
-        tag = "" if row["scene"] == "grazing-plane" else f"{row['scene']}-"
-        png = os.path.join(a.out, f"texfilter-{tag}{row['filter']}.png")
+        png = os.path.join(a.out, f"texfilter-{row['tag']}{row['filter']}.png")
         texfilter_render(a, row["filter"], png, row["scene"])
         row["texfilter"]["png"] = png
         row["diff"] = {d: run_json([a.imgdiff, png, row["mesa"][d]["png"]]) for d in DRIVERS}
@@ -227,20 +259,25 @@ def scaling_bench(a):
 
 
 def targets(rows, reference, memory, peak=None, scaling=None):
-    by = {(r["filter"], r["scene"]): r for r in rows}
-    t = lambda f, scene="grazing-plane": by[(f, scene)]["texfilter"]["median_ms"]
-    m = lambda f, d, scene="grazing-plane": by[(f, scene)]["mesa"][d]["median_ms"]
-    checks = [
-        ("trilinear: texfilter / llvmpipe trilinear", t("trilinear") / m("trilinear", "llvmpipe"), "<=", 1.0),
-        ("nearest: texfilter / llvmpipe nearest", t("nearest") / m("nearest", "llvmpipe"), "<=", 1.0),
-        ("bilinear: texfilter / llvmpipe bilinear", t("bilinear") / m("bilinear", "llvmpipe"), "<=", 1.0),
-        ("tessellated plane (2M triangles), trilinear: texfilter / llvmpipe",
-         t("trilinear", TESSELLATED) / m("trilinear", "llvmpipe", TESSELLATED), "<=", 1.0),
-        ("ewa: texfilter / llvmpipe aniso16", t("ewa") / m("ewa", "llvmpipe"), "<=", 1.0),
-        ("ewa: texfilter / softpipe aniso16", t("ewa") / m("ewa", "softpipe"), "<=", 0.1),
-        ("feline16: texfilter / llvmpipe aniso16", t("feline16") / m("feline16", "llvmpipe"), "<=", 0.5),
-        ("aniso16: texfilter / llvmpipe aniso16 (issue 5)", t("aniso16") / m("aniso16", "llvmpipe"), "<=", 0.5),
+    by = {r["key"]: r for r in rows}
+    ratio = lambda k, d="llvmpipe": by[k]["texfilter"]["median_ms"] / by[k]["mesa"][d]["median_ms"]
+    # (row key, name, Mesa driver, target); a row not measured (--only) has no check.
+    wanted = [
+        ("trilinear", "trilinear: texfilter / llvmpipe trilinear", "llvmpipe", 1.0),
+        ("nearest", "nearest: texfilter / llvmpipe nearest", "llvmpipe", 1.0),
+        ("bilinear", "bilinear: texfilter / llvmpipe bilinear", "llvmpipe", 1.0),
+        ("tessellated", "tessellated plane (2M triangles), trilinear: texfilter / llvmpipe", "llvmpipe", 1.0),
+        ("mesh", None, "llvmpipe", 1.0),
+        ("ewa", "ewa: texfilter / llvmpipe aniso16", "llvmpipe", 1.0),
+        ("ewa", "ewa: texfilter / softpipe aniso16", "softpipe", 0.1),
+        ("feline16", "feline16: texfilter / llvmpipe aniso16", "llvmpipe", 0.5),
+        ("aniso16", "aniso16: texfilter / llvmpipe aniso16 (issue 5)", "llvmpipe", 0.5),
     ]
+    checks = []
+    for key, name, driver, goal in wanted:
+        if key in by:
+            name = name or f"real mesh ({by[key]['mesh']}), trilinear: texfilter / llvmpipe"
+            checks.append((name, ratio(key, driver), "<=", goal))
     if reference:
         checks.append(("reference 256x256, 512 spp: seconds per frame", reference["median_ms"] / 1e3, "<=", 0.5))
     if memory:
@@ -278,7 +315,15 @@ def main():
     p.add_argument("--no-scaling", action="store_true", help="skip the time-per-pixel check over image sizes")
     p.add_argument("--threads", type=int, default=0, help="threads for both (default: all cores)")
     p.add_argument("--out", default="out", help="directory for images, table.md and results.json")
+    p.add_argument("--mesh-scene", default=os.path.join(HERE, "spider.toml"),
+                   help="the real mesh's scene for texfilter (a .toml, .obj, .gltf or .glb; default spider.toml)")
+    keys = [m[0] for m in MODES] + EXTRAS
+    p.add_argument("--only", help=f"comma-separated rows and measurements to run, of: {', '.join(keys)} "
+                                  "(default: all)")
     a = p.parse_args()
+    a.only = set(keys) if a.only is None else {k.strip() for k in a.only.split(",") if k.strip()}
+    if not a.only or a.only - set(keys):
+        fail(f"--only names {', '.join(sorted(a.only - set(keys))) or 'nothing'}; expected some of {', '.join(keys)}")
     if (a.frames < 1 or a.softpipe_frames < 1 or a.rounds < 1 or a.warmup < 0 or a.threads < 0
             or a.reference_frames < 0):
         fail("--frames, --softpipe-frames and --rounds must be >= 1; --warmup, --threads, --reference-frames >= 0")
@@ -286,19 +331,20 @@ def main():
     started = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     rows = measure(a)
     reference = None
-    if a.reference_frames:
+    if a.reference_frames and "reference" in a.only:
         print("  reference 256x256 at 512 spp ...", file=sys.stderr)
         reference = reference_bench(a)
     memory = peak = None
-    if not a.no_memory:
+    if not a.no_memory and "memory" in a.only:
         print("  memory of an 8192x8192 pyramid and a 4096x4096 frame of it ...", file=sys.stderr)
         memory, peak = memory_bench(a)
     scaling = None
-    if not a.no_scaling:
+    if not a.no_scaling and "scaling" in a.only:
         print("  trilinear per pixel, 256x256 to 4096x4096 ...", file=sys.stderr)
         scaling = scaling_bench(a)
-    lp = rows[0]["mesa"]["llvmpipe"]
-    header = (f"grazing-plane {a.size}, --color linear, median of {a.frames} frames after {a.warmup} "
+    lp = rows[0]["mesa"]["llvmpipe"] if rows else {"version": "-", "renderer": "not run"}
+    header = (f"grazing-plane {a.size} unless the row names another scene, --color linear, median of "
+              f"{a.frames} frames after {a.warmup} "
               f"warm-up, {a.rounds} alternating rounds of texfilter and llvmpipe (the median of the "
               f"rounds' medians; in brackets the fastest frame) (softpipe: {a.softpipe_frames} after 1, "
               f"one round); threads: "
@@ -306,6 +352,8 @@ def main():
               f"date: {started}; machine: {machine()}\n"
               f"Mesa: {lp['version']}, {lp['renderer']} / softpipe; texfilter commit {git_commit()}\n"
               f"diff: absolute 8-bit difference over R, G, B of the whole image (max / mean)")
+    if a.only != set(keys):
+        header += f"\nonly: {', '.join(k for k in keys if k in a.only)}"
     text = f"{header}\n\n{table(rows)}\n\nTargets (issue 14, and two of issue 5):\n{targets(rows, reference, memory, peak, scaling)}\n"
     print(text)
     write_atomic(os.path.join(a.out, "table.md"), text)

@@ -5,7 +5,8 @@
 # libpng, a C compiler, python3), builds glbench and imgdiff (ours, in C) and texfilter
 # (release), then runs compare.py, which prints one table and writes bench/mesa/out/.
 # Every argument goes to compare.py: --size WxH, --frames N, --warmup N,
-# --softpipe-frames N, --rounds N, --threads N, --out DIR (see `python3 compare.py --help`).
+# --softpipe-frames N, --rounds N, --threads N, --out DIR, --only ROWS (e.g. trilinear,mesh),
+# --mesh-scene FILE (see `python3 compare.py --help`).
 # Takes a few minutes (softpipe is slow); not part of the test suite.
 set -euo pipefail
 
