@@ -20,7 +20,9 @@ from typing import Any, Dict, Optional
 
 def _check_cpu() -> None:
     """Raises ImportError, before the native module's initialization runs, on a CPU without
-    the instructions it was compiled for (x86-64-v3): the library is loaded with ctypes,
+    the instructions it was compiled for (a build with RUSTFLAGS="-C target-cpu=native"; the
+    default build runs on any x86-64 CPU and picks its AVX2 code at run time, so there it
+    never fires): the library is loaded with ctypes,
     which runs none of its code, and asked through `texfilter_runs_this_build`, a plain C
     function of scalar code (texfilter::cpu). Without this, the first AVX2 instruction of
     the module's initialization would end the interpreter with SIGILL."""
