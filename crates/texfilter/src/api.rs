@@ -37,7 +37,7 @@ use glam::{Mat4, Vec2, Vec3, Vec4};
 
 use crate::color::ColorSpace;
 use crate::framebuffer::RenderedImage;
-use crate::lanes::lanes;
+use crate::lanes::per_lane;
 use crate::mesh::Mesh;
 use crate::pipeline::{DepthFunc, DrawState, Frame, RenderSettings};
 use crate::program::{shade_lanes, Fragment, Program, QuadFragment, VertexInput};
@@ -321,7 +321,7 @@ fn sample_tex_quad(
     let Some((texture, sampler)) = u.texture("tex") else {
         return [NO_TEXTURE; 4];
     };
-    let footprints = lanes(|l| {
+    let footprints = per_lane!(|l| {
         let uv = q.grad2(l, 0);
         Footprint {
             uv: uv.value,

@@ -88,7 +88,10 @@ pub const UNSUPPORTED_CPU_NUL: &str = concat!(unsupported_cpu!(), "\0");
 /// ```
 #[inline(never)]
 pub fn runs_this_build() -> bool {
-    NEEDED & !present() == 0
+    // NEEDED is 0 in the default build (nothing to check), which clippy takes for a bug.
+    #[allow(clippy::bad_bit_mask)]
+    let runs = present() & NEEDED == NEEDED;
+    runs
 }
 
 /// Whether the hot paths run their x86-64-v3 code: this CPU has every feature of

@@ -22,33 +22,40 @@ pub const LANES: usize = 4;
 /// ```
 #[inline(always)]
 pub fn lanes_in(mask: u8) -> LanesIn {
-    LanesIn(mask & ((1 << LANES) - 1))
+    LanesIn { next: 0, mask }
 }
 
-/// [`lanes_in`]'s iterator: the lowest set bit, then the next.
+/// [`lanes_in`]'s iterator: lanes 0 to 3 in turn, those with their bit set.
 ///
 /// (Its own type with an `#[inline(always)]` `next`, not `(0..4).filter(..)`: the
 /// standard adaptors' `try_fold` was left out of line in the hot paths, and out of line it
-/// is compiled without their x86-64-v3 features: see [`crate::cpu`].)
+/// is compiled without their x86-64-v3 features: see [`crate::cpu`]. A fixed count of four
+/// steps, not a walk over the set bits, so that loops over it unroll.)
 #[derive(Clone, Copy, Debug)]
-pub struct LanesIn(u8);
+pub struct LanesIn {
+    next: usize,
+    mask: u8,
+}
 
 impl Iterator for LanesIn {
     type Item = usize;
 
     #[inline(always)]
     fn next(&mut self) -> Option<usize> {
-        if self.0 == 0 {
-            return None;
+        while self.next < LANES {
+            let l = self.next;
+            self.next += 1;
+            if self.mask & (1 << l) != 0 {
+                return Some(l);
+            }
         }
-        let l = self.0.trailing_zeros() as usize;
-        self.0 &= self.0 - 1;
-        Some(l)
+        None
     }
 }
 
 /// `[f(0), f(1), f(2), f(3)]`, written out: `std::array::from_fn` in the per-quad paths
-/// was left out of line (its closure call showed at 9 % of a trilinear frame).
+/// was left out of line (its closure call showed at 9 % of a trilinear frame). The hot
+/// paths use [`per_lane!`] instead, which has no closure at all.
 ///
 /// ```
 /// use texfilter::lanes::lanes;
@@ -58,3 +65,33 @@ impl Iterator for LanesIn {
 pub fn lanes<T>(mut f: impl FnMut(usize) -> T) -> [T; LANES] {
     [f(0), f(1), f(2), f(3)]
 }
+
+/// `[e(0), e(1), e(2), e(3)]` for an expression `e` of the lane `l`, written out by the
+/// macro: `per_lane!(|l| x[l] * 2.0)`. No closure (so no `return` in `e`).
+///
+/// Why: a closure is a function of its own, and one called four times (as [`lanes`] calls
+/// it) may be left out of line; out of line it is compiled for the baseline only, without
+/// the x86-64-v3 features of the code around it ([`crate::cpu`]).
+macro_rules! per_lane {
+    (|$l:ident| $e:expr) => {
+        [
+            {
+                let $l: usize = 0;
+                $e
+            },
+            {
+                let $l: usize = 1;
+                $e
+            },
+            {
+                let $l: usize = 2;
+                $e
+            },
+            {
+                let $l: usize = 3;
+                $e
+            },
+        ]
+    };
+}
+pub(crate) use per_lane;

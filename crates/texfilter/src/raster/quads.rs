@@ -10,7 +10,7 @@
 use glam::{Vec2, Vec4, Vec4Swizzles};
 
 use super::{DepthFunc, SamplePattern, SetupTriangle, ONE};
-use crate::lanes::{lanes, MAX_VARYINGS};
+use crate::lanes::{per_lane, MAX_VARYINGS};
 use crate::program::{Derivatives, Program, QuadFragment};
 
 /// A rectangle of pixels: columns `x0..x1`, rows `y0..y1`.
@@ -221,7 +221,7 @@ pub(crate) fn rasterize_into(
                 continue;
             }
             let (fx, fy) = (ox as f32 / ONE as f32, oy as f32 / ONE as f32);
-            let positions = lanes(|l| {
+            let positions = per_lane!(|l| {
                 Vec2::new(
                     (qx + (l as i32 & 1)) as f32 + fx,
                     (qy + (l as i32 >> 1)) as f32 + fy,

@@ -19,7 +19,7 @@ use super::descriptor::{FilterMode, Footprint, Sample, SamplerDescriptor, NO_SAM
 use super::format::TexelRead;
 use super::isotropic::LevelChoice;
 use super::{lod, simd};
-use crate::lanes::{lanes, lanes_in};
+use crate::lanes::{lanes_in, per_lane};
 use crate::texture::Texture;
 
 /// GPU-style anisotropic filtering (EXT_texture_filter_anisotropic): equally weighted
@@ -225,9 +225,9 @@ pub(super) fn sample_quad_anisotropic<F: TexelRead>(
     };
     let px = length(footprints.map(|fp| fp.duv_dx));
     let py = length(footprints.map(|fp| fp.duv_dy));
-    let setups = lanes(|l| probes_from_lengths(sampler, &footprints[l], px[l], py[l]));
+    let setups = per_lane!(|l| probes_from_lengths(sampler, &footprints[l], px[l], py[l]));
     // Unused lanes' rho is replaced by 1, off log2's slow path.
-    let rho = lanes(|l| {
+    let rho = per_lane!(|l| {
         if mask & (1 << l) != 0 {
             setups[l].1
         } else {

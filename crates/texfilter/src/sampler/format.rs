@@ -10,7 +10,7 @@
 use glam::Vec4;
 use wide::{f32x8, i32x8};
 
-use crate::lanes::lanes;
+use crate::lanes::per_lane;
 use crate::texture::{Level, TexelFormat};
 
 /// Reads texels of one format in raw units.
@@ -31,7 +31,7 @@ pub(super) trait TexelRead: Copy {
     #[inline(always)]
     unsafe fn load4(&self, level: &Level, idx: [u32; 4]) -> [Vec4; 4] {
         // SAFETY: the caller's contract. (Written out: `idx.map` stayed out of line.)
-        let t = lanes(|k| unsafe { self.load(level, idx[k] as usize) });
+        let t = per_lane!(|k| unsafe { self.load(level, idx[k] as usize) });
         let m = glam::Mat4::from_cols(t[0], t[1], t[2], t[3]).transpose();
         [m.x_axis, m.y_axis, m.z_axis, m.w_axis]
     }
@@ -151,7 +151,7 @@ impl TexelRead for Unorm8 {
         // SAFETY: in range (the caller's contract).
         let p = idx.map(|i| u32::from_le_bytes(unsafe { *texels.get_unchecked(i as usize) }));
         // Channel c of the four texels: byte c of each word.
-        lanes(|c| {
+        per_lane!(|c| {
             let shift = 8 * c as u32;
             Vec4::new(
                 ((p[0] >> shift) & 255) as f32,

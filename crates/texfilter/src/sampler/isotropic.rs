@@ -14,7 +14,7 @@ use super::descriptor::{
 };
 use super::format::TexelRead;
 use super::{level, lod, simd};
-use crate::lanes::{lanes, lanes_in};
+use crate::lanes::{lanes_in, per_lane};
 use crate::texture::Texture;
 
 /// lambda of an isotropic lookup: log2 of the scale factor rho (the longer derivative in
@@ -224,15 +224,16 @@ pub(super) fn sample_quad<F: TexelRead>(
     mask: u8,
 ) -> [Sample; 4] {
     let size = Vec2::new(texture.width() as f32, texture.height() as f32);
-    let rho2: [f32; 4] = lanes(|l| {
+    let rho2: [f32; 4] = per_lane!(|l| {
         if mask & (1 << l) == 0 {
-            return 1.0; // an unused lane: keep it off log2's slow path for zero
+            1.0 // an unused lane: keep it off log2's slow path for zero
+        } else {
+            let (dx, dy) = (footprints[l].duv_dx * size, footprints[l].duv_dy * size);
+            dx.length_squared().max(dy.length_squared())
         }
-        let (dx, dy) = (footprints[l].duv_dx * size, footprints[l].duv_dy * size);
-        dx.length_squared().max(dy.length_squared())
     });
     let log_rho2 = lod::log2_lanes(rho2);
-    let lambdas: [f32; 4] = lanes(|l| lod::bias_and_clamp(0.5 * log_rho2[l], sampler));
+    let lambdas: [f32; 4] = per_lane!(|l| lod::bias_and_clamp(0.5 * log_rho2[l], sampler));
     let linear = |m: FilterMode| m == FilterMode::Linear;
     if simd::applies(texture, sampler)
         && sampler.mipmap_filter == MipmapFilter::Linear
@@ -243,7 +244,7 @@ pub(super) fn sample_quad<F: TexelRead>(
             return out;
         }
     }
-    let choices: [LevelChoice; 4] = lanes(|l| LevelChoice::new(texture, sampler, lambdas[l]));
+    let choices: [LevelChoice; 4] = per_lane!(|l| LevelChoice::new(texture, sampler, lambdas[l]));
     if simd::applies(texture, sampler) {
         return sample_quad_levels(texture, f, sampler, footprints, mask, choices);
     }
@@ -284,7 +285,7 @@ fn sample_quad_trilinear<F: TexelRead>(
     let delta = l - floor;
     let blending = below & delta.cmpne(Vec4::ZERO).bitmask() as u8 & mask;
     let floor = floor.to_array();
-    let level = |k: usize| {
+    let level: [usize; 4] = per_lane!(|k| {
         if below & (1 << k) != 0 {
             // An integer in [0, top_level) (as `linear_levels` converts it).
             floor[k] as usize
@@ -293,23 +294,24 @@ fn sample_quad_trilinear<F: TexelRead>(
         } else {
             0
         }
-    };
+    });
     let first = lanes_in(mask).next().unwrap_or(0);
-    let hi = level(first);
-    // (Loops rather than `any`/`all`/`find` in this file: see `lanes::LanesIn`.)
+    let hi = level[first];
+    // (Loops, arrays and `per_lane!` rather than closures and `any`/`all`/`find` in this
+    // file: see `lanes::per_lane` and `lanes::LanesIn`.)
     for k in lanes_in(mask) {
-        if level(k) != hi {
+        if level[k] != hi {
             return None;
         }
     }
-    let u = Vec4::from_array(footprints.map(|fp| fp.uv.x));
-    let v = Vec4::from_array(footprints.map(|fp| fp.uv.y));
+    let u = Vec4::from_array(per_lane!(|l| footprints[l].uv.x));
+    let v = Vec4::from_array(per_lane!(|l| footprints[l].uv.y));
     let (c_hi, c_lo) = two_levels(texture, f, hi, (blending != 0).then_some(hi + 1), u, v);
     let hi_colors = simd::colors(&c_hi);
     let colors = match c_lo {
         Some(c_lo) => {
             let mixed = simd::colors(&simd::lerp4(&c_hi, &c_lo, delta));
-            lanes(|k| {
+            per_lane!(|k| {
                 if blending & (1 << k) != 0 {
                     mixed[k]
                 } else {
@@ -357,31 +359,31 @@ fn sample_quad_levels<F: TexelRead>(
         }
         return out;
     }
-    let u = Vec4::from_array(footprints.map(|fp| fp.uv.x));
-    let v = Vec4::from_array(footprints.map(|fp| fp.uv.y));
+    let u = Vec4::from_array(per_lane!(|l| footprints[l].uv.x));
+    let v = Vec4::from_array(per_lane!(|l| footprints[l].uv.y));
     // Lanes that blend in the coarser level (which is hi + 1 for all of them).
-    let blends = |l: usize| mask & (1 << l) != 0 && choices[l].blends();
+    let blends: [bool; 4] = per_lane!(|l| mask & (1 << l) != 0 && choices[l].blends());
     let mut lo = None;
     for l in (0..4).rev() {
-        if blends(l) {
+        if blends[l] {
             lo = Some(choices[l].lo);
         }
     }
     let (c_hi, c_lo) = two_levels(texture, f, hi, lo, u, v);
     let colors = if let Some(c_lo) = c_lo {
-        let delta = Vec4::from_array(choices.map(|c| c.delta));
+        let delta = Vec4::from_array(per_lane!(|l| choices[l].delta));
         let (hi_colors, mixed) = (
             simd::colors(&c_hi),
             simd::colors(&simd::lerp4(&c_hi, &c_lo, delta)),
         );
-        lanes(|l| if blends(l) { mixed[l] } else { hi_colors[l] })
+        per_lane!(|l| if blends[l] { mixed[l] } else { hi_colors[l] })
     } else {
         simd::colors(&c_hi)
     };
     for l in lanes_in(mask) {
         out[l] = Sample {
             color: colors[l],
-            texels: if blends(l) { 8 } else { 4 },
+            texels: if blends[l] { 8 } else { 4 },
             lod: choices[l].lod,
         };
     }

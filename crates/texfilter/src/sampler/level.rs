@@ -24,19 +24,33 @@ pub fn wrap_coordinate(i: i32, n: i32, mode: AddressMode) -> Option<i32> {
     let pow2 = n & (n - 1) == 0;
     match mode {
         AddressMode::Repeat if pow2 => Some(i & (n - 1)),
-        AddressMode::Repeat => Some(i.rem_euclid(n)),
+        AddressMode::Repeat => Some(wrap(i, n)),
         AddressMode::MirrorRepeat => {
             // Period 2n: copies alternate forward and mirrored, so -1 reads 0 (Vulkan's
             // mirror(i) = i for i >= 0, -(1 + i) otherwise, applied per period).
             let t = if pow2 {
                 i & (2 * n - 1)
             } else {
-                i.rem_euclid(2 * n)
+                wrap(i, 2 * n)
             };
             Some(if t >= n { 2 * n - 1 - t } else { t })
         }
         AddressMode::ClampToEdge => Some(i.clamp(0, n - 1)),
         AddressMode::ClampToBorder => (0..n).contains(&i).then_some(i),
+    }
+}
+
+/// `i.rem_euclid(n)` for n > 0 (a level's side, or twice it), inline: the library's
+/// `rem_euclid` was left out of line, compiled without the v3 features ([`crate::cpu`]),
+/// 15 % of a frame of a 768-texel texture.
+#[inline(always)]
+fn wrap(i: i32, n: i32) -> i32 {
+    debug_assert!(n > 0);
+    let r = i % n;
+    if r < 0 {
+        r + n
+    } else {
+        r
     }
 }
 
@@ -186,4 +200,16 @@ pub(super) fn bilinear<F: TexelRead>(
     let f01 = texel(xs[0], ys[1]);
     let f11 = texel(xs[1], ys[1]);
     f00.lerp(f10, s).lerp(f01.lerp(f11, s), t)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn wrap_is_rem_euclid() {
+        for n in [1, 2, 3, 5, 768, 1000, 1 << 14, 2 * 16384] {
+            for i in (-3000..3000).chain([i32::MIN, i32::MIN + 1, i32::MAX, i32::MAX - 1]) {
+                assert_eq!(super::wrap(i, n), i.rem_euclid(n), "{i} mod {n}");
+            }
+        }
+    }
 }

@@ -77,9 +77,10 @@ pub fn log2(x: f32) -> f32 {
 #[inline(always)]
 pub(crate) fn log2_lanes(x: [f32; 4]) -> [f32; 4] {
     let mut out = log2_normal_lanes(x);
-    for (o, v) in out.iter_mut().zip(x) {
-        if !(1..255).contains(&(v.to_bits() >> 23)) {
-            *o = v.log2();
+    // (An index loop: see `lanes::LanesIn` on adaptors in the hot paths.)
+    for l in 0..4 {
+        if !(1..255).contains(&(x[l].to_bits() >> 23)) {
+            out[l] = x[l].log2();
         }
     }
     out

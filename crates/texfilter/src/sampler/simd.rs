@@ -13,7 +13,7 @@ use wide::{f32x8, i32x8};
 
 use super::descriptor::{AddressMode, SamplerDescriptor};
 use super::format::TexelRead;
-use crate::lanes::lanes;
+use crate::lanes::per_lane;
 use crate::texture::{Level, Texture};
 
 /// Four values of each channel: `[r, g, b, a]`, lane i of each the i-th lookup.
@@ -186,7 +186,7 @@ pub(super) fn bilinear4<F: TexelRead>(l: &Level, f: F, u: Vec4, v: Vec4) -> Soa 
     let (ix, iy) = (to_i32x4(x0), to_i32x4(y0));
     let shift = w.trailing_zeros();
     let corner = |dx: i32, dy: i32| -> [u32; 4] {
-        lanes(|i| {
+        per_lane!(|i| {
             let cx = (ix[i].wrapping_add(dx) & (w - 1)) as u32;
             let cy = (iy[i].wrapping_add(dy) & (h - 1)) as u32;
             // Below 2^31 (levels hold fewer texels: `texture::check_texel_count`).
@@ -203,7 +203,7 @@ pub(super) fn bilinear4<F: TexelRead>(l: &Level, f: F, u: Vec4, v: Vec4) -> Soa 
         )
     };
     let (one_s, one_t) = (Vec4::ONE - s, Vec4::ONE - t);
-    lanes(|c| {
+    per_lane!(|c| {
         let top = c00[c] * one_s + c10[c] * s;
         let bottom = c01[c] * one_s + c11[c] * s;
         top * one_t + bottom * t
@@ -385,14 +385,14 @@ pub(super) fn nearest4(l: &Level, u: Vec4, v: Vec4) -> [u32; 4] {
     let iy = to_i32x4(clamp((v * h as f32).floor()));
     let shift = w.trailing_zeros();
     // Below 2^31 (levels hold fewer texels: `texture::check_texel_count`).
-    lanes(|i| (((iy[i] & (h - 1)) as u32) << shift) | (ix[i] & (w - 1)) as u32)
+    per_lane!(|i| (((iy[i] & (h - 1)) as u32) << shift) | (ix[i] & (w - 1)) as u32)
 }
 
 /// lerp(a, b, d) per lane and channel, as `Vec4::lerp` computes it.
 #[inline(always)]
 pub(super) fn lerp4(a: &Soa, b: &Soa, d: Vec4) -> Soa {
     let one_d = Vec4::ONE - d;
-    lanes(|c| a[c] * one_d + b[c] * d)
+    per_lane!(|c| a[c] * one_d + b[c] * d)
 }
 
 /// The four lookups as colours (SoA to AoS).

@@ -127,7 +127,7 @@ impl TexturedProgram {
         if self.view == View::Flat {
             return [FLAT_COLOR; 4];
         }
-        let footprints = crate::lanes::lanes(|l| {
+        let footprints = crate::lanes::per_lane!(|l| {
             let uv = quad.grad2(l, 0);
             Footprint {
                 uv: uv.value,
