@@ -152,7 +152,7 @@ impl SrgbEncoder {
 
     /// [`linear_to_rgba8`] in sRGB (alpha stays linear); loops over many pixels take the
     /// encoder once, through [`srgb_encoder`], instead of checking the lazy tables per pixel.
-    #[inline]
+    #[inline(always)]
     pub fn encode_rgba8(&self, c: glam::Vec4) -> [u8; 4] {
         [
             self.encode(c.x),
@@ -163,7 +163,7 @@ impl SrgbEncoder {
     }
 
     /// The sRGB byte of linear `v`, as [`encode_u8_exact`] gives it.
-    #[inline]
+    #[inline(always)]
     pub fn encode(&self, v: f32) -> u8 {
         // NaN, negatives and zero encode to 0; 1 and above to 255.
         if v.is_nan() || v <= 0.0 {
@@ -188,6 +188,7 @@ pub fn rgba8_to_linear(c: [u8; 4], space: ColorSpace) -> glam::Vec4 {
 }
 
 /// Inverse of [`rgba8_to_linear`].
+#[inline(always)]
 pub fn linear_to_rgba8(c: glam::Vec4, space: ColorSpace) -> [u8; 4] {
     match space {
         ColorSpace::Srgb => SRGB_ENCODE.encode_rgba8(c),

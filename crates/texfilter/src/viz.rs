@@ -23,6 +23,7 @@ const LEVEL_PALETTE: [[u8; 3]; 12] = [
 ];
 
 /// The colour of mip level `level` (linear RGBA).
+#[inline(always)]
 pub fn level_color(level: usize) -> Vec4 {
     let c = LEVEL_PALETTE[level % LEVEL_PALETTE.len()];
     Vec4::new(
@@ -34,6 +35,7 @@ pub fn level_color(level: usize) -> Vec4 {
 }
 
 /// The continuous level `lod` as a blend of the colours of floor(lod) and floor(lod)+1.
+#[inline(always)]
 pub fn level_color_continuous(lod: f32) -> Vec4 {
     let lod = lod.max(0.0);
     let lo = lod.floor();

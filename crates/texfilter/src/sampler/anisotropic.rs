@@ -130,6 +130,7 @@ pub struct AnisotropicProbes {
 
 impl AnisotropicProbes {
     /// How many probes there are.
+    #[inline(always)]
     pub fn count(&self) -> usize {
         self.count
     }
@@ -141,6 +142,7 @@ impl AnisotropicProbes {
     }
 
     /// The probe positions in uv, in order.
+    #[inline(always)]
     pub fn positions(&self) -> impl ExactSizeIterator<Item = Vec2> + '_ {
         (0..self.count).map(|i| self.position(i))
     }

@@ -34,11 +34,13 @@ impl FootprintEllipse {
     };
 
     /// The semi-major axis as a vector.
+    #[inline(always)]
     pub fn major_axis(&self) -> Vec2 {
         self.major * self.sigma_major
     }
 
     /// The semi-minor axis as a vector.
+    #[inline(always)]
     pub fn minor_axis(&self) -> Vec2 {
         self.minor * self.sigma_minor
     }

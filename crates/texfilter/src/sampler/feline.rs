@@ -161,6 +161,7 @@ pub struct FelineProbes {
 
 impl FelineProbes {
     /// How many probes there are.
+    #[inline(always)]
     pub fn count(&self) -> usize {
         self.count
     }
@@ -172,11 +173,13 @@ impl FelineProbes {
     }
 
     /// Probe `i`'s distance from the centre along the major axis, in level-0 texels.
+    #[inline(always)]
     pub fn offset(&self, i: usize) -> f32 {
         self.offsets[i]
     }
 
     /// Probe `i`'s normalized weight.
+    #[inline(always)]
     pub fn weight(&self, i: usize) -> f32 {
         self.weights[i]
     }

@@ -103,6 +103,7 @@ pub(super) struct LevelChoice {
 
 impl LevelChoice {
     /// One level, no blend.
+    #[inline(always)]
     fn single(level: usize, filter: FilterMode, lod: f32) -> Self {
         LevelChoice {
             hi: level,
@@ -120,6 +121,7 @@ impl LevelChoice {
     }
 
     /// The choice at `lambda` (already biased and clamped).
+    #[inline(always)]
     pub(super) fn new(texture: &Texture, sampler: &SamplerDescriptor, lambda: f32) -> Self {
         let single = LevelChoice::single;
         if lambda.is_nan() || lambda <= 0.0 {

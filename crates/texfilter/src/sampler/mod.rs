@@ -110,7 +110,7 @@ impl SamplerDescriptor {
     /// assert_eq!(Filter::Ewa(16).sampler().method(), Method::Ewa { max: 16 });
     /// assert_eq!(Filter::Feline(8).sampler().method(), Method::Feline { max: 8 });
     /// ```
-    #[inline]
+    #[inline(always)]
     pub fn method(&self) -> Method {
         if self.ewa {
             Method::Ewa {

@@ -98,22 +98,25 @@ impl Level {
     }
 
     /// Width in texels.
+    #[inline(always)]
     pub fn width(&self) -> u32 {
         self.width
     }
 
     /// Height in texels.
+    #[inline(always)]
     pub fn height(&self) -> u32 {
         self.height
     }
 
     /// How the texels are stored.
+    #[inline(always)]
     pub fn format(&self) -> TexelFormat {
         self.format
     }
 
     /// The linear texel at (x, y); both must be in range.
-    #[inline]
+    #[inline(always)]
     pub fn texel(&self, x: u32, y: u32) -> Vec4 {
         debug_assert!(x < self.width && y < self.height);
         let i = y as usize * self.width as usize + x as usize;
@@ -136,11 +139,13 @@ impl Level {
     }
 
     /// The stored 8-bit texels, row-major (empty for float levels): the samplers' fast path.
+    #[inline(always)]
     pub(crate) fn rgba8_texels(&self) -> &[[u8; 4]] {
         &self.rgba8
     }
 
     /// The stored float texels, row-major (empty for 8-bit levels).
+    #[inline(always)]
     pub(crate) fn float_texels(&self) -> &[Vec4] {
         &self.float
     }
@@ -286,32 +291,38 @@ impl Texture {
     }
 
     /// Level `i` (0 is the full-resolution image).
+    #[inline(always)]
     pub fn level(&self, i: usize) -> &Level {
         &self.levels[i]
     }
 
     /// Number of levels, down to 1x1.
+    #[inline(always)]
     pub fn level_count(&self) -> usize {
         self.levels.len()
     }
 
     /// Width of level 0.
+    #[inline(always)]
     pub fn width(&self) -> u32 {
         self.levels[0].width
     }
 
     /// Height of level 0.
+    #[inline(always)]
     pub fn height(&self) -> u32 {
         self.levels[0].height
     }
 
     /// The colour space of the texture's values: for 8-bit formats how they decode (sRGB
     /// or linear, as the format says); for float textures the space their source was in.
+    #[inline(always)]
     pub fn color_space(&self) -> ColorSpace {
         self.color_space
     }
 
     /// How the texels of every level are stored.
+    #[inline(always)]
     pub fn format(&self) -> TexelFormat {
         self.levels[0].format
     }
