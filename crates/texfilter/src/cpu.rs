@@ -229,6 +229,7 @@ unsafe fn xcr0() -> u64 {
 
 /// [`FEATURES`]' bits from CPUID leaf 1 ECX, leaf 7 EBX, leaf 0x80000001 ECX and whether
 /// the OS saves the YMM registers (AVX and everything built on it count only then).
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 fn decode(l1_ecx: u32, l7_ebx: u32, e1_ecx: u32, ymm_saved: bool) -> u32 {
     let bit = |r: u32, b: u32| (r >> b) & 1;
     let avx = bit(l1_ecx, 28) & ymm_saved as u32;

@@ -372,7 +372,8 @@ impl ImageWriter {
     }
 }
 
-#[cfg(test)]
+// (x86-64 only: the SSE4.1 kernel it checks exists only there.)
+#[cfg(all(test, target_arch = "x86_64"))]
 mod tests {
     use super::*;
 

@@ -236,8 +236,6 @@ impl<'a> TileAccumulator<'a> {
         let mut tx = from;
         #[cfg(target_arch = "x86_64")]
         let pairs = crate::cpu::has_v3();
-        #[cfg(not(target_arch = "x86_64"))]
-        let pairs = false;
         #[cfg(target_arch = "x86_64")]
         while pairs && tx + 2 <= to {
             use std::arch::x86_64::*;
