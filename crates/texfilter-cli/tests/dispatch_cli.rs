@@ -37,8 +37,15 @@ fn texfilter(args: &[&str], portable: bool) -> Output {
 fn cpu_has_v3() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        std::is_x86_feature_detected!("avx2")
+        std::is_x86_feature_detected!("avx")
+            && std::is_x86_feature_detected!("avx2")
             && std::is_x86_feature_detected!("fma")
+            && std::is_x86_feature_detected!("sse3")
+            && std::is_x86_feature_detected!("ssse3")
+            && std::is_x86_feature_detected!("sse4.1")
+            && std::is_x86_feature_detected!("xsave")
+            && std::is_x86_feature_detected!("cmpxchg16b")
+            && std::is_x86_feature_detected!("movbe")
             && std::is_x86_feature_detected!("bmi1")
             && std::is_x86_feature_detected!("bmi2")
             && std::is_x86_feature_detected!("lzcnt")
@@ -67,6 +74,10 @@ fn render(dir: &Path, name: &str, args: &[&str], portable: bool) -> Vec<u8> {
 
 #[test]
 fn both_codes_render_the_same_bytes() {
+    if !cpu_has_v3() {
+        // Both runs would take the baseline code: the comparison would prove nothing.
+        eprintln!("dispatch_cli: this CPU lacks x86-64-v3; both renders run the baseline code");
+    }
     let dir = temp_dir("render");
     let cases: &[(&str, &[&str])] = &[
         ("nearest", &["--filter", "nearest"]),

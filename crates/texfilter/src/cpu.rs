@@ -4,11 +4,13 @@
 //! The default build targets baseline x86-64 (SSE2), so that one binary and one Python
 //! wheel run on any x86-64 CPU. The hot paths (the rasterizer's per-triangle loop, the
 //! sampler's lookups, the resolve) exist twice in it: once compiled for x86-64-v3 (AVX2,
-//! FMA, BMI1/2, LZCNT, F16C, MOVBE: every x86 CPU since 2013 to 2015) and once for the
+//! FMA, BMI1/2, LZCNT, F16C: every x86 CPU since 2013 to 2015) and once for the
 //! baseline. [`dispatch!`] picks one per call from [`has_v3`], which asks CPUID once. Both
-//! compute the same bits: the filters use no fused multiply-adds and no approximate
-//! instructions, and the few explicit AVX2 kernels (gathers) have scalar twins that the
-//! tests hold equal. `TEXFILTER_DISPATCH=portable` in the environment forces the baseline
+//! compute the same bits on a machine: the filters use no fused multiply-adds and no
+//! approximate instructions, and the few explicit AVX2 kernels (gathers) have scalar twins
+//! that the tests hold equal. (Across machines, libm's `expf`, `exp2f` and `log2f`, which a
+//! few paths call, are glibc's choice of variant for the CPU; QEMU's Westmere and Haswell
+//! rendered the host's bytes in `scripts/tests.d/25-old-cpu.sh`.) `TEXFILTER_DISPATCH=portable` in the environment forces the baseline
 //! code (the test suite runs the library's tests both ways: scripts/tests.d/15-portable.sh).
 //!
 //! How the v3 copy comes about: a function compiled with `#[target_feature]` may use those
@@ -17,10 +19,12 @@
 //! of line is compiled once, for the baseline, and shows up in a profile under its own
 //! name.
 //!
-//! A build with `RUSTFLAGS="-C target-cpu=x86-64-v3"` (or `native`) compiles everything
-//! for that CPU; on an older CPU its first AVX instruction would end the process with
-//! SIGILL and no word of why, so the command line and the Python module call
-//! [`runs_this_build`] first and say what to do instead. It asks CPUID directly:
+//! A build with `RUSTFLAGS="-C target-cpu=x86-64-v3"` compiles everything for that CPU
+//! level; on an older CPU its first AVX instruction would end the process with SIGILL and
+//! no word of why, so the command line and the Python module call [`runs_this_build`]
+//! first and say what to do instead. It checks the x86-64-v3 features only: a build for a
+//! newer CPU (`target-cpu=native` on an AVX-512 machine) is not checked for its extra
+//! features. It asks CPUID directly:
 //! `std::is_x86_feature_detected!` answers true, without asking, for every feature the
 //! build was compiled with. The check is scalar integer code and its message a static
 //! string, so that it needs none of the instructions it checks for. The Python package
@@ -32,7 +36,7 @@ use std::sync::atomic::{AtomicU8, Ordering};
 
 /// The features of x86-64-v3 beyond baseline x86-64, by bit, and whether this build was
 /// compiled to use each everywhere (only with a `target-cpu` of v3 or above).
-const FEATURES: [(&str, bool); 14] = [
+const FEATURES: [(&str, bool); 15] = [
     ("sse3", cfg!(target_feature = "sse3")),
     ("ssse3", cfg!(target_feature = "ssse3")),
     ("sse4.1", cfg!(target_feature = "sse4.1")),
@@ -47,8 +51,8 @@ const FEATURES: [(&str, bool); 14] = [
     ("bmi2", cfg!(target_feature = "bmi2")),
     ("lzcnt", cfg!(target_feature = "lzcnt")),
     ("f16c", cfg!(target_feature = "f16c")),
+    ("movbe", cfg!(target_feature = "movbe")),
 ];
-// (MOVBE is in x86-64-v3 too; rustc has no target feature of that name to test here.)
 
 /// The bits of [`FEATURES`] this build was compiled to use.
 const NEEDED: u32 = {
@@ -67,8 +71,7 @@ macro_rules! unsupported_cpu {
     () => {
         "this build of texfilter was compiled for x86-64-v3 instructions (AVX2, FMA, BMI1/2, \
          LZCNT, F16C) that this processor lacks; build it without a target-cpu in RUSTFLAGS \
-         (the default build runs on any x86-64 CPU and uses AVX2 where there is one; the \
-         images are the same)"
+         (the default build runs on any x86-64 CPU and uses AVX2 where there is one)"
     };
 }
 
@@ -146,7 +149,8 @@ fn detect_v3() -> bool {
 /// be `#[inline(always)]` (the module docs say why).
 ///
 /// The v3 copy is a closure called from a `#[target_feature]` function: the closure is
-/// inlined into it (one call site), and its callees after it.
+/// inlined into it (one call site), and its callees after it. So `$body` must not `return`,
+/// `break` or use `?`: in the v3 copy they would act on the closure.
 macro_rules! dispatch {
     ($body:expr) => {{
         #[cfg(target_arch = "x86_64")]
@@ -247,6 +251,7 @@ fn decode(l1_ecx: u32, l7_ebx: u32, e1_ecx: u32, ymm_saved: bool) -> u32 {
         | bit(l7_ebx, 8) << 11
         | bit(e1_ecx, 5) << 12
         | (bit(l1_ecx, 29) & avx) << 13
+        | bit(l1_ecx, 22) << 14
 }
 
 #[cfg(test)]
@@ -270,6 +275,7 @@ mod tests {
             | 1 << 13
             | 1 << 19
             | 1 << 20
+            | 1 << 22
             | 1 << 23
             | 1 << 26
             | 1 << 27
@@ -277,11 +283,11 @@ mod tests {
             | 1 << 29;
         let (l7, e1) = (1 << 3 | 1 << 5 | 1 << 8, 1 << 5);
         assert_eq!(decode(l1, l7, e1, true), (1 << FEATURES.len()) - 1);
-        // A Sandy Bridge: AVX but no AVX2, FMA, BMI or LZCNT.
-        let sandy = decode(l1 & !(1 << 12 | 1 << 29), 0, 0, true);
+        // A Sandy Bridge: AVX but no AVX2, FMA, BMI, LZCNT, F16C or MOVBE.
+        let sandy = decode(l1 & !(1 << 12 | 1 << 22 | 1 << 29), 0, 0, true);
         assert_eq!(
             names(!sandy & ((1 << FEATURES.len()) - 1)),
-            ["avx2", "fma", "bmi1", "bmi2", "lzcnt", "f16c"]
+            ["avx2", "fma", "bmi1", "bmi2", "lzcnt", "f16c", "movbe"]
         );
         // An OS that does not save the YMM registers: no AVX of any kind.
         let no_ymm = decode(l1, l7, e1, false);

@@ -254,7 +254,7 @@ pub(super) fn bilinear4_two_levels(
 /// The CPU must have AVX2.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-unsafe fn bilinear4_two_levels_avx2(
+pub(super) unsafe fn bilinear4_two_levels_avx2(
     hi: &Level,
     lo: Option<&Level>,
     u: Vec4,

@@ -309,6 +309,8 @@ fn two_level_gathers_equal_the_scalar_bilinear_bit_for_bit() {
         _ => (i.wrapping_mul(2_654_435_761) >> 8) as f32 / (1u32 << 24) as f32 * 7.0 - 3.0,
     };
     let bits = |c: Vec4| c.to_array().map(f32::to_bits);
+    // (Every x86-64-v3 CPU has AVX2; the test runs the kernel whatever the dispatch chose.)
+    assert!(std::is_x86_feature_detected!("avx2"));
     for tex in &textures {
         for hi in 0..tex.level_count() {
             let lo = (hi + 1 < tex.level_count()).then_some(hi + 1);
@@ -325,9 +327,17 @@ fn two_level_gathers_equal_the_scalar_bilinear_bit_for_bit() {
                     );
                     // The baseline code (TEXFILTER_DISPATCH=portable) declines; the v3
                     // code serves 8-bit textures.
-                    let Some((a, b)) = served else {
-                        assert!(!crate::cpu::has_v3(), "8-bit textures are served");
-                        continue;
+                    assert_eq!(served.is_some(), crate::cpu::has_v3());
+                    // The kernel itself, whatever the dispatch chose (the CPU has AVX2:
+                    // asserted above the loop).
+                    // SAFETY: the CPU has AVX2.
+                    let (a, b) = unsafe {
+                        simd::bilinear4_two_levels_avx2(
+                            tex.level(hi),
+                            second.map(|l| tex.level(l)),
+                            u4,
+                            v4,
+                        )
                     };
                     let (a, b) = (simd::colors(&a), simd::colors(&b));
                     with_format!(tex, f => {
