@@ -265,19 +265,7 @@ impl TileWriter for Rgba8Writer {
         // SAFETY: in bounds (asserted) and exclusive (the caller's contract).
         let out = unsafe { std::slice::from_raw_parts_mut(self.pixels.add(start), n) };
         match self.encoding {
-            ColorSpace::Linear => {
-                #[cfg(target_arch = "x86_64")]
-                if crate::cpu::has_v3() {
-                    for (o, &c) in out.iter_mut().zip(row.pixels) {
-                        // SAFETY: the CPU has SSE4.1 (has_v3).
-                        *o = unsafe { encode_linear_rgba8_sse41(c) };
-                    }
-                    return self.count_texels(row.texels);
-                }
-                for (o, &c) in out.iter_mut().zip(row.pixels) {
-                    *o = linear_to_rgba8(c, ColorSpace::Linear);
-                }
-            }
+            ColorSpace::Linear => encode_linear_row(out, row.pixels),
             ColorSpace::Srgb => {
                 let srgb = crate::color::srgb_encoder();
                 for (o, &c) in out.iter_mut().zip(row.pixels) {
@@ -285,17 +273,26 @@ impl TileWriter for Rgba8Writer {
                 }
             }
         }
-        self.count_texels(row.texels);
+        let texels: u64 = row.texels.iter().map(|&t| t as u64).sum();
+        self.texels
+            .fetch_add(texels, std::sync::atomic::Ordering::Relaxed);
     }
 }
 
-impl Rgba8Writer {
-    /// Adds a row's texel counts to the frame's.
-    #[inline(always)]
-    fn count_texels(&self, texels: &[u32]) {
-        let sum: u64 = texels.iter().map(|&t| t as u64).sum();
-        self.texels
-            .fetch_add(sum, std::sync::atomic::Ordering::Relaxed);
+/// `pixels` encoded into `out` with [`ColorSpace::Linear`]: the SSE4.1 kernel where the CPU
+/// has it (asked once per row), [`linear_to_rgba8`] otherwise; the same bytes either way.
+#[inline(always)]
+fn encode_linear_row(out: &mut [[u8; 4]], pixels: &[Vec4]) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::cpu::has_v3() {
+        for (o, &c) in out.iter_mut().zip(pixels) {
+            // SAFETY: the CPU has SSE4.1 (has_v3).
+            *o = unsafe { encode_linear_rgba8_sse41(c) };
+        }
+        return;
+    }
+    for (o, &c) in out.iter_mut().zip(pixels) {
+        *o = linear_to_rgba8(c, ColorSpace::Linear);
     }
 }
 
