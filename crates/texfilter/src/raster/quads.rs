@@ -41,6 +41,9 @@ pub(crate) struct PassBuffer {
     /// once per use).
     pub offsets: Vec<(i64, i64)>,
     pub quads_x: usize,
+    /// The offset shared by every quad when the pass has one sample per pixel (the pixel
+    /// centre), `None` when it varies from quad to quad.
+    pub uniform_offset: Option<(i64, i64)>,
     /// Every quad's [`SamplePattern::quad_key`], and the region and seed they are for:
     /// computed once for all the passes over a region.
     keys: Vec<u64>,
@@ -70,6 +73,17 @@ impl PassBuffer {
         self.texels.fill(0);
         self.quads_x = self.width.div_ceil(2);
         let quads_y = ((self.ry1 - self.ry0) as usize).div_ceil(2);
+        self.offsets.clear();
+        if pattern.samples() == 1 {
+            // Every quad samples its pixel centres: no hashing (the keys and offsets of
+            // every tile were 5 % of a nearest frame), and the raster loop steps its edge
+            // functions by whole quads.
+            self.uniform_offset = Some((ONE / 2, ONE / 2));
+            self.offsets
+                .resize(self.quads_x * quads_y, (ONE / 2, ONE / 2));
+            return;
+        }
+        self.uniform_offset = None;
         let region = PixelRect {
             x0: self.rx0,
             y0: self.ry0,
@@ -87,9 +101,11 @@ impl PassBuffer {
             }
             self.keys_for = for_this;
         }
-        self.offsets.clear();
-        self.offsets
-            .extend(self.keys.iter().map(|&k| pattern.offset_of_quad(k, sample)));
+        // (A loop, not `extend(map(..))`: the adaptor's fold stayed out of line, compiled
+        // for the baseline, 6 % of the 512-sample reference.)
+        for &key in &self.keys {
+            self.offsets.push(pattern.offset_of_quad(key, sample));
+        }
     }
 
     /// The sample offset of the quad holding pixel (x, y) (inside the region).
@@ -110,6 +126,10 @@ impl PassBuffer {
 /// stays exact: integer edge values). Barycentrics, depth and the varyings are then
 /// computed for the four lanes as vectors: lane 0's barycentrics from its exact edge
 /// values, the other lanes' by adding whole-pixel steps, within an ulp or so of their own.
+///
+/// Along a row of quads the edge values step by whole quads (integers, so exactly the
+/// values evaluated afresh), and each row walks only the span of quads that can reach
+/// inside every edge ([`quad_span`]) instead of the whole bounding box.
 ///
 /// `depth_test`: the comparison when depth testing (and writing) is on.
 ///
@@ -148,15 +168,36 @@ pub(crate) fn rasterize_into(
     let mut values = [[0.0f32; MAX_VARYINGS]; 4];
     let mut ddx = [[0.0f32; MAX_VARYINGS]; 4];
     let mut ddy = [[0.0f32; MAX_VARYINGS]; 4];
-    for qy in (y0..y1).step_by(2) {
+    // Edge values step by whole quads: 2 pixels right. The sample offset's part of them,
+    // a * ox + b * oy, is one constant at one sample per pixel, and otherwise lies within
+    // `jitter_max` (offsets are within [0, ONE)).
+    let quad_step: [i64; 3] = tri.a.map(|a| 2 * ONE * a);
+    let uniform = pass.uniform_offset;
+    let jitter_max: [i64; 3] = match uniform {
+        Some((ox, oy)) => std::array::from_fn(|i| tri.a[i] * ox + tri.b[i] * oy),
+        None => std::array::from_fn(|i| (tri.a[i].max(0) + tri.b[i].max(0)) * (ONE - 1)),
+    };
+    let row_quads = ((x1 - x0).max(0) as i64 + 1) / 2;
+    let mut qy = y0;
+    while qy < y1 {
         // Lanes inside the bounding box and the region, by row and by column.
         let rows = (qy >= by0) as u8 | (((qy + 1 < y1) as u8) << 2);
         let row_mask = rows | (rows << 1);
-        for qx in (x0..x1).step_by(2) {
-            let (ox, oy) = pass.offset(qx, qy);
-            let px = qx as i64 * ONE + ox;
-            let py = qy as i64 * ONE + oy;
-            let w00 = tri.edges_at(px, py);
+        // Edge values at the row's first quad, without the sample offset (exact integers:
+        // the sum of the parts is the value at the sample, whatever the order).
+        let row_w: [i64; 3] = std::array::from_fn(|i| {
+            tri.a[i] * (x0 as i64 * ONE) + tri.b[i] * (qy as i64 * ONE) + tri.c[i]
+        });
+        let (first, end) = quad_span(&row_w, &quad_step, &jitter_max, &highest, row_quads);
+        for k in first..end {
+            let qx = x0 + 2 * k as i32;
+            let (ox, oy) = match uniform {
+                Some(o) => o,
+                None => pass.offset(qx, qy),
+            };
+            let w00: [i64; 3] = std::array::from_fn(|i| {
+                row_w[i] + k * quad_step[i] + tri.a[i] * ox + tri.b[i] * oy
+            });
             // (Written out, not `any`/`all`: see `lanes::LanesIn`.)
             let outside = |i: usize| w00[i] + highest[i] < 0;
             if outside(0) || outside(1) || outside(2) {
@@ -243,7 +284,48 @@ pub(crate) fn rasterize_into(
                 }
             }
         }
+        qy += 2;
     }
+}
+
+/// Rows with more quads than this have their span computed ([`quad_span`]); shorter rows
+/// are walked whole (three divisions cost more than testing a few quads).
+const SPAN_MIN_QUADS: i64 = 4;
+
+/// The quads `first..end` of a row of `quads` that can have a lane inside every edge: quad
+/// k is wholly outside edge i when even its largest lane value,
+/// `row_w[i] + k * step[i] + jitter_max[i] + highest[i]`, is negative. The bound is
+/// conservative (each quad in the span is still tested exactly), so skipping the rest
+/// changes no pixel; it saves walking the empty part of the bounding box, most of it for
+/// long thin triangles.
+#[inline(always)]
+fn quad_span(
+    row_w: &[i64; 3],
+    step: &[i64; 3],
+    jitter_max: &[i64; 3],
+    highest: &[i64; 3],
+    quads: i64,
+) -> (i64, i64) {
+    if quads <= SPAN_MIN_QUADS {
+        return (0, quads);
+    }
+    let (mut first, mut end) = (0, quads);
+    for i in 0..3 {
+        // The largest lane value at quad k is top + k * step[i].
+        let top = row_w[i] + jitter_max[i] + highest[i];
+        match step[i].signum() {
+            // Rising to the right: inside from the first k with top + k * step >= 0.
+            1 if top < 0 => first = first.max((-top + step[i] - 1) / step[i]),
+            1 => {}
+            // Falling: inside up to the last k with top + k * step >= 0.
+            -1 if top < 0 => end = 0,
+            -1 => end = end.min(top / -step[i] + 1),
+            // Constant along the row.
+            _ if top < 0 => end = 0,
+            _ => {}
+        }
+    }
+    (first, end.max(first))
 }
 
 /// Perspective-correct interpolation: f = sum(b_i q_i f_i) / sum(b_i q_i).
@@ -279,5 +361,54 @@ fn interpolate_analytic(
             tri.dbdy[0] * tri.qf[0][k] + tri.dbdy[1] * tri.qf[1][k] + tri.dbdy[2] * tri.qf[2][k];
         ddx[k] = (dadx - out[k] * dcdx) * inv;
         ddy[k] = (dady - out[k] * dcdy) * inv;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small deterministic generator (the crate has no random-number dependency).
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self, range: i64) -> i64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((self.0 >> 33) as i64).rem_euclid(2 * range + 1) - range
+        }
+    }
+
+    #[test]
+    fn quad_span_keeps_every_quad_not_wholly_outside() {
+        // Against the definition, quad by quad: a quad outside the span must be outside one
+        // edge at its largest lane value, for every sample offset in [0, ONE).
+        let mut rng = Lcg(7);
+        let mut trimmed = 0;
+        for case in 0..20_000 {
+            let scale = [ONE, 40 * ONE, 1 << 28][case % 3];
+            let a: [i64; 3] = std::array::from_fn(|_| rng.next(scale));
+            let b: [i64; 3] = std::array::from_fn(|_| rng.next(scale));
+            let row_w: [i64; 3] = std::array::from_fn(|_| rng.next(scale * 64 * ONE));
+            let highest: [i64; 3] = std::array::from_fn(|i| a[i].max(0) * ONE + b[i].max(0) * ONE);
+            let jitter_max: [i64; 3] =
+                std::array::from_fn(|i| (a[i].max(0) + b[i].max(0)) * (ONE - 1));
+            let step = a.map(|a| 2 * ONE * a);
+            let quads = 1 + rng.next(40).abs();
+            let (first, end) = quad_span(&row_w, &step, &jitter_max, &highest, quads);
+            assert!(0 <= first && first <= end && end <= quads.max(first));
+            for k in 0..quads {
+                let could_be_inside =
+                    (0..3).all(|i| row_w[i] + k * step[i] + jitter_max[i] + highest[i] >= 0);
+                if could_be_inside {
+                    assert!((first..end).contains(&k), "case {case}: quad {k} dropped");
+                } else if !(first..end).contains(&k) {
+                    trimmed += 1;
+                }
+            }
+        }
+        // The span must also do its job: most wholly-outside quads of long rows are skipped.
+        assert!(trimmed > 100_000, "only {trimmed} quads trimmed");
     }
 }
