@@ -110,6 +110,16 @@ impl DepthFunc {
             DepthFunc::Always => true,
         }
     }
+
+    /// [`DepthFunc::passes`] for four lanes at once: bit l set where lane l passes.
+    #[inline(always)]
+    pub fn passes4(self, z: glam::Vec4, stored: glam::Vec4) -> u8 {
+        match self {
+            DepthFunc::Less => z.cmplt(stored).bitmask() as u8,
+            DepthFunc::LessEqual => z.cmple(stored).bitmask() as u8,
+            DepthFunc::Always => 0b1111,
+        }
+    }
 }
 
 fn to_fixed(v: f32) -> i64 {
@@ -336,6 +346,21 @@ mod tests {
                         "{samples} spp at ({x}, {y}), sample {s}"
                     );
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn four_lane_depth_test_agrees_with_the_scalar_one() {
+        let values = [0.0, 0.25, 0.5, 1.0, f32::NAN, -0.0, f32::INFINITY];
+        for func in [DepthFunc::Less, DepthFunc::LessEqual, DepthFunc::Always] {
+            for (i, &z) in values.iter().enumerate() {
+                let zs = glam::Vec4::new(z, values[(i + 1) % 7], values[(i + 3) % 7], 0.5);
+                let stored = glam::Vec4::new(values[(i + 2) % 7], z, values[(i + 3) % 7], 0.25);
+                let expected = (0..4).fold(0u8, |m, l| {
+                    m | (func.passes(zs.to_array()[l], stored.to_array()[l]) as u8) << l
+                });
+                assert_eq!(func.passes4(zs, stored), expected, "{func:?} {zs} {stored}");
             }
         }
     }

@@ -108,6 +108,27 @@ impl PassBuffer {
         }
     }
 
+    /// Writes two shaded pixels side by side from buffer index `at`: colour, hit, texels
+    /// added, and depth when the test is on.
+    #[inline(always)]
+    fn write_quad_row(
+        &mut self,
+        at: usize,
+        color: [Vec4; 2],
+        texels: [u32; 2],
+        depth: Option<[f32; 2]>,
+    ) {
+        let pair = at..at + 2;
+        self.color[pair.clone()].copy_from_slice(&color);
+        self.hit[pair.clone()].fill(true);
+        for (t, n) in self.texels[pair.clone()].iter_mut().zip(texels) {
+            *t = t.saturating_add(n);
+        }
+        if let Some(depth) = depth {
+            self.depth[pair].copy_from_slice(&depth);
+        }
+    }
+
     /// The sample offset of the quad holding pixel (x, y) (inside the region).
     #[inline(always)]
     fn offset(&self, x: i32, y: i32) -> (i64, i64) {
@@ -240,26 +261,38 @@ pub(crate) fn rasterize_into(
                     }
                 }
             }
-            let mut index = [0usize; 4];
-            for l in 0..4 {
-                if mask & (1 << l) == 0 {
-                    continue;
+            // Lane l's pixel in the pass buffer (a lane past the region's last row or
+            // column has its mask bit clear and is never read).
+            let base = (qy - pass.ry0) as usize * pass.width + (qx - pass.rx0) as usize;
+            let index = [base, base + 1, base + pass.width, base + pass.width + 1];
+            if let Some(func) = depth_test {
+                if mask == 0b1111 {
+                    // The whole quad: both rows' stored depths, one compare.
+                    let (top, bottom) = (
+                        &pass.depth[base..base + 2],
+                        &pass.depth[index[2]..index[2] + 2],
+                    );
+                    let stored = Vec4::new(top[0], top[1], bottom[0], bottom[1]);
+                    mask = func.passes4(Vec4::from_array(z), stored);
+                } else {
+                    for l in 0..4 {
+                        if mask & (1 << l) != 0 && !func.passes(z[l], pass.depth[index[l]]) {
+                            mask &= !(1 << l);
+                        }
+                    }
                 }
-                let (x, y) = (qx + (l as i32 & 1), qy + (l as i32 >> 1));
-                let idx = (y - pass.ry0) as usize * pass.width + (x - pass.rx0) as usize;
-                if depth_test.is_some_and(|f| !f.passes(z[l], pass.depth[idx])) {
-                    mask &= !(1 << l);
-                    continue;
-                }
-                if derivatives == Derivatives::Analytic {
-                    let bl = b.map(|bi| bi.to_array()[l]);
-                    let (v, dx, dy) = (&mut values[l], &mut ddx[l], &mut ddy[l]);
-                    interpolate_analytic(tri, &bl, n, v, dx, dy);
-                }
-                index[l] = idx;
             }
             if mask == 0 {
                 continue;
+            }
+            if derivatives == Derivatives::Analytic {
+                for l in 0..4 {
+                    if mask & (1 << l) != 0 {
+                        let bl = b.map(|bi| bi.to_array()[l]);
+                        let (v, dx, dy) = (&mut values[l], &mut ddx[l], &mut ddy[l]);
+                        interpolate_analytic(tri, &bl, n, v, dx, dy);
+                    }
+                }
             }
             let (fx, fy) = (ox as f32 / ONE as f32, oy as f32 / ONE as f32);
             let positions = per_lane!(|l| {
@@ -271,6 +304,23 @@ pub(crate) fn rasterize_into(
             let mut quad = QuadFragment::new(mask, positions, z, n, &values, &ddx, &ddy);
             let colors = program.fragment_quad(&mut quad);
             let texels = quad.texels();
+            if mask == 0b1111 {
+                // The whole quad: its two rows as slices, one bounds check each.
+                let z = (depth_test.is_some()).then_some(z);
+                pass.write_quad_row(
+                    base,
+                    [colors[0], colors[1]],
+                    [texels[0], texels[1]],
+                    z.map(|z| [z[0], z[1]]),
+                );
+                pass.write_quad_row(
+                    base + pass.width,
+                    [colors[2], colors[3]],
+                    [texels[2], texels[3]],
+                    z.map(|z| [z[2], z[3]]),
+                );
+                continue;
+            }
             for l in 0..4 {
                 if mask & (1 << l) == 0 {
                     continue;
