@@ -30,7 +30,7 @@ use crate::mesh::Mesh;
 use crate::raster::quads::{rasterize_into, PassBuffer};
 use crate::raster::{CullMode, SamplePattern, SetupTriangle, WindowVertex};
 use crate::resolve::{FilterTable, TileAccumulator};
-use crate::tiling::{bin_triangles, TileGrid, TileRect};
+use crate::tiling::{bin_triangles, TileGrid, TileRect, TriangleList};
 use crate::{Error, Result};
 
 pub use crate::lanes::MAX_VARYINGS;
@@ -256,15 +256,15 @@ impl Frame {
 
     /// Vertex stage, clipping and setup for every draw, in draw order.
     ///
-    /// Triangles are clipped and set up in parallel chunks, concatenated in order, so the
+    /// Triangles are clipped and set up in parallel chunks, kept in order, so the
     /// list (and every image) is the same for any thread count; triangles inside the view
     /// volume skip the clipper's polygon (a 2-million-triangle frame spent a fifth of its
     /// time copying polygons and a tenth allocating window vertices one triangle at a time).
-    fn setup_triangles(&self) -> Vec<SetupTriangle> {
+    fn setup_triangles(&self) -> TriangleList {
         /// Triangles per parallel task: enough to amortize the task, few enough to balance.
         const CHUNK: usize = 4096;
         let (w, h) = (self.settings.width, self.settings.height);
-        let mut out = Vec::new();
+        let mut out = TriangleList::default();
         for (d, draw) in self.draws.iter().enumerate() {
             let n = draw.program.varying_count();
             let vertices: Vec<ClipVertex> = (0..draw.vertex_count)
@@ -312,9 +312,8 @@ impl Frame {
                     set_up
                 })
                 .collect();
-            out.reserve(chunks.iter().map(Vec::len).sum());
             for chunk in chunks {
-                out.extend(chunk);
+                out.push_chunk(chunk);
             }
         }
         out
@@ -326,7 +325,7 @@ impl Frame {
         &self,
         pass: &mut PassBuffer,
         rect: &TileRect,
-        triangles: &[SetupTriangle],
+        triangles: &TriangleList,
         bin: &[u32],
         weights: &FilterTable,
         out: &impl TileWriter,
@@ -340,9 +339,9 @@ impl Frame {
     /// may stay out of line, compiled for the baseline only, without its caller's v3
     /// features; closures cannot be marked `#[inline(always)]` on stable Rust.)
     #[inline(always)]
-    fn render_pass(&self, pass: &mut PassBuffer, triangles: &[SetupTriangle], bin: &[u32]) {
+    fn render_pass(&self, pass: &mut PassBuffer, triangles: &TriangleList, bin: &[u32]) {
         for &ti in bin {
-            let tri = &triangles[ti as usize];
+            let tri = triangles.get(ti);
             let draw = &self.draws[tri.draw as usize];
             let depth_test = draw.state.depth_test.then_some(draw.state.depth_func);
             rasterize_into(
@@ -361,7 +360,7 @@ impl Frame {
         &self,
         pass: &mut PassBuffer,
         rect: &TileRect,
-        triangles: &[SetupTriangle],
+        triangles: &TriangleList,
         bin: &[u32],
         weights: &FilterTable,
         out: &impl TileWriter,

@@ -82,15 +82,63 @@ impl TileRect {
     }
 }
 
-/// For every tile of `grid`, the indices of the triangles whose bounding box, grown by
+/// Bits of a triangle id that index within its chunk of [`TriangleList`].
+const LOCAL_BITS: u32 = 15;
+
+/// The set-up triangles of a frame, in draw order, kept in the chunks the parallel setup
+/// produced them in: concatenating them copied every triangle (about 370 bytes each) once
+/// more and faulted in a second list as large, 15 % and 9 % of the 2-million-triangle
+/// frame. A triangle's id, what the bins hold, is its chunk and its place in it.
+#[derive(Default)]
+pub(crate) struct TriangleList {
+    chunks: Vec<Vec<SetupTriangle>>,
+}
+
+impl TriangleList {
+    /// Appends a chunk (split if it holds more than an id's local part can count).
+    pub fn push_chunk(&mut self, mut chunk: Vec<SetupTriangle>) {
+        let most = 1 << LOCAL_BITS;
+        if chunk.is_empty() {
+            return;
+        }
+        while chunk.len() > most {
+            let rest = chunk.split_off(most);
+            self.chunks.push(chunk);
+            chunk = rest;
+        }
+        self.chunks.push(chunk);
+        assert!(
+            self.chunks.len() <= 1 << (32 - LOCAL_BITS),
+            "too many triangles"
+        );
+    }
+
+    /// The triangle with id `id`.
+    #[inline(always)]
+    pub fn get(&self, id: u32) -> &SetupTriangle {
+        &self.chunks[(id >> LOCAL_BITS) as usize][(id & ((1 << LOCAL_BITS) - 1)) as usize]
+    }
+
+    /// Every triangle with its id, in draw order.
+    pub fn iter(&self) -> impl Iterator<Item = (u32, &SetupTriangle)> {
+        self.chunks.iter().enumerate().flat_map(|(c, chunk)| {
+            chunk
+                .iter()
+                .enumerate()
+                .map(move |(i, t)| (((c as u32) << LOCAL_BITS) | i as u32, t))
+        })
+    }
+}
+
+/// For every tile of `grid`, the ids of the triangles whose bounding box, grown by
 /// `margin` pixels, touches it (in triangle order, which is draw order).
 pub(crate) fn bin_triangles(
-    triangles: &[SetupTriangle],
+    triangles: &TriangleList,
     grid: &TileGrid,
     margin: i32,
 ) -> Vec<Vec<u32>> {
     let mut bins = vec![Vec::new(); grid.count() as usize];
-    for (i, t) in triangles.iter().enumerate() {
+    for (id, t) in triangles.iter() {
         let [x0, y0, x1, y1] = t.bbox;
         let tx0 = ((x0 - margin).max(0) / grid.w).min(grid.tiles_x - 1);
         let ty0 = ((y0 - margin).max(0) / grid.h).min(grid.tiles_y - 1);
@@ -98,9 +146,50 @@ pub(crate) fn bin_triangles(
         let ty1 = ((y1 - 1 + margin) / grid.h).min(grid.tiles_y - 1);
         for ty in ty0..=ty1 {
             for tx in tx0..=tx1 {
-                bins[(ty * grid.tiles_x + tx) as usize].push(i as u32);
+                bins[(ty * grid.tiles_x + tx) as usize].push(id);
             }
         }
     }
     bins
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lanes::MAX_VARYINGS;
+    use crate::raster::{CullMode, WindowVertex};
+
+    /// A small triangle tagged with `tag` in its draw field.
+    fn triangle(tag: u32) -> SetupTriangle {
+        let v = |x: f32, y: f32| WindowVertex {
+            x,
+            y,
+            z: 0.5,
+            q: 1.0,
+        };
+        let none = [0.0; MAX_VARYINGS];
+        let corners = [v(1.0, 1.0), v(9.0, 1.0), v(1.0, 9.0)];
+        SetupTriangle::new(corners, [&none; 3], 0, CullMode::None, 16, 16, tag).unwrap()
+    }
+
+    #[test]
+    fn triangle_ids_find_every_triangle_in_draw_order() {
+        // Chunk sizes around the id's local limit (2^15): the big one must be split.
+        let sizes = [3usize, 0, (1 << LOCAL_BITS) + 5, 1];
+        let mut list = TriangleList::default();
+        let mut tag = 0;
+        for n in sizes {
+            list.push_chunk((0..n).map(|i| triangle(tag + i as u32)).collect());
+            tag += n as u32;
+        }
+        let mut seen = 0u32;
+        let mut ids = std::collections::HashSet::new();
+        for (id, t) in list.iter() {
+            assert_eq!(t.draw, seen, "draw order");
+            assert!(std::ptr::eq(list.get(id), t), "id {id} finds its triangle");
+            assert!(ids.insert(id), "id {id} given twice");
+            seen += 1;
+        }
+        assert_eq!(seen, tag);
+    }
 }
