@@ -122,8 +122,22 @@ impl DepthFunc {
     }
 }
 
+/// `v` in fixed point, rounded half away from zero: `(v * ONE).round()`, written with a
+/// truncating conversion because `f64::round` is a libm call in the baseline x86-64 code
+/// (4 % of the 2-million-triangle frame). `v` is finite and at most [`MAX_WINDOW_COORD`]
+/// in size (checked by the caller), so `x` and its fraction are exact.
+#[inline(always)]
 fn to_fixed(v: f32) -> i64 {
-    (v as f64 * ONE as f64).round() as i64
+    let x = v as f64 * ONE as f64;
+    let whole = x as i64;
+    let fraction = x - whole as f64;
+    if fraction >= 0.5 {
+        whole + 1
+    } else if fraction <= -0.5 {
+        whole - 1
+    } else {
+        whole
+    }
 }
 
 impl SetupTriangle {
@@ -347,6 +361,33 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    #[test]
+    fn fixed_point_rounds_as_f64_round() {
+        // Halves, values just beside them, both signs, and the range's ends.
+        let step = 1.0 / ONE as f32;
+        let mut values = vec![0.0f32, -0.0, MAX_WINDOW_COORD, -MAX_WINDOW_COORD];
+        for base in [0.0f32, 1.0, 7.0, 1000.0, 65535.0, 131071.0] {
+            for k in -3..=3 {
+                let v = base + (k as f32 + 0.5) * step;
+                values.extend([
+                    v,
+                    -v,
+                    f32::from_bits(v.to_bits() + 1),
+                    f32::from_bits(v.to_bits() - 1),
+                ]);
+            }
+        }
+        let mut seed = 1u32;
+        for _ in 0..100_000 {
+            seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
+            values.push((seed as f32 / u32::MAX as f32 - 0.5) * 2.0 * MAX_WINDOW_COORD);
+        }
+        for v in values {
+            let expected = (v as f64 * ONE as f64).round() as i64;
+            assert_eq!(to_fixed(v), expected, "{v}");
         }
     }
 
