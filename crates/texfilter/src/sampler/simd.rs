@@ -185,21 +185,25 @@ pub(super) fn bilinear4<F: TexelRead>(l: &Level, f: F, u: Vec4, v: Vec4) -> Soa 
     let (s, t) = (x - x0, y - y0);
     let (ix, iy) = (to_i32x4(x0), to_i32x4(y0));
     let shift = w.trailing_zeros();
-    let corner = |dx: i32, dy: i32| -> [u32; 4] {
-        per_lane!(|i| {
-            let cx = (ix[i].wrapping_add(dx) & (w - 1)) as u32;
-            let cy = (iy[i].wrapping_add(dy) & (h - 1)) as u32;
-            // Below 2^31 (levels hold fewer texels: `texture::check_texel_count`).
-            (cy << shift) | cx
-        })
-    };
+    // (A macro, not a closure: the closure, called four times, stayed out of line,
+    // compiled for the baseline: 4 % of the 512-sample reference.)
+    macro_rules! corner {
+        ($dx:expr, $dy:expr) => {
+            per_lane!(|i| {
+                let cx = (ix[i].wrapping_add($dx) & (w - 1)) as u32;
+                let cy = (iy[i].wrapping_add($dy) & (h - 1)) as u32;
+                // Below 2^31 (levels hold fewer texels: `texture::check_texel_count`).
+                (cy << shift) | cx
+            })
+        };
+    }
     // SAFETY: masked coordinates lie in [0, w) x [0, h), so every index is in the level.
     let (c00, c10, c01, c11) = unsafe {
         (
-            load4(l, f, corner(0, 0)),
-            load4(l, f, corner(1, 0)),
-            load4(l, f, corner(0, 1)),
-            load4(l, f, corner(1, 1)),
+            load4(l, f, corner!(0, 0)),
+            load4(l, f, corner!(1, 0)),
+            load4(l, f, corner!(0, 1)),
+            load4(l, f, corner!(1, 1)),
         )
     };
     let (one_s, one_t) = (Vec4::ONE - s, Vec4::ONE - t);
