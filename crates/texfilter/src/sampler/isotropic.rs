@@ -286,10 +286,13 @@ fn sample_quad_trilinear<F: TexelRead>(
     let floor = l.floor();
     let delta = l - floor;
     let blending = below & delta.cmpne(Vec4::ZERO).bitmask() as u8 & mask;
-    let floor = floor.to_array();
+    // (One cvttps2dq: `f32 as usize` is a saturating conversion, about a dozen
+    // instructions a lane.)
+    let floor = simd::to_i32x4(floor);
     let level: [usize; 4] = per_lane!(|k| {
         if below & (1 << k) != 0 {
-            // An integer in [0, top_level) (as `linear_levels` converts it).
+            // An integer in [0, top_level) (as `linear_levels` converts it), so the
+            // truncating conversion is exact.
             floor[k] as usize
         } else if top & (1 << k) != 0 {
             top_level

@@ -418,7 +418,7 @@ unsafe fn load4<F: TexelRead>(l: &Level, f: F, idx: [u32; 4]) -> Soa {
 
 /// floor-ed values to i32 as `level::to_i32` does: NaN and out of range to i32::MIN.
 #[inline(always)]
-fn to_i32x4(x: Vec4) -> [i32; 4] {
+pub(super) fn to_i32x4(x: Vec4) -> [i32; 4] {
     #[cfg(target_arch = "x86_64")]
     {
         use std::arch::x86_64::{__m128, __m128i, _mm_cvttps_epi32};
