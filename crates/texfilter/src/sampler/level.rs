@@ -43,6 +43,24 @@ pub fn wrap_coordinate(i: i32, n: i32, mode: AddressMode) -> Option<i32> {
 /// `i.rem_euclid(n)` for n > 0 (a level's side, or twice it), inline: the library's
 /// `rem_euclid` was left out of line, compiled without the v3 features ([`crate::cpu`]),
 /// 15 % of a frame of a 768-texel texture.
+/// Texel coordinates `i` and `i + 1` wrapped by `mode` along a side of `n` texels, for
+/// `i` within the clamped range (|i| <= 2^30, so `i + 1` does not overflow). Repeat finds
+/// the second from the first (a remainder by a size that is not a power of two is a
+/// division: two fewer a lookup made the real mesh's trilinear frame, on its 768-texel
+/// wood, 10 % faster).
+#[inline(always)]
+fn wrap_pair(i: i32, n: i32, mode: AddressMode) -> [Option<i32>; 2] {
+    if mode == AddressMode::Repeat && n & (n - 1) != 0 {
+        let first = wrap(i, n);
+        let second = if first + 1 == n { 0 } else { first + 1 };
+        return [Some(first), Some(second)];
+    }
+    [
+        wrap_coordinate(i, n, mode),
+        wrap_coordinate(i.saturating_add(1), n, mode),
+    ]
+}
+
 #[inline(always)]
 fn wrap(i: i32, n: i32) -> i32 {
     debug_assert!(n > 0);
@@ -181,14 +199,7 @@ pub(super) fn bilinear<F: TexelRead>(
     // Any other mode: huge coordinates keep their side (see `floor_i32`).
     let (ix, iy) = (to_i32(clamp_coordinate(x0)), to_i32(clamp_coordinate(y0)));
     // Wrap each coordinate once, not once per texel.
-    let xs = [
-        wrap_coordinate(ix, w, mu),
-        wrap_coordinate(ix.saturating_add(1), w, mu),
-    ];
-    let ys = [
-        wrap_coordinate(iy, h, mv),
-        wrap_coordinate(iy.saturating_add(1), h, mv),
-    ];
+    let (xs, ys) = (wrap_pair(ix, w, mu), wrap_pair(iy, h, mv));
     let border = f.raw(Vec4::from_array(sampler.border_color));
     let texel = |x: Option<i32>, y: Option<i32>| match (x, y) {
         // SAFETY: wrapped coordinates lie in [0, w) x [0, h).
@@ -204,6 +215,27 @@ pub(super) fn bilinear<F: TexelRead>(
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+
+    #[test]
+    fn wrapped_pairs_are_two_wrapped_coordinates() {
+        let modes = [
+            AddressMode::Repeat,
+            AddressMode::MirrorRepeat,
+            AddressMode::ClampToEdge,
+            AddressMode::ClampToBorder,
+        ];
+        for mode in modes {
+            for n in [1, 2, 3, 5, 768, 1000, 1 << 14] {
+                let ends = [-(1 << 30), -(1 << 30) + 1, (1 << 30) - 1, 1 << 30];
+                for i in (-2500..2500).chain(ends) {
+                    let expected = [wrap_coordinate(i, n, mode), wrap_coordinate(i + 1, n, mode)];
+                    assert_eq!(wrap_pair(i, n, mode), expected, "{i} in {n}, {mode:?}");
+                }
+            }
+        }
+    }
+
     #[test]
     fn wrap_is_rem_euclid() {
         for n in [1, 2, 3, 5, 768, 1000, 1 << 14, 2 * 16384] {
