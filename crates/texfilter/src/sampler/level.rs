@@ -40,9 +40,6 @@ pub fn wrap_coordinate(i: i32, n: i32, mode: AddressMode) -> Option<i32> {
     }
 }
 
-/// `i.rem_euclid(n)` for n > 0 (a level's side, or twice it), inline: the library's
-/// `rem_euclid` was left out of line, compiled without the v3 features ([`crate::cpu`]),
-/// 15 % of a frame of a 768-texel texture.
 /// Texel coordinates `i` and `i + 1` wrapped by `mode` along a side of `n` texels, for
 /// `i` within the clamped range (|i| <= 2^30, so `i + 1` does not overflow). Repeat finds
 /// the second from the first (a remainder by a size that is not a power of two is a
@@ -61,6 +58,9 @@ fn wrap_pair(i: i32, n: i32, mode: AddressMode) -> [Option<i32>; 2] {
     ]
 }
 
+/// `i.rem_euclid(n)` for n > 0 (a level's side, or twice it), inline: the library's
+/// `rem_euclid` was left out of line, compiled without the v3 features ([`crate::cpu`]),
+/// 15 % of a frame of a 768-texel texture.
 #[inline(always)]
 fn wrap(i: i32, n: i32) -> i32 {
     debug_assert!(n > 0);
