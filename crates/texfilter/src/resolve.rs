@@ -130,14 +130,14 @@ impl<'a> TileAccumulator<'a> {
         debug_assert!(m as usize <= MAX_MARGIN);
         // Weights of each region quad's sample towards targets at offset t = -m..=m
         // (target = sample pixel + t): the sample lies at -t + offset - 1/2 from it.
-        self.quad_weights.clear();
-        for &(ox, oy) in &pass.offsets {
-            let mut w = [[0.0f32; 2 * MAX_MARGIN + 1]; 2];
+        // (Written in place: pushing each quad's table copied it, 6 % of the reference.)
+        let unused = [[0.0f32; 2 * MAX_MARGIN + 1]; 2];
+        self.quad_weights.resize(pass.offsets.len(), unused);
+        for (w, &(ox, oy)) in self.quad_weights.iter_mut().zip(&pass.offsets) {
             for t in -m..=m {
                 w[0][(t + m) as usize] = self.weights.weight(-(t as i64) * ONE + ox - ONE / 2);
                 w[1][(t + m) as usize] = self.weights.weight(-(t as i64) * ONE + oy - ONE / 2);
             }
-            self.quad_weights.push(w);
         }
         for ty in 0..self.height {
             let y = self.y0 + ty as i32;
@@ -151,7 +151,10 @@ impl<'a> TileAccumulator<'a> {
             } else {
                 0..0
             };
-            for tx in (0..self.width).filter(|tx| !interior.contains(tx)) {
+            // The pixels left of the interior and right of it (not a filter over every
+            // pixel of the row: 8 % of the reference).
+            let border = (0..interior.start).chain(interior.end.max(interior.start)..self.width);
+            for tx in border {
                 let x = self.x0 + tx as i32;
                 let (nx0, nx1) = ((x - m).max(pass.rx0), (x + m + 1).min(pass.rx1));
                 let i = ty * self.width + tx;
