@@ -340,8 +340,7 @@ impl Frame {
     /// features; closures cannot be marked `#[inline(always)]` on stable Rust.)
     #[inline(always)]
     fn render_pass(&self, pass: &mut PassBuffer, triangles: &TriangleList, bin: &[u32]) {
-        for &ti in bin {
-            let tri = triangles.get(ti);
+        for tri in triangles.in_bin(bin) {
             let draw = &self.draws[tri.draw as usize];
             let depth_test = draw.state.depth_test.then_some(draw.state.depth_func);
             rasterize_into(

@@ -153,37 +153,48 @@ impl<'a> TileAccumulator<'a> {
             };
             // The pixels left of the interior and right of it (not a filter over every
             // pixel of the row: 8 % of the reference).
-            let border = (0..interior.start).chain(interior.end.max(interior.start)..self.width);
-            for tx in border {
-                let x = self.x0 + tx as i32;
-                let (nx0, nx1) = ((x - m).max(pass.rx0), (x + m + 1).min(pass.rx1));
-                let i = ty * self.width + tx;
-                if m == 1 && nx1 - nx0 == 3 && ny1 - ny0 == 3 {
-                    // The common case (tent and Gaussian, away from the image border):
-                    // the same sum with constant bounds, which the compiler unrolls.
-                    let (c, wsum) = self.gather_3x3(pass, x, y);
-                    self.color[i] += c;
-                    self.weight_sum[i] += wsum;
-                    continue;
-                }
-                let mut c = Vec4::ZERO;
-                let mut wsum = 0.0;
-                for ny in ny0..ny1 {
-                    let row = (ny - pass.ry0) as usize;
-                    let qrow = (row >> 1) * pass.quads_x;
-                    let jy = (y - ny + m) as usize;
-                    for nx in nx0..nx1 {
-                        let col = (nx - pass.rx0) as usize;
-                        let qw = &self.quad_weights[qrow + (col >> 1)];
-                        let w = qw[0][(x - nx + m) as usize] * qw[1][jy];
-                        c += pass.color[row * pass.width + col] * w;
-                        wsum += w;
-                    }
-                }
-                self.color[i] += c;
-                self.weight_sum[i] += wsum;
+            for tx in 0..interior.start {
+                self.splat_border_pixel(pass, ty, tx, (ny0, ny1));
+            }
+            for tx in interior.end.max(interior.start)..self.width {
+                self.splat_border_pixel(pass, ty, tx, (ny0, ny1));
             }
         }
+    }
+
+    /// [`TileAccumulator::splat`] for pixel `tx` of tile row `ty`, whose neighbourhood rows
+    /// in the pass are `rows`: any margin, any part of the neighbourhood outside the pass.
+    #[inline(always)]
+    fn splat_border_pixel(&mut self, pass: &PassBuffer, ty: usize, tx: usize, rows: (i32, i32)) {
+        let m = self.margin;
+        let (y, (ny0, ny1)) = (self.y0 + ty as i32, rows);
+        let x = self.x0 + tx as i32;
+        let (nx0, nx1) = ((x - m).max(pass.rx0), (x + m + 1).min(pass.rx1));
+        let i = ty * self.width + tx;
+        if m == 1 && nx1 - nx0 == 3 && ny1 - ny0 == 3 {
+            // The common case (tent and Gaussian, away from the image border):
+            // the same sum with constant bounds, which the compiler unrolls.
+            let (c, wsum) = self.gather_3x3(pass, x, y);
+            self.color[i] += c;
+            self.weight_sum[i] += wsum;
+            return;
+        }
+        let mut c = Vec4::ZERO;
+        let mut wsum = 0.0;
+        for ny in ny0..ny1 {
+            let row = (ny - pass.ry0) as usize;
+            let qrow = (row >> 1) * pass.quads_x;
+            let jy = (y - ny + m) as usize;
+            for nx in nx0..nx1 {
+                let col = (nx - pass.rx0) as usize;
+                let qw = &self.quad_weights[qrow + (col >> 1)];
+                let w = qw[0][(x - nx + m) as usize] * qw[1][jy];
+                c += pass.color[row * pass.width + col] * w;
+                wsum += w;
+            }
+        }
+        self.color[i] += c;
+        self.weight_sum[i] += wsum;
     }
 
     /// The 3x3 neighbourhood of pixel (x, y), all inside the pass region, weighted: what

@@ -82,51 +82,82 @@ impl TileRect {
     }
 }
 
-/// Bits of a triangle id that index within its chunk of [`TriangleList`].
-const LOCAL_BITS: u32 = 15;
-
 /// The set-up triangles of a frame, in draw order, kept in the chunks the parallel setup
 /// produced them in: concatenating them copied every triangle (about 370 bytes each) once
 /// more and faulted in a second list as large, 15 % and 9 % of the 2-million-triangle
-/// frame. A triangle's id, what the bins hold, is its chunk and its place in it.
+/// frame. A triangle's id, what the bins hold, is its place in draw order; a bin's ids
+/// ascend, so [`TriangleList::in_bin`] finds each one's chunk by stepping forward.
 #[derive(Default)]
 pub(crate) struct TriangleList {
     chunks: Vec<Vec<SetupTriangle>>,
+    /// The id of each chunk's first triangle.
+    starts: Vec<u32>,
+    len: u32,
 }
 
 impl TriangleList {
-    /// Appends a chunk (split if it holds more than an id's local part can count).
-    pub fn push_chunk(&mut self, mut chunk: Vec<SetupTriangle>) {
-        let most = 1 << LOCAL_BITS;
+    /// Appends a chunk.
+    pub fn push_chunk(&mut self, chunk: Vec<SetupTriangle>) {
         if chunk.is_empty() {
             return;
         }
-        while chunk.len() > most {
-            let rest = chunk.split_off(most);
-            self.chunks.push(chunk);
-            chunk = rest;
-        }
+        let n = u32::try_from(chunk.len()).ok();
+        // (Over 2^32 triangles is over a terabyte of set-up triangles.)
+        let len = n.and_then(|n| self.len.checked_add(n));
+        self.starts.push(self.len);
+        self.len = len.expect("fewer than 2^32 set-up triangles");
         self.chunks.push(chunk);
-        assert!(
-            self.chunks.len() <= 1 << (32 - LOCAL_BITS),
-            "too many triangles"
-        );
-    }
-
-    /// The triangle with id `id`.
-    #[inline(always)]
-    pub fn get(&self, id: u32) -> &SetupTriangle {
-        &self.chunks[(id >> LOCAL_BITS) as usize][(id & ((1 << LOCAL_BITS) - 1)) as usize]
     }
 
     /// Every triangle with its id, in draw order.
     pub fn iter(&self) -> impl Iterator<Item = (u32, &SetupTriangle)> {
-        self.chunks.iter().enumerate().flat_map(|(c, chunk)| {
-            chunk
-                .iter()
-                .enumerate()
-                .map(move |(i, t)| (((c as u32) << LOCAL_BITS) | i as u32, t))
-        })
+        self.chunks
+            .iter()
+            .zip(&self.starts)
+            .flat_map(|(chunk, &start)| {
+                chunk
+                    .iter()
+                    .enumerate()
+                    .map(move |(i, t)| (start + i as u32, t))
+            })
+    }
+
+    /// The triangles of a bin (ids in ascending order, as [`bin_triangles`] lists them).
+    #[inline(always)]
+    pub fn in_bin<'a>(&'a self, bin: &'a [u32]) -> BinTriangles<'a> {
+        BinTriangles {
+            list: self,
+            ids: bin,
+            next: 0,
+            chunk: 0,
+        }
+    }
+}
+
+/// [`TriangleList::in_bin`]'s iterator: the chunk of the last id found is where the search
+/// for the next one starts.
+pub(crate) struct BinTriangles<'a> {
+    list: &'a TriangleList,
+    ids: &'a [u32],
+    next: usize,
+    chunk: usize,
+}
+
+impl<'a> Iterator for BinTriangles<'a> {
+    type Item = &'a SetupTriangle;
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<&'a SetupTriangle> {
+        let id = *self.ids.get(self.next)?;
+        self.next += 1;
+        let starts = &self.list.starts;
+        if id < starts[self.chunk] {
+            self.chunk = 0; // not ascending (bins always are): search from the start
+        }
+        while self.chunk + 1 < starts.len() && id >= starts[self.chunk + 1] {
+            self.chunk += 1;
+        }
+        Some(&self.list.chunks[self.chunk][(id - starts[self.chunk]) as usize])
     }
 }
 
@@ -174,22 +205,29 @@ mod tests {
 
     #[test]
     fn triangle_ids_find_every_triangle_in_draw_order() {
-        // Chunk sizes around the id's local limit (2^15): the big one must be split.
-        let sizes = [3usize, 0, (1 << LOCAL_BITS) + 5, 1];
+        // Chunks of many sizes, empty ones among them.
+        let sizes = [3usize, 0, 40_000, 1, 0, 7, 4096];
         let mut list = TriangleList::default();
         let mut tag = 0;
         for n in sizes {
             list.push_chunk((0..n).map(|i| triangle(tag + i as u32)).collect());
             tag += n as u32;
         }
-        let mut seen = 0u32;
-        let mut ids = std::collections::HashSet::new();
-        for (id, t) in list.iter() {
-            assert_eq!(t.draw, seen, "draw order");
-            assert!(std::ptr::eq(list.get(id), t), "id {id} finds its triangle");
-            assert!(ids.insert(id), "id {id} given twice");
-            seen += 1;
+        let all: Vec<(u32, &SetupTriangle)> = list.iter().collect();
+        assert_eq!(all.len() as u32, tag);
+        for (k, (id, t)) in all.iter().enumerate() {
+            assert_eq!((*id, t.draw), (k as u32, k as u32), "ids and draw order");
         }
-        assert_eq!(seen, tag);
+        // A bin of ascending ids across chunk boundaries, one of every id, and one out of
+        // order (which bins never are, but which must still find its triangles).
+        let bins: [Vec<u32>; 3] = [
+            vec![0, 2, 3, 40_002, 40_003, 40_004, 40_011, tag - 1],
+            (0..tag).collect(),
+            vec![40_011, 1, tag - 1, 0],
+        ];
+        for bin in bins {
+            let found: Vec<u32> = list.in_bin(&bin).map(|t| t.draw).collect();
+            assert_eq!(found, bin);
+        }
     }
 }
