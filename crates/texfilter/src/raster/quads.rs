@@ -206,9 +206,7 @@ pub(crate) fn rasterize_into(
         let row_mask = rows | (rows << 1);
         // Edge values at the row's first quad, without the sample offset (exact integers:
         // the sum of the parts is the value at the sample, whatever the order).
-        let row_w: [i64; 3] = std::array::from_fn(|i| {
-            tri.a[i] * (x0 as i64 * ONE) + tri.b[i] * (qy as i64 * ONE) + tri.c[i]
-        });
+        let row_w = tri.edges_at(x0 as i64 * ONE, qy as i64 * ONE);
         let (first, end) = quad_span(&row_w, &quad_step, &jitter_max, &highest, row_quads);
         for k in first..end {
             let qx = x0 + 2 * k as i32;
