@@ -285,7 +285,16 @@ impl TileWriter for Rgba8Writer {
 fn encode_linear_row(out: &mut [[u8; 4]], pixels: &[Vec4]) {
     #[cfg(target_arch = "x86_64")]
     if crate::cpu::has_v3() {
-        for (o, &c) in out.iter_mut().zip(pixels) {
+        // Four pixels per 16-byte store (one at a time, the stores were a tenth of a
+        // nearest frame's cycles), the row's last one to three pixels one by one.
+        let mut outs = out.chunks_exact_mut(4);
+        let mut ins = pixels.chunks_exact(4);
+        for (o, c) in (&mut outs).zip(&mut ins) {
+            // SAFETY: the CPU has SSE4.1 (has_v3).
+            let four = unsafe { encode_linear_rgba8x4_sse41([c[0], c[1], c[2], c[3]]) };
+            o.copy_from_slice(&four);
+        }
+        for (o, &c) in outs.into_remainder().iter_mut().zip(ins.remainder()) {
             // SAFETY: the CPU has SSE4.1 (has_v3).
             *o = unsafe { encode_linear_rgba8_sse41(c) };
         }
@@ -309,16 +318,53 @@ unsafe fn encode_linear_rgba8_sse41(c: Vec4) -> [u8; 4] {
     // SAFETY: the caller's contract; __m128i and [u8; 16] have the same size.
     unsafe {
         use std::arch::x86_64::*;
+        let i = linear_to_i32_sse41(c);
+        let bytes = _mm_packus_epi16(_mm_packus_epi32(i, i), _mm_setzero_si128());
+        let b: [u8; 16] = std::mem::transmute(bytes);
+        [b[0], b[1], b[2], b[3]]
+    }
+}
+
+/// The channels of `c` as 0..=255 in four i32 lanes: clamped to [0, 1], `e * 255 + 0.5`,
+/// truncated, NaN to 0.
+///
+/// # Safety
+/// The CPU must have SSE4.1.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn linear_to_i32_sse41(c: Vec4) -> std::arch::x86_64::__m128i {
+    // SAFETY: the caller's contract.
+    unsafe {
+        use std::arch::x86_64::*;
         // minps/maxps return their second operand when either is NaN: NaN stays NaN, as
         // f32::clamp keeps it.
         let e = _mm_max_ps(_mm_setzero_ps(), _mm_min_ps(_mm_set1_ps(1.0), c.into()));
         let scaled = _mm_add_ps(_mm_mul_ps(e, _mm_set1_ps(255.0)), _mm_set1_ps(0.5));
         // Truncation gives 0..=255, or i32::MIN for NaN, which the max turns into 0 (the
         // saturating `as u8` of NaN).
-        let i = _mm_max_epi32(_mm_cvttps_epi32(scaled), _mm_setzero_si128());
-        let bytes = _mm_packus_epi16(_mm_packus_epi32(i, i), _mm_setzero_si128());
-        let b: [u8; 16] = std::mem::transmute(bytes);
-        [b[0], b[1], b[2], b[3]]
+        _mm_max_epi32(_mm_cvttps_epi32(scaled), _mm_setzero_si128())
+    }
+}
+
+/// [`encode_linear_rgba8_sse41`] for four pixels: the same per-lane arithmetic, the four
+/// results packed into one vector (so the same bytes as four single calls).
+///
+/// # Safety
+/// The CPU must have SSE4.1.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn encode_linear_rgba8x4_sse41(c: [Vec4; 4]) -> [[u8; 4]; 4] {
+    // SAFETY: the caller's contract; __m128i and [[u8; 4]; 4] have the same size.
+    unsafe {
+        use std::arch::x86_64::*;
+        let [i0, i1, i2, i3] = [
+            linear_to_i32_sse41(c[0]),
+            linear_to_i32_sse41(c[1]),
+            linear_to_i32_sse41(c[2]),
+            linear_to_i32_sse41(c[3]),
+        ];
+        let bytes = _mm_packus_epi16(_mm_packus_epi32(i0, i1), _mm_packus_epi32(i2, i3));
+        std::mem::transmute(bytes)
     }
 }
 
@@ -409,6 +455,37 @@ mod tests {
                 linear_to_rgba8(c, ColorSpace::Linear),
                 "{c:?}"
             );
+        }
+        // Four at a time: each pixel of the four as the scalar encoding gives it.
+        for (k, four) in values.windows(7).enumerate() {
+            let pixels: [Vec4; 4] = std::array::from_fn(|p| {
+                let at = |i: usize| four[(i + p + k) % 7];
+                Vec4::new(at(0), at(1), at(2), at(3))
+            });
+            // SAFETY: the CPU has SSE4.1 (asserted above).
+            let got = unsafe { encode_linear_rgba8x4_sse41(pixels) };
+            assert_eq!(
+                got,
+                pixels.map(|c| linear_to_rgba8(c, ColorSpace::Linear)),
+                "{pixels:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_row_encodes_as_its_pixels_one_by_one() {
+        // Every row length from 0 to 13: the four-pixel body and each remainder length.
+        for n in 0..14 {
+            let pixels: Vec<Vec4> = (0..n)
+                .map(|i| Vec4::new(i as f32 / 9.0, 1.0 - i as f32 / 7.0, f32::NAN, 0.3))
+                .collect();
+            let mut out = vec![[7u8; 4]; n];
+            encode_linear_row(&mut out, &pixels);
+            let want: Vec<[u8; 4]> = pixels
+                .iter()
+                .map(|&c| linear_to_rgba8(c, ColorSpace::Linear))
+                .collect();
+            assert_eq!(out, want, "row of {n}");
         }
     }
 }

@@ -92,6 +92,10 @@ pub struct DrawCall {
     pub state: DrawState,
     /// Vertices in the mesh (checked by [`Frame::draw`]).
     vertex_count: usize,
+    /// `program` itself when it is the scenes' textured program
+    /// ([`Frame::draw_textured`]): the tile loop then calls its quad stage directly.
+    #[cfg(feature = "scene")]
+    textured: Option<Arc<crate::scene::TexturedProgram>>,
 }
 
 /// A frame: settings, clear colour and the draw calls, rendered by [`Frame::render`].
@@ -165,7 +169,26 @@ impl Frame {
             program,
             state,
             vertex_count,
+            #[cfg(feature = "scene")]
+            textured: None,
         });
+        Ok(())
+    }
+
+    /// [`Frame::draw`] for the scenes' textured program, whose quad stage the tile loop
+    /// then calls directly, compiled into its own copies, instead of through `dyn Program`
+    /// (the same bits: `the_direct_quad_stage_renders_what_the_dyn_program_renders`).
+    #[cfg(feature = "scene")]
+    pub(crate) fn draw_textured(
+        &mut self,
+        mesh: Arc<Mesh>,
+        program: Arc<crate::scene::TexturedProgram>,
+        state: DrawState,
+    ) -> Result<()> {
+        self.draw(mesh, program.clone(), state)?;
+        if let Some(draw) = self.draws.last_mut() {
+            draw.textured = Some(program);
+        }
         Ok(())
     }
 
@@ -343,6 +366,12 @@ impl Frame {
         for tri in triangles.in_bin(bin) {
             let draw = &self.draws[tri.draw as usize];
             let depth_test = draw.state.depth_test.then_some(draw.state.depth_func);
+            #[cfg(feature = "scene")]
+            if let Some(program) = &draw.textured {
+                let derivatives = self.settings.derivatives;
+                rasterize_into(pass, tri, &**program, depth_test, derivatives);
+                continue;
+            }
             rasterize_into(
                 pass,
                 tri,

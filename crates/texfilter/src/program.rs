@@ -237,6 +237,16 @@ impl<'a> QuadFragment<'a> {
     pub fn add_texels(&mut self, l: usize, n: u32) {
         self.texels[l] += n;
     }
+
+    /// Counts `n[l]` texels fetched for each lane l: one four-lane add, so the renderer's
+    /// loads of the counts right after the call read one store, not four (a load spanning
+    /// several smaller stores cannot be forwarded from them, and stalls).
+    #[inline(always)]
+    pub(crate) fn add_texels4(&mut self, n: [u32; 4]) {
+        for (t, n) in self.texels.iter_mut().zip(n) {
+            *t += n;
+        }
+    }
 }
 
 /// A shader program: the vertex stage and the fragment stage.

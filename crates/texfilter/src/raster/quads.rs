@@ -13,6 +13,23 @@ use super::{DepthFunc, SamplePattern, SetupTriangle, ONE};
 use crate::lanes::{per_lane, MAX_VARYINGS};
 use crate::program::{Derivatives, Program, QuadFragment};
 
+/// The fragment stage as [`rasterize_into`] calls it, once per quad: through `dyn Program`
+/// for any program, or directly for a concrete program whose quad stage is compiled into
+/// the tile loop's own x86-64-v3 and baseline copies (the scenes' textured program: its
+/// two calls per quad, the virtual one and the dispatch's, with the quad passed through
+/// memory, were a tenth of a nearest frame's cycles).
+pub(crate) trait QuadStage {
+    /// The colours of the lanes in `quad.mask`, as [`Program::fragment_quad`] gives them.
+    fn shade(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4];
+}
+
+impl QuadStage for dyn Program {
+    #[inline(always)]
+    fn shade(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4] {
+        self.fragment_quad(quad)
+    }
+}
+
 /// A rectangle of pixels: columns `x0..x1`, rows `y0..y1`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct PixelRect {
@@ -157,10 +174,10 @@ impl PassBuffer {
 /// `#[inline(always)]`: it is compiled into the tile loop's x86-64-v3 and baseline copies
 /// (`Frame::render_tile`, [`crate::cpu`]).
 #[inline(always)]
-pub(crate) fn rasterize_into(
+pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
     pass: &mut PassBuffer,
     tri: &SetupTriangle,
-    program: &dyn Program,
+    program: &S,
     depth_test: Option<DepthFunc>,
     derivatives: Derivatives,
 ) {
@@ -300,7 +317,7 @@ pub(crate) fn rasterize_into(
                 )
             });
             let mut quad = QuadFragment::new(mask, positions, z, n, &values, &ddx, &ddy);
-            let colors = program.fragment_quad(&mut quad);
+            let colors = program.shade(&mut quad);
             let texels = quad.texels();
             if mask == 0b1111 {
                 // The whole quad: its two rows as slices, one bounds check each.

@@ -198,6 +198,49 @@ pub(crate) fn sample_quad_inline(
     })
 }
 
+/// [`sample_quad_inline`] for the methods whose lookups read a few texels (nearest,
+/// bilinear, the isotropic mip modes), and [`sample_quad`], out of line, for the others
+/// (anisotropic, EWA, Feline): for a caller that compiles this into a larger loop (the tile
+/// loop's direct quad stage, `raster::quads::QuadStage`), where a call costs little against
+/// a long lookup and the long lookups' code inlined as well made the library's optimized
+/// build several times slower.
+#[inline(always)]
+pub(crate) fn sample_quad_short_inline(
+    texture: &Texture,
+    sampler: &SamplerDescriptor,
+    footprints: &[Footprint; 4],
+    mask: u8,
+) -> [Sample; 4] {
+    match ShortMethod::of(sampler.method()) {
+        Some(method) => with_format!(texture, f => {
+            let mut out = sample_quad_raw_short(texture, f, sampler, method, footprints, mask);
+            for s in &mut out {
+                s.color = f.finish(s.color);
+            }
+            out
+        }),
+        None => sample_quad(texture, sampler, footprints, mask),
+    }
+}
+
+/// The methods of [`sample_quad_short_inline`]: those whose lookups read a few texels.
+#[derive(Clone, Copy)]
+enum ShortMethod {
+    Level0 { filter: FilterMode },
+    Isotropic { formula: LodFormula },
+}
+
+impl ShortMethod {
+    #[inline(always)]
+    fn of(method: Method) -> Option<Self> {
+        match method {
+            Method::Level0 { filter } => Some(ShortMethod::Level0 { filter }),
+            Method::Isotropic { formula } => Some(ShortMethod::Isotropic { formula }),
+            Method::Anisotropic { .. } | Method::Ewa { .. } | Method::Feline { .. } => None,
+        }
+    }
+}
+
 /// [`sample`] in the format's raw units: the dispatch.
 #[inline(always)]
 fn sample_raw<F: TexelRead>(
@@ -243,28 +286,13 @@ fn sample_quad_raw<F: TexelRead>(
         }};
     }
     match sampler.method() {
-        // GL_LINEAR: four bilinear lookups in level 0, side by side.
-        Method::Level0 {
-            filter: FilterMode::Linear,
-        } if simd::applies(texture, sampler) => {
-            isotropic::sample_quad_level0_linear(texture, f, sampler, footprints, mask)
-        }
-        // GL_NEAREST: four lanes' coordinates and wraps together.
-        Method::Level0 {
-            filter: FilterMode::Nearest,
-        } if simd::applies(texture, sampler) => {
-            isotropic::sample_quad_level0_nearest(texture, f, footprints, mask)
-        }
-        // A texture the four-lane lookups do not serve.
         Method::Level0 { filter } => {
-            each_lane!(|fp| isotropic::sample_level0(texture, f, sampler, filter, fp.uv))
+            let method = ShortMethod::Level0 { filter };
+            sample_quad_raw_short(texture, f, sampler, method, footprints, mask)
         }
-        Method::Isotropic {
-            formula: LodFormula::Length,
-        } => isotropic::sample_quad(texture, f, sampler, footprints, mask),
-        // The max-abs, min and mean formulas have no four-lane form.
         Method::Isotropic { formula } => {
-            each_lane!(|fp| isotropic::sample(texture, f, sampler, formula, fp))
+            let method = ShortMethod::Isotropic { formula };
+            sample_quad_raw_short(texture, f, sampler, method, footprints, mask)
         }
         Method::Anisotropic { .. } => {
             anisotropic::sample_quad_anisotropic(texture, f, sampler, footprints, mask)
@@ -272,6 +300,54 @@ fn sample_quad_raw<F: TexelRead>(
         Method::Ewa { .. } => ewa::sample_quad_ewa(texture, f, sampler, footprints, mask),
         // No quad path: the probes' weights differ lane by lane.
         Method::Feline { .. } => each_lane!(|fp| feline::sample_feline(texture, f, sampler, fp)),
+    }
+}
+
+/// [`sample_quad_raw`] for the sampler's method when it is one of [`ShortMethod`].
+#[inline(always)]
+fn sample_quad_raw_short<F: TexelRead>(
+    texture: &Texture,
+    f: F,
+    sampler: &SamplerDescriptor,
+    method: ShortMethod,
+    footprints: &[Footprint; 4],
+    mask: u8,
+) -> [Sample; 4] {
+    // Lane by lane, where a method has no quad path (a macro, as in `sample_quad_raw`).
+    macro_rules! each_lane {
+        (|$fp:ident| $lookup:expr) => {{
+            let mut out = [NO_SAMPLE; 4];
+            for l in lanes_in(mask) {
+                let $fp = &footprints[l];
+                out[l] = $lookup;
+            }
+            out
+        }};
+    }
+    match method {
+        // GL_LINEAR: four bilinear lookups in level 0, side by side.
+        ShortMethod::Level0 {
+            filter: FilterMode::Linear,
+        } if simd::applies(texture, sampler) => {
+            isotropic::sample_quad_level0_linear(texture, f, sampler, footprints, mask)
+        }
+        // GL_NEAREST: four lanes' coordinates and wraps together.
+        ShortMethod::Level0 {
+            filter: FilterMode::Nearest,
+        } if simd::applies(texture, sampler) => {
+            isotropic::sample_quad_level0_nearest(texture, f, footprints, mask)
+        }
+        // A texture the four-lane lookups do not serve.
+        ShortMethod::Level0 { filter } => {
+            each_lane!(|fp| isotropic::sample_level0(texture, f, sampler, filter, fp.uv))
+        }
+        ShortMethod::Isotropic {
+            formula: LodFormula::Length,
+        } => isotropic::sample_quad(texture, f, sampler, footprints, mask),
+        // The max-abs, min and mean formulas have no four-lane form.
+        ShortMethod::Isotropic { formula } => {
+            each_lane!(|fp| isotropic::sample(texture, f, sampler, formula, fp))
+        }
     }
 }
 

@@ -10,6 +10,7 @@ mod obj;
 mod render;
 
 pub use camera::{look_at, perspective, Camera};
+pub(crate) use render::TexturedProgram;
 pub use render::{Projection, RenderOptions, Scene, View};
 
 use crate::color::ColorSpace;

@@ -87,7 +87,7 @@ const FLAT_COLOR: Vec4 = Vec4::new(0.0, 0.3, 1.0, 1.0);
 /// The scenes' program: `vs_texture_transform` and `fs_texture` (or a mip-level view) of
 /// the starter API, with the uniforms resolved once instead of looked up by name per
 /// fragment.
-struct TexturedProgram {
+pub(crate) struct TexturedProgram {
     transform: Mat4,
     texture: Arc<Texture>,
     sampler: SamplerDescriptor,
@@ -115,15 +115,27 @@ impl Program for TexturedProgram {
     }
 
     fn fragment_quad(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4] {
-        crate::cpu::dispatch!(self.shade_quad(quad))
+        crate::cpu::dispatch!(self.shade_quad::<false>(quad))
+    }
+}
+
+/// The tile loop calls the quad stage directly, compiled into its own copies
+/// ([`Frame::draw_textured`]).
+impl crate::raster::quads::QuadStage for TexturedProgram {
+    #[inline(always)]
+    fn shade(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4] {
+        self.shade_quad::<true>(quad)
     }
 }
 
 impl TexturedProgram {
     /// [`Program::fragment_quad`]'s work, compiled into each of its copies
     /// ([`crate::cpu`]).
+    ///
+    /// `SHORT`: only the short lookups inline ([`sampler::sample_quad_short_inline`]: the
+    /// direct quad stage, compiled into the tile loop), or every method's.
     #[inline(always)]
-    fn shade_quad(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4] {
+    fn shade_quad<const SHORT: bool>(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4] {
         if self.view == View::Flat {
             return [FLAT_COLOR; 4];
         }
@@ -135,13 +147,19 @@ impl TexturedProgram {
                 duv_dy: uv.ddy,
             }
         });
-        let samples =
-            sampler::sample_quad_inline(&self.texture, &self.sampler, &footprints, quad.mask);
+        let (texture, sampler, mask) = (&self.texture, &self.sampler, quad.mask);
+        let samples = if SHORT {
+            sampler::sample_quad_short_inline(texture, sampler, &footprints, mask)
+        } else {
+            sampler::sample_quad_inline(texture, sampler, &footprints, mask)
+        };
         let mut out = [Vec4::ZERO; 4];
+        let mut texels = [0; 4];
         for l in quad.lanes() {
-            quad.add_texels(l, samples[l].texels);
+            texels[l] = samples[l].texels;
             out[l] = self.view_color(&samples[l]);
         }
+        quad.add_texels4(texels);
         out
     }
 
@@ -197,16 +215,26 @@ impl RenderOptions {
 impl Scene {
     /// The frame that renders this scene with `opts` (not yet rendered).
     pub fn frame(&self, opts: &RenderOptions) -> Result<Frame> {
-        self.frame_with(opts, |program| Arc::new(program))
+        let (mut frame, program, state) = self.frame_parts(opts)?;
+        frame.draw_textured(self.mesh.clone(), Arc::new(program), state)?;
+        Ok(frame)
     }
 
-    /// [`Scene::frame`] with the scenes' program handed to `wrap` (tests shade it other
-    /// ways).
+    /// [`Scene::frame`] with the scenes' program handed to `wrap` and drawn as any
+    /// program is, through `dyn Program` (the level-of-detail view, and tests that shade
+    /// it other ways).
     fn frame_with(
         &self,
         opts: &RenderOptions,
         wrap: impl FnOnce(TexturedProgram) -> Arc<dyn Program>,
     ) -> Result<Frame> {
+        let (mut frame, program, state) = self.frame_parts(opts)?;
+        frame.draw(self.mesh.clone(), wrap(program), state)?;
+        Ok(frame)
+    }
+
+    /// The cleared frame, the scenes' program and the draw state for `opts`.
+    fn frame_parts(&self, opts: &RenderOptions) -> Result<(Frame, TexturedProgram, DrawState)> {
         opts.sampler.validate()?;
         let settings = RenderSettings {
             width: opts.width,
@@ -239,8 +267,7 @@ impl Scene {
             depth_test: true,
             ..DrawState::default()
         };
-        frame.draw(self.mesh.clone(), wrap(program), state)?;
-        Ok(frame)
+        Ok((frame, program, state))
     }
 
     /// Renders the scene.
@@ -375,6 +402,55 @@ mod tests {
                 assert!(quads.texels.iter().any(|&t| t > 0));
             }
         }
+    }
+
+    #[test]
+    fn the_direct_quad_stage_renders_what_the_dyn_program_renders() {
+        // `Scene::frame` hands the tile loop the textured program itself (its quad stage
+        // compiled into the loop); drawn through `dyn Program` instead, as any program is,
+        // the image, texel counts and coverage must be the same bits. Every filter family,
+        // both derivative modes, a multi-sample resolve and the views.
+        let scene = super::super::builtin("tunnel", ColorSpace::Linear).unwrap();
+        let filters = [
+            Filter::Nearest,
+            Filter::Bilinear,
+            Filter::Trilinear,
+            Filter::Anisotropic(16),
+            Filter::Ewa(16),
+            Filter::Feline(4),
+        ];
+        let mut compared = 0;
+        for filter in filters {
+            for derivatives in [Derivatives::Quad, Derivatives::Analytic] {
+                for (spp, pixel_filter, view) in [
+                    (1, PixelFilter::Box, View::Color),
+                    (3, PixelFilter::Gaussian, View::Color),
+                    (1, PixelFilter::Box, View::MipLevel),
+                    (1, PixelFilter::Box, View::Flat),
+                ] {
+                    let opts = RenderOptions {
+                        derivatives,
+                        view,
+                        samples_per_pixel: spp,
+                        pixel_filter,
+                        seed: 3,
+                        ..RenderOptions::new(45, 37, filter.sampler())
+                    };
+                    let direct = scene.frame(&opts).unwrap().render();
+                    let through_dyn = scene
+                        .frame_with(&opts, |program| Arc::new(program))
+                        .unwrap()
+                        .render();
+                    assert!(
+                        direct == through_dyn,
+                        "{filter:?} {derivatives:?} {spp} spp {view:?}: the two paths differ"
+                    );
+                    assert!(direct.coverage.iter().any(|&c| c > 0));
+                    compared += 1;
+                }
+            }
+        }
+        assert_eq!(compared, 48);
     }
 
     #[test]
