@@ -202,8 +202,8 @@ pub(crate) fn sample_quad_inline(
 /// bilinear, the isotropic mip modes), and [`sample_quad`], out of line, for the others
 /// (anisotropic, EWA, Feline): for a caller that compiles this into a larger loop (the tile
 /// loop's direct quad stage, `raster::quads::QuadStage`), where a call costs little against
-/// a long lookup and the long lookups' code inlined as well made the library's optimized
-/// build several times slower.
+/// a long lookup (with the long lookups' code inlined as well, compiling the library's
+/// unit tests had not finished after 24 minutes).
 #[inline(always)]
 pub(crate) fn sample_quad_short_inline(
     texture: &Texture,
