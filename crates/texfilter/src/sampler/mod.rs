@@ -263,6 +263,21 @@ fn sample_raw<F: TexelRead>(
     }
 }
 
+/// Lane by lane, for a method with no quad path: `$lookup` for each lane of `$mask`, with
+/// `$fp` its footprint in `$footprints`, the other lanes [`NO_SAMPLE`]. (A macro, not a
+/// closure: a closure is a function of its own, and one left out of line is compiled
+/// without the v3 features: see `crate::cpu`.)
+macro_rules! each_lane {
+    ($footprints:expr, $mask:expr, |$fp:ident| $lookup:expr) => {{
+        let mut out = [NO_SAMPLE; 4];
+        for l in lanes_in($mask) {
+            let $fp = &$footprints[l];
+            out[l] = $lookup;
+        }
+        out
+    }};
+}
+
 /// [`sample_quad`] in the format's raw units: the same dispatch, to each family's quad path.
 #[inline(always)]
 fn sample_quad_raw<F: TexelRead>(
@@ -272,19 +287,6 @@ fn sample_quad_raw<F: TexelRead>(
     footprints: &[Footprint; 4],
     mask: u8,
 ) -> [Sample; 4] {
-    // Lane by lane, where a method has no quad path. (A macro, not a closure: a closure is
-    // a function of its own, and one left out of line is compiled without the v3
-    // features: see `crate::cpu`.)
-    macro_rules! each_lane {
-        (|$fp:ident| $lookup:expr) => {{
-            let mut out = [NO_SAMPLE; 4];
-            for l in lanes_in(mask) {
-                let $fp = &footprints[l];
-                out[l] = $lookup;
-            }
-            out
-        }};
-    }
     match sampler.method() {
         Method::Level0 { filter } => {
             let method = ShortMethod::Level0 { filter };
@@ -299,7 +301,9 @@ fn sample_quad_raw<F: TexelRead>(
         }
         Method::Ewa { .. } => ewa::sample_quad_ewa(texture, f, sampler, footprints, mask),
         // No quad path: the probes' weights differ lane by lane.
-        Method::Feline { .. } => each_lane!(|fp| feline::sample_feline(texture, f, sampler, fp)),
+        Method::Feline { .. } => each_lane!(footprints, mask, |fp| feline::sample_feline(
+            texture, f, sampler, fp
+        )),
     }
 }
 
@@ -313,17 +317,6 @@ fn sample_quad_raw_short<F: TexelRead>(
     footprints: &[Footprint; 4],
     mask: u8,
 ) -> [Sample; 4] {
-    // Lane by lane, where a method has no quad path (a macro, as in `sample_quad_raw`).
-    macro_rules! each_lane {
-        (|$fp:ident| $lookup:expr) => {{
-            let mut out = [NO_SAMPLE; 4];
-            for l in lanes_in(mask) {
-                let $fp = &footprints[l];
-                out[l] = $lookup;
-            }
-            out
-        }};
-    }
     match method {
         // GL_LINEAR: four bilinear lookups in level 0, side by side.
         ShortMethod::Level0 {
@@ -339,14 +332,18 @@ fn sample_quad_raw_short<F: TexelRead>(
         }
         // A texture the four-lane lookups do not serve.
         ShortMethod::Level0 { filter } => {
-            each_lane!(|fp| isotropic::sample_level0(texture, f, sampler, filter, fp.uv))
+            each_lane!(footprints, mask, |fp| isotropic::sample_level0(
+                texture, f, sampler, filter, fp.uv
+            ))
         }
         ShortMethod::Isotropic {
             formula: LodFormula::Length,
         } => isotropic::sample_quad(texture, f, sampler, footprints, mask),
         // The max-abs, min and mean formulas have no four-lane form.
         ShortMethod::Isotropic { formula } => {
-            each_lane!(|fp| isotropic::sample(texture, f, sampler, formula, fp))
+            each_lane!(footprints, mask, |fp| isotropic::sample(
+                texture, f, sampler, formula, fp
+            ))
         }
     }
 }
