@@ -61,6 +61,11 @@ fn wrap_pair(i: i32, n: i32, mode: AddressMode) -> [Option<i32>; 2] {
 /// `i.rem_euclid(n)` for n > 0 (a level's side, or twice it), inline: the library's
 /// `rem_euclid` was left out of line, compiled without the v3 features ([`crate::cpu`]),
 /// 15 % of a frame of a 768-texel texture.
+///
+/// The `idiv` here is about 7 % of that frame (perf). A multiply by the f64 reciprocal with
+/// one correction step is exact for every i32, but computed per call (`1.0 / n`, then two
+/// conversions) it made the frame 7 % slower (8 interleaved pairs); a reciprocal stored
+/// once per level, or a four-lane path, is what remains to try.
 #[inline(always)]
 fn wrap(i: i32, n: i32) -> i32 {
     debug_assert!(n > 0);
