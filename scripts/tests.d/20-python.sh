@@ -23,9 +23,11 @@ echo "20-python: installing test requirements" >&2
 "${pip[@]}" install "maturin>=1.5,<2" "pytest>=7" "numpy>=1.21" "pandas>=1.3" "pyarrow>=8" "pillow>=9" "ray>=2.9"
 
 echo "20-python: building and installing the package (pip install ./python)" >&2
-# The release build, in 256 codegen units (incremental) rather than 16: the same results
-# (code split differently, not optimized less), built faster on two cores, where this step
-# was the test run's longest (381 s of a fresh clone's run at e80874d).
+# The release build, in 256 codegen units (incremental) rather than 16, as the test
+# profile's library: the same results (the tests check them; the code may run a little
+# slower, and nothing here times it), built faster on two cores (the library alone in the
+# test profile: 186 s against 219 s in 16 units). This was the test run's longest step:
+# 381 s of a fresh clone's run at e80874d; the whole Python suite took 392 s after it.
 CARGO_PROFILE_RELEASE_INCREMENTAL=true \
   "${pip[@]}" install --no-build-isolation --force-reinstall --no-deps ./python
 
