@@ -12,6 +12,7 @@ use glam::{Vec2, Vec4, Vec4Swizzles};
 use super::{DepthFunc, SamplePattern, SetupTriangle, ONE};
 use crate::lanes::{per_lane, MAX_VARYINGS};
 use crate::program::{Derivatives, Program, QuadFragment};
+use crate::sampler::QuadFootprints;
 
 /// The fragment stage as [`rasterize_into`] calls it, once per quad: through `dyn Program`
 /// for any program, or directly for a concrete program whose quad stage is compiled into
@@ -21,6 +22,22 @@ use crate::program::{Derivatives, Program, QuadFragment};
 pub(crate) trait QuadStage {
     /// The colours of the lanes in `quad.mask`, as [`Program::fragment_quad`] gives them.
     fn shade(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4];
+
+    /// Whether the stage reads nothing but varyings 0 and 1, as texture coordinates with
+    /// their quad differences: then, with quad derivatives, [`rasterize_into`] hands it
+    /// those as vectors ([`QuadStage::shade_footprints`]) instead of a [`QuadFragment`],
+    /// whose lane-by-lane arrays the stage would only put back together.
+    fn footprints_only(&self) -> bool {
+        false
+    }
+
+    /// What [`QuadStage::shade`] gives for the lanes in `mask` of a quad whose varyings 0
+    /// and 1 are `quad`, and each lane's texels fetched. Called only where
+    /// [`QuadStage::footprints_only`] is true.
+    fn shade_footprints(&self, mask: u8, quad: &QuadFootprints) -> ([Vec4; 4], [u32; 4]) {
+        let _ = (mask, quad);
+        unreachable!("shade_footprints on a stage that is not footprints_only")
+    }
 }
 
 impl QuadStage for dyn Program {
@@ -206,6 +223,10 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
     let mut values = [[0.0f32; MAX_VARYINGS]; 4];
     let mut ddx = [[0.0f32; MAX_VARYINGS]; 4];
     let mut ddy = [[0.0f32; MAX_VARYINGS]; 4];
+    // Varyings 0 and 1 as the stage's footprints, vectors kept as vectors (see
+    // `QuadStage::footprints_only`).
+    let by_footprints = derivatives == Derivatives::Quad && n >= 2 && program.footprints_only();
+    let mut footprints = QuadFootprints::default();
     // Edge values step by whole quads: 2 pixels right. The sample offset's part of them,
     // a * ox + b * oy, is one constant at one sample per pixel, and otherwise lies within
     // `jitter_max` (offsets are within [0, ONE)).
@@ -225,15 +246,25 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
         // the sum of the parts is the value at the sample, whatever the order).
         let row_w = tri.edges_at(x0 as i64 * ONE, qy as i64 * ONE);
         let (first, end) = quad_span(&row_w, &quad_step, &jitter_max, &highest, row_quads);
+        // With one offset for every quad, its part of the edge values once per row
+        // (`jitter_max` is that part then).
+        let row_w_uniform: [i64; 3] = std::array::from_fn(|i| row_w[i] + jitter_max[i]);
         for k in first..end {
             let qx = x0 + 2 * k as i32;
-            let (ox, oy) = match uniform {
-                Some(o) => o,
-                None => pass.offset(qx, qy),
+            let (ox, oy, w00) = match uniform {
+                Some((ox, oy)) => {
+                    let w00: [i64; 3] =
+                        std::array::from_fn(|i| row_w_uniform[i] + k * quad_step[i]);
+                    (ox, oy, w00)
+                }
+                None => {
+                    let (ox, oy) = pass.offset(qx, qy);
+                    let w00: [i64; 3] = std::array::from_fn(|i| {
+                        row_w[i] + k * quad_step[i] + tri.a[i] * ox + tri.b[i] * oy
+                    });
+                    (ox, oy, w00)
+                }
             };
-            let w00: [i64; 3] = std::array::from_fn(|i| {
-                row_w[i] + k * quad_step[i] + tri.a[i] * ox + tri.b[i] * oy
-            });
             // (Written out, not `any`/`all`: see `lanes::LanesIn`.)
             let outside = |i: usize| w00[i] + highest[i] < 0;
             if outside(0) || outside(1) || outside(2) {
@@ -261,7 +292,23 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
             let b: [Vec4; 3] = [0, 1, 2].map(|i| Vec4::splat(b0[i]) + db[i]);
             let z = (b[0] * tri.z[0] + b[1] * tri.z[1] + b[2] * tri.z[2]).to_array();
             let inv = Vec4::ONE / (b[0] * tri.q[0] + b[1] * tri.q[1] + b[2] * tri.q[2]);
-            if derivatives == Derivatives::Quad {
+            if by_footprints {
+                // The arithmetic of the loop below for k = 0 and 1, without the arrays.
+                macro_rules! varying {
+                    ($k:expr) => {
+                        (b[0] * tri.qf[0][$k] + b[1] * tri.qf[1][$k] + b[2] * tri.qf[2][$k]) * inv
+                    };
+                }
+                let (u, v) = (varying!(0), varying!(1));
+                footprints = QuadFootprints {
+                    u,
+                    v,
+                    du_dx: u.yyww() - u.xxzz(),
+                    dv_dx: v.yyww() - v.xxzz(),
+                    du_dy: u.zwzw() - u.xyxy(),
+                    dv_dy: v.zwzw() - v.xyxy(),
+                };
+            } else if derivatives == Derivatives::Quad {
                 for k in 0..n {
                     let v = (b[0] * tri.qf[0][k] + b[1] * tri.qf[1][k] + b[2] * tri.qf[2][k]) * inv;
                     // d/dx within each row, d/dy within each column.
@@ -309,16 +356,20 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
                     }
                 }
             }
-            let (fx, fy) = (ox as f32 / ONE as f32, oy as f32 / ONE as f32);
-            let positions = per_lane!(|l| {
-                Vec2::new(
-                    (qx + (l as i32 & 1)) as f32 + fx,
-                    (qy + (l as i32 >> 1)) as f32 + fy,
-                )
-            });
-            let mut quad = QuadFragment::new(mask, positions, z, n, &values, &ddx, &ddy);
-            let colors = program.shade(&mut quad);
-            let texels = quad.texels();
+            let (colors, texels) = if by_footprints {
+                program.shade_footprints(mask, &footprints)
+            } else {
+                let (fx, fy) = (ox as f32 / ONE as f32, oy as f32 / ONE as f32);
+                let positions = per_lane!(|l| {
+                    Vec2::new(
+                        (qx + (l as i32 & 1)) as f32 + fx,
+                        (qy + (l as i32 >> 1)) as f32 + fy,
+                    )
+                });
+                let mut quad = QuadFragment::new(mask, positions, z, n, &values, &ddx, &ddy);
+                let colors = program.shade(&mut quad);
+                (colors, quad.texels())
+            };
             if mask == 0b1111 {
                 // The whole quad: its two rows as slices, one bounds check each.
                 let z = (depth_test.is_some()).then_some(z);

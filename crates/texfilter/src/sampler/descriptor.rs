@@ -265,6 +265,89 @@ pub struct Footprint {
     pub duv_dy: Vec2,
 }
 
+/// A quad's four footprints side by side: lane l of each vector is lane l's (the lanes of
+/// `crate::lanes`).
+///
+/// Why: the quad lookups compute with the lanes as vectors (four levels of detail at once,
+/// four coordinates floored and wrapped at once), and the rasterizer interpolates them as
+/// vectors; passing [`Footprint`]s between the two took each lane's values apart and put
+/// them back together, about a tenth of a nearest frame's instructions.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct QuadFootprints {
+    /// u of each lane's sample point.
+    pub u: Vec4,
+    /// v of each lane's sample point.
+    pub v: Vec4,
+    /// du/dx of each lane.
+    pub du_dx: Vec4,
+    /// dv/dx of each lane.
+    pub dv_dx: Vec4,
+    /// du/dy of each lane.
+    pub du_dy: Vec4,
+    /// dv/dy of each lane.
+    pub dv_dy: Vec4,
+}
+
+impl QuadFootprints {
+    /// The four footprints as vectors.
+    ///
+    /// ```
+    /// use glam::{Vec2, Vec4};
+    /// use texfilter::sampler::{Footprint, QuadFootprints};
+    /// let lane = |l: f32| Footprint {
+    ///     uv: Vec2::new(l, 10.0 + l),
+    ///     duv_dx: Vec2::splat(0.5),
+    ///     duv_dy: Vec2::ZERO,
+    /// };
+    /// let quad = QuadFootprints::from_lanes(&[lane(0.0), lane(1.0), lane(2.0), lane(3.0)]);
+    /// assert_eq!(quad.v, Vec4::new(10.0, 11.0, 12.0, 13.0));
+    /// assert_eq!(quad.lane(2), lane(2.0));
+    /// ```
+    #[inline(always)]
+    pub fn from_lanes(footprints: &[Footprint; 4]) -> Self {
+        // (Macros, not closures: see `crate::lanes::per_lane`.)
+        macro_rules! lanes {
+            ($($field:ident).+) => {
+                Vec4::new(
+                    footprints[0].$($field).+,
+                    footprints[1].$($field).+,
+                    footprints[2].$($field).+,
+                    footprints[3].$($field).+,
+                )
+            };
+        }
+        QuadFootprints {
+            u: lanes!(uv.x),
+            v: lanes!(uv.y),
+            du_dx: lanes!(duv_dx.x),
+            dv_dx: lanes!(duv_dx.y),
+            du_dy: lanes!(duv_dy.x),
+            dv_dy: lanes!(duv_dy.y),
+        }
+    }
+
+    /// Lane `l`'s footprint (`l` below 4).
+    #[inline(always)]
+    pub fn lane(&self, l: usize) -> Footprint {
+        macro_rules! at {
+            ($v:expr) => {
+                $v.to_array()[l & 3]
+            };
+        }
+        Footprint {
+            uv: Vec2::new(at!(self.u), at!(self.v)),
+            duv_dx: Vec2::new(at!(self.du_dx), at!(self.dv_dx)),
+            duv_dy: Vec2::new(at!(self.du_dy), at!(self.dv_dy)),
+        }
+    }
+
+    /// The four footprints, lane by lane.
+    #[inline(always)]
+    pub fn lanes(&self) -> [Footprint; 4] {
+        [self.lane(0), self.lane(1), self.lane(2), self.lane(3)]
+    }
+}
+
 /// The result of a lookup.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample {
@@ -274,6 +357,56 @@ pub struct Sample {
     pub texels: u32,
     /// The level of detail used (continuous; 0 when magnifying), for the mip-level views.
     pub lod: f32,
+}
+
+/// A quad's four lookups as the quad paths produce them: colours, texel counts and levels
+/// of detail of lanes 0..4, meaningful only for the lanes in the caller's mask (the others
+/// hold whatever the vector arithmetic gave them: [`QuadSamples::lane_samples`] sets them to
+/// [`NO_SAMPLE`] for the public lookups).
+///
+/// Why: a [`Sample`] per lane, each set behind a test of its mask bit, was most of what a
+/// nearest lookup cost after the texel loads; the renderer reads only the masked lanes.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct QuadSamples {
+    pub colors: [Vec4; 4],
+    pub texels: [u32; 4],
+    pub lods: [f32; 4],
+}
+
+impl QuadSamples {
+    /// The lanes of `samples` as they are.
+    #[inline(always)]
+    pub(crate) fn from_samples(samples: &[Sample; 4]) -> Self {
+        macro_rules! lanes {
+            ($field:ident) => {
+                [
+                    samples[0].$field,
+                    samples[1].$field,
+                    samples[2].$field,
+                    samples[3].$field,
+                ]
+            };
+        }
+        QuadSamples {
+            colors: lanes!(color),
+            texels: lanes!(texels),
+            lods: lanes!(lod),
+        }
+    }
+
+    /// The lanes in `mask` as samples, the others [`NO_SAMPLE`].
+    #[inline(always)]
+    pub(crate) fn lane_samples(&self, mask: u8) -> [Sample; 4] {
+        let mut out = [NO_SAMPLE; 4];
+        for l in crate::lanes::lanes_in(mask) {
+            out[l] = Sample {
+                color: self.colors[l],
+                texels: self.texels[l],
+                lod: self.lods[l],
+            };
+        }
+        out
+    }
 }
 
 /// What a lane outside a quad's mask returns.

@@ -10,7 +10,8 @@
 use glam::{Vec2, Vec4};
 
 use super::descriptor::{
-    FilterMode, Footprint, LodFormula, MipmapFilter, Sample, SamplerDescriptor, NO_SAMPLE,
+    FilterMode, Footprint, LodFormula, MipmapFilter, QuadFootprints, QuadSamples, Sample,
+    SamplerDescriptor, NO_SAMPLE,
 };
 use super::format::TexelRead;
 use super::{level, lod, simd};
@@ -181,11 +182,11 @@ pub(super) fn sample_quad_level0_linear<F: TexelRead>(
     texture: &Texture,
     f: F,
     sampler: &SamplerDescriptor,
-    footprints: &[Footprint; 4],
+    quad: &QuadFootprints,
     mask: u8,
-) -> [Sample; 4] {
+) -> QuadSamples {
     let fixed = LevelChoice::single(0, FilterMode::Linear, 0.0);
-    sample_quad_levels(texture, f, sampler, footprints, mask, [fixed; 4])
+    sample_quad_levels(texture, f, sampler, quad, mask, [fixed; 4])
 }
 
 /// [`sample_level0`] with nearest filtering for the lanes of a quad: the four lanes'
@@ -195,66 +196,80 @@ pub(super) fn sample_quad_level0_linear<F: TexelRead>(
 pub(super) fn sample_quad_level0_nearest<F: TexelRead>(
     texture: &Texture,
     f: F,
-    footprints: &[Footprint; 4],
-    mask: u8,
-) -> [Sample; 4] {
+    quad: &QuadFootprints,
+) -> QuadSamples {
     let level = texture.level(0);
-    let u = Vec4::from_array(footprints.map(|fp| fp.uv.x));
-    let v = Vec4::from_array(footprints.map(|fp| fp.uv.y));
-    let index = simd::nearest4(level, u, v);
-    let mut out = [NO_SAMPLE; 4];
-    for l in lanes_in(mask) {
-        out[l] = Sample {
-            // SAFETY: masked coordinates lie in the level.
-            color: unsafe { f.load(level, index[l] as usize) },
-            texels: 1,
-            lod: 0.0,
-        };
+    let index = simd::nearest4(level, quad.u, quad.v);
+    // Every lane, masked or not: a masked coordinate lies in the level whatever the lane.
+    // SAFETY: masked coordinates lie in the level.
+    let colors = per_lane!(|l| unsafe { f.load(level, index[l] as usize) });
+    QuadSamples {
+        colors,
+        texels: [1; 4],
+        lods: [0.0; 4],
     }
-    out
+}
+
+/// The four lanes' lambdas (the `Length` formula, biased and clamped): [`lambda`] and
+/// [`lod::bias_and_clamp`] lane by lane, computed as vectors with the same operations in
+/// the same order (one pass instead of four dependent chains). Lanes outside `mask` get
+/// the lambda of rho^2 = 1.
+#[inline(always)]
+fn quad_lambdas(
+    texture: &Texture,
+    sampler: &SamplerDescriptor,
+    quad: &QuadFootprints,
+    mask: u8,
+) -> Vec4 {
+    let (w, h) = (texture.width() as f32, texture.height() as f32);
+    // Each lane's `(duv_dx * size).length_squared()` and the same for d/dy, as `lambda`
+    // computes them (x * x + y * y).
+    let (dx_u, dx_v) = (quad.du_dx * w, quad.dv_dx * h);
+    let (dy_u, dy_v) = (quad.du_dy * w, quad.dv_dy * h);
+    let len_dx = dx_u * dx_u + dx_v * dx_v;
+    let len_dy = dy_u * dy_u + dy_v * dy_v;
+    // An unused lane: 1, which keeps it off log2's slow path for zero.
+    let used = simd::lane_mask(mask);
+    let rho2 = Vec4::select(used, simd::max_lanes(len_dx, len_dy), Vec4::ONE).to_array();
+    let lambda = Vec4::splat(0.5) * Vec4::from_array(lod::log2_lanes(rho2));
+    lod::bias_and_clamp4(lambda, sampler)
 }
 
 /// [`lambda`] (the `Length` formula) and [`sample_at_lod`] for the lanes of a quad: the four
-/// levels of detail computed together (one vectorizable pass of [`lod::log2`]'s arithmetic
-/// instead of four dependent chains), then the lookups side by side where they can be.
+/// levels of detail computed together ([`quad_lambdas`]), then the lookups side by side
+/// where they can be (`four_lane`: [`simd::applies`], worked out by the caller).
 #[inline(always)]
 pub(super) fn sample_quad<F: TexelRead>(
     texture: &Texture,
     f: F,
     sampler: &SamplerDescriptor,
-    footprints: &[Footprint; 4],
+    quad: &QuadFootprints,
     mask: u8,
-) -> [Sample; 4] {
-    let size = Vec2::new(texture.width() as f32, texture.height() as f32);
-    let rho2: [f32; 4] = per_lane!(|l| {
-        if mask & (1 << l) == 0 {
-            1.0 // an unused lane: keep it off log2's slow path for zero
-        } else {
-            let (dx, dy) = (footprints[l].duv_dx * size, footprints[l].duv_dy * size);
-            dx.length_squared().max(dy.length_squared())
-        }
-    });
-    let log_rho2 = lod::log2_lanes(rho2);
-    let lambdas: [f32; 4] = per_lane!(|l| lod::bias_and_clamp(0.5 * log_rho2[l], sampler));
+    four_lane: bool,
+) -> QuadSamples {
+    debug_assert_eq!(four_lane, simd::applies(texture, sampler));
+    let lambdas = quad_lambdas(texture, sampler, quad, mask);
     let linear = |m: FilterMode| m == FilterMode::Linear;
-    if simd::applies(texture, sampler)
+    if four_lane
         && sampler.mipmap_filter == MipmapFilter::Linear
         && linear(sampler.min_filter)
         && linear(sampler.mag_filter)
     {
-        if let Some(out) = sample_quad_trilinear(texture, f, footprints, mask, lambdas) {
+        if let Some(out) = sample_quad_trilinear(texture, f, quad, mask, lambdas) {
             return out;
         }
     }
+    let lambdas = lambdas.to_array();
     let choices: [LevelChoice; 4] = per_lane!(|l| LevelChoice::new(texture, sampler, lambdas[l]));
-    if simd::applies(texture, sampler) {
-        return sample_quad_levels(texture, f, sampler, footprints, mask, choices);
+    if four_lane {
+        return sample_quad_levels(texture, f, sampler, quad, mask, choices);
     }
+    let (u, v) = (quad.u.to_array(), quad.v.to_array());
     let mut out = [NO_SAMPLE; 4];
     for l in lanes_in(mask) {
-        out[l] = choices[l].sample(texture, f, sampler, footprints[l].uv);
+        out[l] = choices[l].sample(texture, f, sampler, Vec2::new(u[l], v[l]));
     }
-    out
+    QuadSamples::from_samples(&out)
 }
 
 /// Trilinear (GL_LINEAR_MIPMAP_LINEAR) for the lanes of a quad when every lane set in
@@ -272,71 +287,66 @@ pub(super) fn sample_quad<F: TexelRead>(
 fn sample_quad_trilinear<F: TexelRead>(
     texture: &Texture,
     f: F,
-    footprints: &[Footprint; 4],
+    quad: &QuadFootprints,
     mask: u8,
-    lambdas: [f32; 4],
-) -> Option<[Sample; 4]> {
+    l: Vec4,
+) -> Option<QuadSamples> {
     let last = texture.level_count() - 1;
     // `lod::linear_levels` caps the last level at 64 (a pyramid has at most 32).
     let top_level = last.min(64);
-    let l = Vec4::from_array(lambdas);
-    let valid = l.cmpgt(Vec4::ZERO).bitmask() as u8; // NaN compares false
-    let top = l.cmpge(Vec4::splat(top_level as f32)).bitmask() as u8 & valid;
+    let valid = l.cmpgt(Vec4::ZERO); // NaN compares false
+    let top = l.cmpge(Vec4::splat(top_level as f32)) & valid;
     let below = valid & !top;
     let floor = l.floor();
     let delta = l - floor;
-    let blending = below & delta.cmpne(Vec4::ZERO).bitmask() as u8 & mask;
+    let blending_lanes = below & delta.cmpne(Vec4::ZERO);
+    let blending = blending_lanes.bitmask() as u8 & mask;
     // (One cvttps2dq: `f32 as usize` is a saturating conversion, about a dozen
     // instructions a lane.)
     let floor = simd::to_i32x4(floor);
-    let level: [usize; 4] = per_lane!(|k| {
-        if below & (1 << k) != 0 {
-            // An integer in [0, top_level) (as `linear_levels` converts it), so the
-            // truncating conversion is exact.
-            floor[k] as usize
-        } else if top & (1 << k) != 0 {
-            top_level
-        } else {
-            0
-        }
-    });
-    let first = lanes_in(mask).next().unwrap_or(0);
-    let hi = level[first];
-    // (Loops, arrays and `per_lane!` rather than closures and `any`/`all`/`find` in this
-    // file: see `lanes::per_lane` and `lanes::LanesIn`.)
-    for k in lanes_in(mask) {
-        if level[k] != hi {
-            return None;
-        }
-    }
-    let u = Vec4::from_array(per_lane!(|l| footprints[l].uv.x));
-    let v = Vec4::from_array(per_lane!(|l| footprints[l].uv.y));
-    let (c_hi, c_lo) = two_levels(texture, f, hi, (blending != 0).then_some(hi + 1), u, v);
-    let hi_colors = simd::colors(&c_hi);
-    let colors = match c_lo {
-        Some(c_lo) => {
-            let mixed = simd::colors(&simd::lerp4(&c_hi, &c_lo, delta));
-            per_lane!(|k| {
-                if blending & (1 << k) != 0 {
-                    mixed[k]
-                } else {
-                    hi_colors[k]
-                }
-            })
-        }
-        None => hi_colors,
-    };
-    let lods = l.min(Vec4::splat(last as f32)).to_array();
-    let mut out = [NO_SAMPLE; 4];
-    for k in lanes_in(mask) {
-        let blends = blending & (1 << k) != 0;
-        out[k] = Sample {
-            color: colors[k],
-            texels: if blends { 8 } else { 4 },
-            lod: if valid & (1 << k) != 0 { lods[k] } else { 0.0 },
+    // Each lane's level: floor(lambda) below the top, the top level at or past it, 0 when
+    // magnifying (selected with masks: branches here were a fifth of the lookup's cost).
+    let (below, top) = (below.bitmask(), top.bitmask());
+    macro_rules! all_ones {
+        ($bits:expr, $k:expr) => {
+            -((($bits >> $k) & 1) as i32)
         };
     }
-    Some(out)
+    let level: [i32; 4] = per_lane!(|k| {
+        // An integer in [0, top_level) where below (as `linear_levels` converts it), so
+        // the truncating conversion is exact.
+        (floor[k] & all_ones!(below, k)) | (top_level as i32 & all_ones!(top, k))
+    });
+    let first = (mask.trailing_zeros() & 3) as usize;
+    let hi = level[first];
+    let same = per_lane!(|k| ((level[k] == hi) as u8) << k);
+    if (same[0] | same[1] | same[2] | same[3]) & mask != mask {
+        return None;
+    }
+    let hi = hi as usize;
+    let (c_hi, c_lo) = two_levels(
+        texture,
+        f,
+        hi,
+        (blending != 0).then_some(hi + 1),
+        quad.u,
+        quad.v,
+    );
+    let soa = match c_lo {
+        Some(c_lo) => {
+            // The blended lanes take the mix, the others their finer level alone.
+            let mixed = simd::lerp4(&c_hi, &c_lo, delta);
+            per_lane!(|c| Vec4::select(blending_lanes, mixed[c], c_hi[c]))
+        }
+        None => c_hi,
+    };
+    let lods = Vec4::select(valid, l.min(Vec4::splat(last as f32)), Vec4::ZERO);
+    Some(QuadSamples {
+        colors: simd::colors(&soa),
+        // 8 where blending, 4 otherwise.
+        texels: per_lane!(|k| 4 << ((blending >> k) & 1)),
+        lods: lods.to_array(),
+    })
 }
 
 /// The lanes of a quad at their chosen levels: four lookups side by side ([`simd`]) where
@@ -347,11 +357,10 @@ fn sample_quad_levels<F: TexelRead>(
     texture: &Texture,
     f: F,
     sampler: &SamplerDescriptor,
-    footprints: &[Footprint; 4],
+    quad: &QuadFootprints,
     mask: u8,
     choices: [LevelChoice; 4],
-) -> [Sample; 4] {
-    let mut out = [NO_SAMPLE; 4];
+) -> QuadSamples {
     let first = lanes_in(mask).next().unwrap_or(0);
     let hi = choices[first].hi;
     let mut uniform = true;
@@ -359,13 +368,14 @@ fn sample_quad_levels<F: TexelRead>(
         uniform &= choices[l].hi == hi && choices[l].filter == FilterMode::Linear;
     }
     if !uniform {
+        let (u, v) = (quad.u.to_array(), quad.v.to_array());
+        let mut out = [NO_SAMPLE; 4];
         for l in lanes_in(mask) {
-            out[l] = choices[l].sample(texture, f, sampler, footprints[l].uv);
+            out[l] = choices[l].sample(texture, f, sampler, Vec2::new(u[l], v[l]));
         }
-        return out;
+        return QuadSamples::from_samples(&out);
     }
-    let u = Vec4::from_array(per_lane!(|l| footprints[l].uv.x));
-    let v = Vec4::from_array(per_lane!(|l| footprints[l].uv.y));
+    let (u, v) = (quad.u, quad.v);
     // Lanes that blend in the coarser level (which is hi + 1 for all of them).
     let blends: [bool; 4] = per_lane!(|l| mask & (1 << l) != 0 && choices[l].blends());
     let mut lo = None;
@@ -385,14 +395,11 @@ fn sample_quad_levels<F: TexelRead>(
     } else {
         simd::colors(&c_hi)
     };
-    for l in lanes_in(mask) {
-        out[l] = Sample {
-            color: colors[l],
-            texels: if blends[l] { 8 } else { 4 },
-            lod: choices[l].lod,
-        };
+    QuadSamples {
+        colors,
+        texels: per_lane!(|l| if blends[l] { 8 } else { 4 }),
+        lods: per_lane!(|l| choices[l].lod),
     }
-    out
 }
 
 /// Bilinear lookups of the four lanes in level `hi` and, if given, level `lo`: both levels

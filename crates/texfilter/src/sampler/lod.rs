@@ -2,6 +2,8 @@
 //! level choice of each mip mode (Vulkan "Texel Filtering", OpenGL 4.6 section 8.14;
 //! `docs/design.md` on LOD). A leaf module: it imports only the sampler state.
 
+use glam::Vec4;
+
 use super::descriptor::{Footprint, LodFormula, SamplerDescriptor};
 use crate::texture::Texture;
 
@@ -64,12 +66,17 @@ pub fn level_of_detail(rho: f32, sampler: &SamplerDescriptor) -> f32 {
 /// ```
 #[inline(always)]
 pub fn log2(x: f32) -> f32 {
-    let bits = x.to_bits();
-    if !(1..255).contains(&(bits >> 23)) {
-        // Sign bit set (negative, -0), zero, subnormal, inf, NaN.
+    if takes_libm_log2(x) {
         return x.log2();
     }
-    log2_normal(bits)
+    log2_normal(x.to_bits())
+}
+
+/// Whether [`log2`] hands `x` to `f32::log2`: sign bit set (negative, -0), zero,
+/// subnormal, inf, NaN.
+#[inline(always)]
+fn takes_libm_log2(x: f32) -> bool {
+    !(1..255).contains(&(x.to_bits() >> 23))
 }
 
 /// [`log2`] of four values in one SSE vector (the same operations as [`log2_normal`], so the
@@ -77,10 +84,15 @@ pub fn log2(x: f32) -> f32 {
 #[inline(always)]
 pub(crate) fn log2_lanes(x: [f32; 4]) -> [f32; 4] {
     let mut out = log2_normal_lanes(x);
-    // (An index loop: see `lanes::LanesIn` on adaptors in the hot paths.)
-    for l in 0..4 {
-        if !(1..255).contains(&(x[l].to_bits() >> 23)) {
-            out[l] = x[l].log2();
+    // One test of the four exponents first: nearly every quad has no special lane.
+    let special = takes_libm_log2;
+    let any = (special(x[0]) | special(x[1])) | (special(x[2]) | special(x[3]));
+    if any {
+        // (An index loop: see `lanes::LanesIn` on adaptors in the hot paths.)
+        for l in 0..4 {
+            if special(x[l]) {
+                out[l] = x[l].log2();
+            }
         }
     }
     out
@@ -158,11 +170,37 @@ fn log2_normal(bits: u32) -> f32 {
 /// Adds the bias and applies the clamps (NaN stays NaN: treated as magnification).
 #[inline(always)]
 pub fn bias_and_clamp(lambda_base: f32, sampler: &SamplerDescriptor) -> f32 {
-    let l = lambda_base + sampler.lod_bias;
+    clamp_lod(lambda_base + sampler.lod_bias, sampler)
+}
+
+/// The sampler's lod clamps applied to `l` (NaN stays NaN).
+#[inline(always)]
+fn clamp_lod(l: f32, sampler: &SamplerDescriptor) -> f32 {
     if l.is_nan() {
         return l;
     }
     l.clamp(sampler.lod_min_clamp, sampler.lod_max_clamp)
+}
+
+/// [`bias_and_clamp`] of four lambdas at once, the same operations lane by lane: NaN stays
+/// NaN (`maxps`/`minps` return their second operand when either is NaN, and the lambda is
+/// that operand), and `x < min` then `x > max` as `f32::clamp` tests them.
+#[inline(always)]
+pub(crate) fn bias_and_clamp4(lambda_base: Vec4, sampler: &SamplerDescriptor) -> Vec4 {
+    let l = lambda_base + Vec4::splat(sampler.lod_bias);
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_max_ps, _mm_min_ps, _mm_set1_ps};
+        // SAFETY: SSE is part of the x86_64 baseline.
+        unsafe {
+            let low = _mm_max_ps(_mm_set1_ps(sampler.lod_min_clamp), l.into());
+            Vec4::from(_mm_min_ps(_mm_set1_ps(sampler.lod_max_clamp), low))
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        Vec4::from_array(l.to_array().map(|l| clamp_lod(l, sampler)))
+    }
 }
 
 /// Nearest mip level: ceil(lambda + 1/2) - 1 (rounds halves down), within [0, last].

@@ -48,10 +48,11 @@ use format::{with_format, TexelRead};
 
 pub(crate) use crate::lanes::lanes_in;
 pub use anisotropic::{anisotropic_probe_count, anisotropic_probes, AnisotropicProbes};
+pub(crate) use descriptor::QuadSamples;
 use descriptor::NO_SAMPLE;
 pub use descriptor::{
-    AddressMode, EwaKernel, FilterMode, Footprint, LodFormula, MipmapFilter, Sample,
-    SamplerDescriptor, MAX_EWA_ECCENTRICITY,
+    AddressMode, EwaKernel, FilterMode, Footprint, LodFormula, MipmapFilter, QuadFootprints,
+    Sample, SamplerDescriptor, MAX_EWA_ECCENTRICITY,
 };
 pub use ellipse::{footprint_ellipse, FootprintEllipse};
 pub use feline::{feline_probes, FelineProbes};
@@ -204,40 +205,60 @@ pub(crate) fn sample_quad_inline(
 /// loop's direct quad stage, `raster::quads::QuadStage`), where a call costs little against
 /// a long lookup (with the long lookups' code inlined as well, compiling the library's
 /// unit tests had not finished after 24 minutes).
+///
+/// It takes the quad's footprints as vectors, as the rasterizer interpolates them, and the
+/// method chosen once per draw (`method`: [`ShortMethod::of`] of `sampler`), and returns
+/// the lanes as vectors too: choosing the method per quad, and taking the lanes apart and
+/// back together on both sides, were about a fifth of a nearest frame's instructions. Only
+/// the lanes in `mask` are meaningful ([`QuadSamples`]).
 #[inline(always)]
 pub(crate) fn sample_quad_short_inline(
     texture: &Texture,
     sampler: &SamplerDescriptor,
-    footprints: &[Footprint; 4],
+    method: Option<ShortMethod>,
+    quad: &QuadFootprints,
     mask: u8,
-) -> [Sample; 4] {
-    match ShortMethod::of(sampler.method()) {
+) -> QuadSamples {
+    match method {
         Some(method) => with_format!(texture, f => {
-            let mut out = sample_quad_raw_short(texture, f, sampler, method, footprints, mask);
-            for s in &mut out {
-                s.color = f.finish(s.color);
+            let mut out = sample_quad_raw_short(texture, f, sampler, method, quad, mask);
+            // (A loop, not `map`: `map` on arrays was left out of line, 7 % of a frame.)
+            for c in &mut out.colors {
+                *c = f.finish(*c);
             }
             out
         }),
-        None => sample_quad(texture, sampler, footprints, mask),
+        None => QuadSamples::from_samples(&sample_quad(texture, sampler, &quad.lanes(), mask)),
     }
 }
 
-/// The methods of [`sample_quad_short_inline`]: those whose lookups read a few texels.
-#[derive(Clone, Copy)]
-enum ShortMethod {
+/// The methods of [`sample_quad_short_inline`] (those whose lookups read a few texels),
+/// and whether the four-lane lookups serve the texture ([`simd::applies`]): worked out once
+/// for all of a draw's quads.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct ShortMethod {
+    family: ShortFamily,
+    four_lane: bool,
+}
+
+/// The short methods.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum ShortFamily {
     Level0 { filter: FilterMode },
     Isotropic { formula: LodFormula },
 }
 
 impl ShortMethod {
+    /// `sampler`'s method on `texture` if it is one of these, `None` for the long lookups.
     #[inline(always)]
-    fn of(method: Method) -> Option<Self> {
-        match method {
-            Method::Level0 { filter } => Some(ShortMethod::Level0 { filter }),
-            Method::Isotropic { formula } => Some(ShortMethod::Isotropic { formula }),
-            Method::Anisotropic { .. } | Method::Ewa { .. } | Method::Feline { .. } => None,
-        }
+    pub(crate) fn of(texture: &Texture, sampler: &SamplerDescriptor) -> Option<Self> {
+        let family = match sampler.method() {
+            Method::Level0 { filter } => ShortFamily::Level0 { filter },
+            Method::Isotropic { formula } => ShortFamily::Isotropic { formula },
+            Method::Anisotropic { .. } | Method::Ewa { .. } | Method::Feline { .. } => return None,
+        };
+        let four_lane = simd::applies(texture, sampler);
+        Some(ShortMethod { family, four_lane })
     }
 }
 
@@ -264,10 +285,19 @@ fn sample_raw<F: TexelRead>(
 }
 
 /// Lane by lane, for a method with no quad path: `$lookup` for each lane of `$mask`, with
-/// `$fp` its footprint in `$footprints`, the other lanes [`NO_SAMPLE`]. (A macro, not a
-/// closure: a closure is a function of its own, and one left out of line is compiled
-/// without the v3 features: see `crate::cpu`.)
+/// `$fp` its footprint (`&Footprint`) in `$footprints` (`[Footprint; 4]`, or
+/// `quad` [`QuadFootprints`]), the other lanes [`NO_SAMPLE`]. (A macro, not a closure: a
+/// closure is a function of its own, and one left out of line is compiled without the v3
+/// features: see `crate::cpu`.)
 macro_rules! each_lane {
+    (quad $quad:expr, $mask:expr, |$fp:ident| $lookup:expr) => {{
+        let mut out = [NO_SAMPLE; 4];
+        for l in lanes_in($mask) {
+            let $fp = &$quad.lane(l);
+            out[l] = $lookup;
+        }
+        out
+    }};
     ($footprints:expr, $mask:expr, |$fp:ident| $lookup:expr) => {{
         let mut out = [NO_SAMPLE; 4];
         for l in lanes_in($mask) {
@@ -288,13 +318,10 @@ fn sample_quad_raw<F: TexelRead>(
     mask: u8,
 ) -> [Sample; 4] {
     match sampler.method() {
-        Method::Level0 { filter } => {
-            let method = ShortMethod::Level0 { filter };
-            sample_quad_raw_short(texture, f, sampler, method, footprints, mask)
-        }
-        Method::Isotropic { formula } => {
-            let method = ShortMethod::Isotropic { formula };
-            sample_quad_raw_short(texture, f, sampler, method, footprints, mask)
+        Method::Level0 { .. } | Method::Isotropic { .. } => {
+            let method = ShortMethod::of(texture, sampler).expect("a short method");
+            let quad = QuadFootprints::from_lanes(footprints);
+            sample_quad_raw_short(texture, f, sampler, method, &quad, mask).lane_samples(mask)
         }
         Method::Anisotropic { .. } => {
             anisotropic::sample_quad_anisotropic(texture, f, sampler, footprints, mask)
@@ -314,37 +341,34 @@ fn sample_quad_raw_short<F: TexelRead>(
     f: F,
     sampler: &SamplerDescriptor,
     method: ShortMethod,
-    footprints: &[Footprint; 4],
+    quad: &QuadFootprints,
     mask: u8,
-) -> [Sample; 4] {
-    match method {
+) -> QuadSamples {
+    let four_lane = method.four_lane;
+    match method.family {
         // GL_LINEAR: four bilinear lookups in level 0, side by side.
-        ShortMethod::Level0 {
+        ShortFamily::Level0 {
             filter: FilterMode::Linear,
-        } if simd::applies(texture, sampler) => {
-            isotropic::sample_quad_level0_linear(texture, f, sampler, footprints, mask)
-        }
+        } if four_lane => isotropic::sample_quad_level0_linear(texture, f, sampler, quad, mask),
         // GL_NEAREST: four lanes' coordinates and wraps together.
-        ShortMethod::Level0 {
+        ShortFamily::Level0 {
             filter: FilterMode::Nearest,
-        } if simd::applies(texture, sampler) => {
-            isotropic::sample_quad_level0_nearest(texture, f, footprints, mask)
-        }
+        } if four_lane => isotropic::sample_quad_level0_nearest(texture, f, quad),
         // A texture the four-lane lookups do not serve.
-        ShortMethod::Level0 { filter } => {
-            each_lane!(footprints, mask, |fp| isotropic::sample_level0(
-                texture, f, sampler, filter, fp.uv
-            ))
-        }
-        ShortMethod::Isotropic {
+        ShortFamily::Level0 { filter } => QuadSamples::from_samples(&each_lane!(
+            quad quad,
+            mask,
+            |fp| isotropic::sample_level0(texture, f, sampler, filter, fp.uv)
+        )),
+        ShortFamily::Isotropic {
             formula: LodFormula::Length,
-        } => isotropic::sample_quad(texture, f, sampler, footprints, mask),
+        } => isotropic::sample_quad(texture, f, sampler, quad, mask, four_lane),
         // The max-abs, min and mean formulas have no four-lane form.
-        ShortMethod::Isotropic { formula } => {
-            each_lane!(footprints, mask, |fp| isotropic::sample(
-                texture, f, sampler, formula, fp
-            ))
-        }
+        ShortFamily::Isotropic { formula } => QuadSamples::from_samples(&each_lane!(
+            quad quad,
+            mask,
+            |fp| isotropic::sample(texture, f, sampler, formula, fp)
+        )),
     }
 }
 

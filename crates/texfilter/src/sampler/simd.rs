@@ -8,7 +8,7 @@
 //! operation for operation (`a * (1 - s) + b * s`, no fused multiply-adds), so results are
 //! bit-identical to it (tested in `sampler::tests`).
 
-use glam::{Mat4, Vec4};
+use glam::{BVec4A, Mat4, Vec4};
 use wide::{f32x8, i32x8};
 
 use super::descriptor::{AddressMode, SamplerDescriptor};
@@ -397,6 +397,45 @@ pub(super) fn nearest4(l: &Level, u: Vec4, v: Vec4) -> [u32; 4] {
 pub(super) fn lerp4(a: &Soa, b: &Soa, d: Vec4) -> Soa {
     let one_d = Vec4::ONE - d;
     per_lane!(|c| a[c] * one_d + b[c] * d)
+}
+
+/// `mask`'s lanes as a vector mask: lane l all ones where bit l is set.
+#[inline(always)]
+pub(super) fn lane_mask(mask: u8) -> BVec4A {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{
+            _mm_and_si128, _mm_castsi128_ps, _mm_cmpeq_epi32, _mm_set1_epi32, _mm_setr_epi32,
+        };
+        // SAFETY: SSE2 is part of the x86_64 baseline; BVec4A is the __m128 there.
+        unsafe {
+            let bits = _mm_setr_epi32(1, 2, 4, 8);
+            let set = _mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(mask as i32), bits), bits);
+            std::mem::transmute::<std::arch::x86_64::__m128, BVec4A>(_mm_castsi128_ps(set))
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        BVec4A::new(mask & 1 != 0, mask & 2 != 0, mask & 4 != 0, mask & 8 != 0)
+    }
+}
+
+/// `f32::max` lane by lane: the larger, or the one that is not NaN where one is.
+#[inline(always)]
+pub(super) fn max_lanes(a: Vec4, b: Vec4) -> Vec4 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::_mm_max_ps;
+        // maxps(b, a) is b where b > a, else a: right where b is NaN; where a is NaN
+        // `f32::max` gives b, so those lanes take b.
+        // SAFETY: SSE is part of the x86_64 baseline.
+        let m = Vec4::from(unsafe { _mm_max_ps(b.into(), a.into()) });
+        Vec4::select(a.is_nan_mask(), b, m)
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        Vec4::new(a.x.max(b.x), a.y.max(b.y), a.z.max(b.z), a.w.max(b.w))
+    }
 }
 
 /// The four lookups as colours (SoA to AoS).

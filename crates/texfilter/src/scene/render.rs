@@ -13,7 +13,8 @@ use crate::pipeline::{
     Derivatives, DrawState, Fragment, Frame, Program, QuadFragment, RenderSettings, VertexInput,
 };
 use crate::sampler::nearest_level;
-use crate::sampler::{self, AddressMode, Footprint, Sample, SamplerDescriptor};
+use crate::sampler::{self, AddressMode, Footprint, QuadFootprints, Sample, SamplerDescriptor};
+use crate::sampler::{QuadSamples, ShortMethod};
 use crate::texture::Texture;
 use crate::viz::{level_color, level_color_continuous};
 use crate::{Error, Result};
@@ -91,6 +92,8 @@ pub(crate) struct TexturedProgram {
     transform: Mat4,
     texture: Arc<Texture>,
     sampler: SamplerDescriptor,
+    /// The sampler's method if its lookups are short, chosen once for every quad.
+    short_method: Option<ShortMethod>,
     view: View,
 }
 
@@ -126,6 +129,21 @@ impl crate::raster::quads::QuadStage for TexturedProgram {
     fn shade(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4] {
         self.shade_quad::<true>(quad)
     }
+
+    /// The program reads varyings 0 and 1 (uv) and nothing else of the quad.
+    fn footprints_only(&self) -> bool {
+        true
+    }
+
+    #[inline(always)]
+    fn shade_footprints(&self, mask: u8, quad: &QuadFootprints) -> ([Vec4; 4], [u32; 4]) {
+        if self.view == View::Flat {
+            return ([FLAT_COLOR; 4], [0; 4]);
+        }
+        let (texture, sampler, method) = (&self.texture, &self.sampler, self.short_method);
+        let samples = sampler::sample_quad_short_inline(texture, sampler, method, quad, mask);
+        self.view_colors(mask, &samples)
+    }
 }
 
 impl TexturedProgram {
@@ -149,18 +167,37 @@ impl TexturedProgram {
         });
         let (texture, sampler, mask) = (&self.texture, &self.sampler, quad.mask);
         let samples = if SHORT {
-            sampler::sample_quad_short_inline(texture, sampler, &footprints, mask)
+            let footprints = QuadFootprints::from_lanes(&footprints);
+            let method = self.short_method;
+            sampler::sample_quad_short_inline(texture, sampler, method, &footprints, mask)
         } else {
-            sampler::sample_quad_inline(texture, sampler, &footprints, mask)
+            QuadSamples::from_samples(&sampler::sample_quad_inline(
+                texture,
+                sampler,
+                &footprints,
+                mask,
+            ))
         };
-        let mut out = [Vec4::ZERO; 4];
-        let mut texels = [0; 4];
-        for l in quad.lanes() {
-            texels[l] = samples[l].texels;
-            out[l] = self.view_color(&samples[l]);
-        }
+        let (out, texels) = self.view_colors(mask, &samples);
+        // Only the shaded lanes' counts: the others' are unspecified in `samples`.
+        let texels = crate::lanes::per_lane!(|l| if mask & (1 << l) != 0 { texels[l] } else { 0 });
         quad.add_texels4(texels);
         out
+    }
+
+    /// What the view shows for the lanes in `mask` of a quad's lookups, and their texel
+    /// counts (the other lanes' are unspecified: the renderer does not read them).
+    #[inline(always)]
+    fn view_colors(&self, mask: u8, samples: &QuadSamples) -> ([Vec4; 4], [u32; 4]) {
+        if matches!(self.view, View::Color | View::Cost) {
+            return (samples.colors, samples.texels);
+        }
+        let samples_of_lanes = samples.lane_samples(mask);
+        let mut out = [Vec4::ZERO; 4];
+        for l in crate::lanes::lanes_in(mask) {
+            out[l] = self.view_color(&samples_of_lanes[l]);
+        }
+        (out, samples.texels)
     }
 
     /// What the view shows for a lookup's result.
@@ -252,14 +289,16 @@ impl Scene {
             }
             Projection::Clip => Mat4::IDENTITY,
         };
+        let sampler = SamplerDescriptor {
+            address_mode_u: self.address_modes.0,
+            address_mode_v: self.address_modes.1,
+            ..opts.sampler
+        };
         let program = TexturedProgram {
             transform,
             texture: self.texture.clone(),
-            sampler: SamplerDescriptor {
-                address_mode_u: self.address_modes.0,
-                address_mode_v: self.address_modes.1,
-                ..opts.sampler
-            },
+            sampler,
+            short_method: ShortMethod::of(&self.texture, &sampler),
             view: opts.view,
         };
         frame.clear(self.clear_color_linear());

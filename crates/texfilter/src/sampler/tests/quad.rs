@@ -363,3 +363,112 @@ fn two_level_gathers_equal_the_scalar_bilinear_bit_for_bit() {
     let srgb = rgba8_texture(8, 8, hashed_pixels(64, 7), ColorSpace::Srgb);
     assert!(simd::bilinear4_two_levels(srgb.level(0), None, Vec4::ZERO, Vec4::ZERO).is_none());
 }
+
+/// Values of every float class (NaN of both signs, infinities, zeros of both signs,
+/// subnormal, normal, the largest), for the lane-wise helpers.
+const EVERY_CLASS: [f32; 12] = [
+    f32::NAN,
+    -f32::NAN,
+    f32::INFINITY,
+    f32::NEG_INFINITY,
+    0.0,
+    -0.0,
+    1.0e-40,
+    1.0,
+    -1.0,
+    3.5,
+    -7.25,
+    f32::MAX,
+];
+
+/// The same bits, or both NaN (a NaN's payload is not part of what the helpers promise:
+/// the lookups only test for NaN).
+fn same_value(a: f32, b: f32) -> bool {
+    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+}
+
+#[test]
+fn max_lanes_is_f32_max_lane_by_lane() {
+    for &a in &EVERY_CLASS {
+        for b in EVERY_CLASS.chunks(4) {
+            let got = simd::max_lanes(Vec4::splat(a), Vec4::from_slice(b)).to_array();
+            for k in 0..4 {
+                let want = a.max(b[k]);
+                // f32::max may give either zero for +0 and -0; the lookups never ask
+                // (their lengths squared are never -0).
+                if a == 0.0 && b[k] == 0.0 {
+                    assert_eq!(got[k], 0.0);
+                    continue;
+                }
+                assert!(
+                    same_value(got[k], want),
+                    "max({a}, {}) = {} not {want}",
+                    b[k],
+                    got[k]
+                );
+            }
+            // And the other way round.
+            let got = simd::max_lanes(Vec4::from_slice(b), Vec4::splat(a)).to_array();
+            for k in 0..4 {
+                if a == 0.0 && b[k] == 0.0 {
+                    continue;
+                }
+                assert!(
+                    same_value(got[k], b[k].max(a)),
+                    "max({}, {a}) = {}",
+                    b[k],
+                    got[k]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn lane_mask_sets_the_lanes_of_the_mask() {
+    for mask in 0..16u8 {
+        let got = simd::lane_mask(mask).bitmask() as u8;
+        assert_eq!(got, mask);
+    }
+}
+
+#[test]
+fn four_lambdas_are_biased_and_clamped_as_one() {
+    use crate::sampler::lod::{bias_and_clamp, bias_and_clamp4};
+    let samplers = [
+        SamplerDescriptor::default(),
+        SamplerDescriptor {
+            lod_bias: 1.5,
+            lod_min_clamp: 0.5,
+            lod_max_clamp: 3.0,
+            ..SamplerDescriptor::default()
+        },
+        SamplerDescriptor {
+            lod_bias: -2.0,
+            lod_min_clamp: -1.0,
+            lod_max_clamp: -1.0,
+            ..SamplerDescriptor::default()
+        },
+        SamplerDescriptor {
+            lod_bias: 0.25,
+            lod_min_clamp: f32::NEG_INFINITY,
+            lod_max_clamp: f32::INFINITY,
+            ..SamplerDescriptor::default()
+        },
+    ];
+    for s in &samplers {
+        s.validate().unwrap();
+        for lambdas in EVERY_CLASS.chunks(4) {
+            let got = bias_and_clamp4(Vec4::from_slice(lambdas), s).to_array();
+            for k in 0..4 {
+                let want = bias_and_clamp(lambdas[k], s);
+                assert!(
+                    same_value(got[k], want),
+                    "{s:?} lambda {}: {} not {want}",
+                    lambdas[k],
+                    got[k]
+                );
+            }
+        }
+    }
+}
