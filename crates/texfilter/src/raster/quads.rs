@@ -24,19 +24,19 @@ pub(crate) trait QuadStage {
     fn shade(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4];
 
     /// Whether the stage reads nothing but varyings 0 and 1, as texture coordinates with
-    /// their quad differences: then, with quad derivatives, [`rasterize_into`] hands it
-    /// those as vectors ([`QuadStage::shade_footprints`]) instead of a [`QuadFragment`],
-    /// whose lane-by-lane arrays the stage would only put back together.
-    fn footprints_only(&self) -> bool {
-        false
-    }
+    /// their derivatives: then [`rasterize_into`] hands it those as vectors
+    /// ([`QuadStage::shade_footprints`]) and never calls [`QuadStage::shade`], instead of a
+    /// [`QuadFragment`], whose lane-by-lane arrays the stage would only put back together.
+    /// A constant, so that only one of the two calls is compiled into the tile loop (with
+    /// both, the lookups were inlined twice, and compiling the library took twice as long).
+    const FOOTPRINTS_ONLY: bool = false;
 
     /// What [`QuadStage::shade`] gives for the lanes in `mask` of a quad whose varyings 0
-    /// and 1 are `quad`, and each lane's texels fetched. Called only where
-    /// [`QuadStage::footprints_only`] is true.
+    /// and 1 are `quad`, and each lane's texels fetched (the other lanes' unspecified).
+    /// Called only where [`QuadStage::FOOTPRINTS_ONLY`] is true.
     fn shade_footprints(&self, mask: u8, quad: &QuadFootprints) -> ([Vec4; 4], [u32; 4]) {
         let _ = (mask, quad);
-        unreachable!("shade_footprints on a stage that is not footprints_only")
+        unreachable!("shade_footprints on a stage that is not FOOTPRINTS_ONLY")
     }
 }
 
@@ -224,8 +224,9 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
     let mut ddx = [[0.0f32; MAX_VARYINGS]; 4];
     let mut ddy = [[0.0f32; MAX_VARYINGS]; 4];
     // Varyings 0 and 1 as the stage's footprints, vectors kept as vectors (see
-    // `QuadStage::footprints_only`).
-    let by_footprints = derivatives == Derivatives::Quad && n >= 2 && program.footprints_only();
+    // `QuadStage::FOOTPRINTS_ONLY`).
+    let by_footprints = S::FOOTPRINTS_ONLY;
+    debug_assert!(!by_footprints || n >= 2);
     let mut footprints = QuadFootprints::default();
     // Edge values step by whole quads: 2 pixels right. The sample offset's part of them,
     // a * ox + b * oy, is one constant at one sample per pixel, and otherwise lies within
@@ -292,7 +293,7 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
             let b: [Vec4; 3] = [0, 1, 2].map(|i| Vec4::splat(b0[i]) + db[i]);
             let z = (b[0] * tri.z[0] + b[1] * tri.z[1] + b[2] * tri.z[2]).to_array();
             let inv = Vec4::ONE / (b[0] * tri.q[0] + b[1] * tri.q[1] + b[2] * tri.q[2]);
-            if by_footprints {
+            if by_footprints && derivatives == Derivatives::Quad {
                 // The arithmetic of the loop below for k = 0 and 1, without the arrays.
                 macro_rules! varying {
                     ($k:expr) => {
@@ -354,6 +355,23 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
                         let (v, dx, dy) = (&mut values[l], &mut ddx[l], &mut ddy[l]);
                         interpolate_analytic(tri, &bl, n, v, dx, dy);
                     }
+                }
+                if by_footprints {
+                    // The masked lanes' values (the others' are left from earlier quads,
+                    // and their results are not written).
+                    macro_rules! lanes {
+                        ($a:expr, $k:expr) => {
+                            Vec4::new($a[0][$k], $a[1][$k], $a[2][$k], $a[3][$k])
+                        };
+                    }
+                    footprints = QuadFootprints {
+                        u: lanes!(values, 0),
+                        v: lanes!(values, 1),
+                        du_dx: lanes!(ddx, 0),
+                        dv_dx: lanes!(ddx, 1),
+                        du_dy: lanes!(ddy, 0),
+                        dv_dy: lanes!(ddy, 1),
+                    };
                 }
             }
             let (colors, texels) = if by_footprints {

@@ -118,22 +118,21 @@ impl Program for TexturedProgram {
     }
 
     fn fragment_quad(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4] {
-        crate::cpu::dispatch!(self.shade_quad::<false>(quad))
+        crate::cpu::dispatch!(self.shade_quad(quad))
     }
 }
 
 /// The tile loop calls the quad stage directly, compiled into its own copies
 /// ([`Frame::draw_textured`]).
 impl crate::raster::quads::QuadStage for TexturedProgram {
-    #[inline(always)]
+    /// Not called: the program reads uv alone (`FOOTPRINTS_ONLY`). Out of line, through
+    /// [`Program::fragment_quad`], so that the tile loop holds one copy of the lookups.
     fn shade(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4] {
-        self.shade_quad::<true>(quad)
+        self.fragment_quad(quad)
     }
 
     /// The program reads varyings 0 and 1 (uv) and nothing else of the quad.
-    fn footprints_only(&self) -> bool {
-        true
-    }
+    const FOOTPRINTS_ONLY: bool = true;
 
     #[inline(always)]
     fn shade_footprints(&self, mask: u8, quad: &QuadFootprints) -> ([Vec4; 4], [u32; 4]) {
@@ -149,11 +148,8 @@ impl crate::raster::quads::QuadStage for TexturedProgram {
 impl TexturedProgram {
     /// [`Program::fragment_quad`]'s work, compiled into each of its copies
     /// ([`crate::cpu`]).
-    ///
-    /// `SHORT`: only the short lookups inline ([`sampler::sample_quad_short_inline`]: the
-    /// direct quad stage, compiled into the tile loop), or every method's.
     #[inline(always)]
-    fn shade_quad<const SHORT: bool>(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4] {
+    fn shade_quad(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4] {
         if self.view == View::Flat {
             return [FLAT_COLOR; 4];
         }
@@ -166,21 +162,14 @@ impl TexturedProgram {
             }
         });
         let (texture, sampler, mask) = (&self.texture, &self.sampler, quad.mask);
-        let samples = if SHORT {
-            let footprints = QuadFootprints::from_lanes(&footprints);
-            let method = self.short_method;
-            sampler::sample_quad_short_inline(texture, sampler, method, &footprints, mask)
-        } else {
-            QuadSamples::from_samples(&sampler::sample_quad_inline(
-                texture,
-                sampler,
-                &footprints,
-                mask,
-            ))
-        };
+        let samples = QuadSamples::from_samples(&sampler::sample_quad_inline(
+            texture,
+            sampler,
+            &footprints,
+            mask,
+        ));
         let (out, texels) = self.view_colors(mask, &samples);
-        // Only the shaded lanes' counts: the others' are unspecified in `samples`.
-        let texels = crate::lanes::per_lane!(|l| if mask & (1 << l) != 0 { texels[l] } else { 0 });
+        // Only the shaded lanes' counts (`sample_quad_inline` gives 0 for the others).
         quad.add_texels4(texels);
         out
     }
