@@ -356,13 +356,27 @@ impl Frame {
         dispatch!(self.render_tile_body(pass, rect, triangles, bin, weights, out))
     }
 
-    /// Rasterizes and shades the tile's triangles `bin` into the pass buffer.
+    /// Rasterizes and shades the tile's triangles `bin` into the pass buffer, as x86-64-v3
+    /// code where the CPU has it.
+    ///
+    /// Out of line, with its own [`dispatch!`], although the tile loop around it is v3 code
+    /// already: [`Frame::render_tile_body`] runs a pass from two places (one sample, or
+    /// each of several) and is compiled once per [`TileWriter`], so a pass inlined into it
+    /// put four copies of the rasterizer and the lookups into each code level's tile
+    /// loop. Those copies were most of the library's build time. The call and the CPU
+    /// check cost nothing next to a pass over a tile.
+    #[inline(never)]
+    fn render_pass(&self, pass: &mut PassBuffer, triangles: &TriangleList, bin: &[u32]) {
+        dispatch!(self.render_pass_body(pass, triangles, bin))
+    }
+
+    /// [`Frame::render_pass`]'s work, compiled into each of its copies.
     ///
     /// (A method, not a closure: a closure is a function of its own, and one called twice
     /// may stay out of line, compiled for the baseline only, without its caller's v3
     /// features; closures cannot be marked `#[inline(always)]` on stable Rust.)
     #[inline(always)]
-    fn render_pass(&self, pass: &mut PassBuffer, triangles: &TriangleList, bin: &[u32]) {
+    fn render_pass_body(&self, pass: &mut PassBuffer, triangles: &TriangleList, bin: &[u32]) {
         for tri in triangles.in_bin(bin) {
             let draw = &self.draws[tri.draw as usize];
             let depth_test = draw.state.depth_test.then_some(draw.state.depth_func);

@@ -180,27 +180,55 @@ pub fn sample_quad(
     dispatch!(sample_quad_inline(texture, sampler, footprints, mask))
 }
 
-/// [`sample_quad`] without the choice of code: for callers that made it already (a
-/// program's quad stage under its own [`dispatch!`]), so that the v3 code stays inline.
+/// [`sample_quad`]'s work, compiled into each of its code levels.
+///
+/// Only the short lookups ([`ShortMethod`]) are inlined; the long ones (anisotropic, EWA,
+/// Feline) are called out of line, [`sample_quad_long`], where a call costs little
+/// against the lookup. Every caller of this compiled them into its own copy before, three
+/// formats each, and that was much of the library's build time.
 #[inline(always)]
-pub(crate) fn sample_quad_inline(
+fn sample_quad_inline(
     texture: &Texture,
     sampler: &SamplerDescriptor,
     footprints: &[Footprint; 4],
     mask: u8,
 ) -> [Sample; 4] {
-    with_format!(texture, f => {
-        let mut out = sample_quad_raw(texture, f, sampler, footprints, mask);
+    match ShortMethod::of(texture, sampler) {
+        Some(method) => with_format!(texture, f => {
+            let quad = QuadFootprints::from_lanes(footprints);
+            let mut out =
+                sample_quad_raw_short(texture, f, sampler, method, &quad, mask).lane_samples(mask);
+            // (A loop, not `map`: `map` on arrays was left out of line, 7 % of a frame.)
+            for s in &mut out {
+                s.color = f.finish(s.color);
+            }
+            out
+        }),
+        None => sample_quad_long(texture, sampler, footprints, mask),
+    }
+}
+
+/// [`sample_quad`] for the long methods (those [`ShortMethod::of`] leaves out), once per
+/// code level.
+#[inline(never)]
+fn sample_quad_long(
+    texture: &Texture,
+    sampler: &SamplerDescriptor,
+    footprints: &[Footprint; 4],
+    mask: u8,
+) -> [Sample; 4] {
+    dispatch!(with_format!(texture, f => {
+        let mut out = sample_quad_raw_long(texture, f, sampler, footprints, mask);
         // (A loop, not `map`: `map` on arrays was left out of line, 7 % of a frame.)
         for s in &mut out {
             s.color = f.finish(s.color);
         }
         out
-    })
+    }))
 }
 
 /// [`sample_quad_inline`] for the methods whose lookups read a few texels (nearest,
-/// bilinear, the isotropic mip modes), and [`sample_quad`], out of line, for the others
+/// bilinear, the isotropic mip modes), and [`sample_quad_long`], out of line, for the others
 /// (anisotropic, EWA, Feline): for a caller that compiles this into a larger loop (the tile
 /// loop's direct quad stage, `raster::quads::QuadStage`), where a call costs little against
 /// a long lookup (with the long lookups' code inlined as well, compiling the library's
@@ -228,7 +256,7 @@ pub(crate) fn sample_quad_short_inline(
             }
             out
         }),
-        None => QuadSamples::from_samples(&sample_quad(texture, sampler, &quad.lanes(), mask)),
+        None => QuadSamples::from_samples(&sample_quad_long(texture, sampler, &quad.lanes(), mask)),
     }
 }
 
@@ -308,9 +336,9 @@ macro_rules! each_lane {
     }};
 }
 
-/// [`sample_quad`] in the format's raw units: the same dispatch, to each family's quad path.
+/// [`sample_quad_long`] in the format's raw units: each long method's quad path.
 #[inline(always)]
-fn sample_quad_raw<F: TexelRead>(
+fn sample_quad_raw_long<F: TexelRead>(
     texture: &Texture,
     f: F,
     sampler: &SamplerDescriptor,
@@ -319,9 +347,7 @@ fn sample_quad_raw<F: TexelRead>(
 ) -> [Sample; 4] {
     match sampler.method() {
         Method::Level0 { .. } | Method::Isotropic { .. } => {
-            let method = ShortMethod::of(texture, sampler).expect("a short method");
-            let quad = QuadFootprints::from_lanes(footprints);
-            sample_quad_raw_short(texture, f, sampler, method, &quad, mask).lane_samples(mask)
+            unreachable!("the short methods take sample_quad_raw_short")
         }
         Method::Anisotropic { .. } => {
             anisotropic::sample_quad_anisotropic(texture, f, sampler, footprints, mask)
@@ -334,7 +360,7 @@ fn sample_quad_raw<F: TexelRead>(
     }
 }
 
-/// [`sample_quad_raw`] for the sampler's method when it is one of [`ShortMethod`].
+/// The short methods' quad lookups, in the format's raw units.
 #[inline(always)]
 fn sample_quad_raw_short<F: TexelRead>(
     texture: &Texture,

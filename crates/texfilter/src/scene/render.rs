@@ -118,7 +118,7 @@ impl Program for TexturedProgram {
     }
 
     fn fragment_quad(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4] {
-        crate::cpu::dispatch!(self.shade_quad(quad))
+        self.shade_quad(quad)
     }
 }
 
@@ -146,9 +146,10 @@ impl crate::raster::quads::QuadStage for TexturedProgram {
 }
 
 impl TexturedProgram {
-    /// [`Program::fragment_quad`]'s work, compiled into each of its copies
-    /// ([`crate::cpu`]).
-    #[inline(always)]
+    /// [`Program::fragment_quad`]'s work: the program drawn through `dyn Program` (the
+    /// views other than colour, and tests), not the tile loop's direct stage. The lookups
+    /// go through [`sampler::sample_quad`], which chooses its code level itself; compiling
+    /// them into this path as well was another copy of them in the library's build.
     fn shade_quad(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4] {
         if self.view == View::Flat {
             return [FLAT_COLOR; 4];
@@ -162,14 +163,10 @@ impl TexturedProgram {
             }
         });
         let (texture, sampler, mask) = (&self.texture, &self.sampler, quad.mask);
-        let samples = QuadSamples::from_samples(&sampler::sample_quad_inline(
-            texture,
-            sampler,
-            &footprints,
-            mask,
-        ));
+        let samples =
+            QuadSamples::from_samples(&sampler::sample_quad(texture, sampler, &footprints, mask));
         let (out, texels) = self.view_colors(mask, &samples);
-        // Only the shaded lanes' counts (`sample_quad_inline` gives 0 for the others).
+        // Only the shaded lanes' counts (`sample_quad` gives 0 for the others).
         quad.add_texels4(texels);
         out
     }
