@@ -22,11 +22,29 @@ run_suite() {
   fi
 }
 
+# What the later suites install from the network (the Python requirements, chromium,
+# qemu-user), fetched while cargo compiles; each suite calls scripts/test-deps.sh itself
+# too, which waits for this run and then finds everything there (or, if it failed, installs
+# in the foreground and shows why). Its output: target/test-deps.log.
+mkdir -p "$root/target"
+(
+  export TEST_DEPS_BACKGROUND=1
+  scripts/test-deps.sh python
+  if [[ "$(uname -m)" == "x86_64" ]]; then
+    scripts/test-deps.sh debian qemu-x86_64=qemu-user
+  fi
+  scripts/test-deps.sh debian 'chromium|chromium-browser=chromium' chromedriver=chromium-driver
+) >"$root/target/test-deps.log" 2>&1 &
+deps_pid=$!
+
 run_suite "cargo test --workspace" cargo test --workspace
 for suite in "$root"/scripts/tests.d/*.sh; do
   [[ -e "$suite" ]] || continue
   run_suite "scripts/tests.d/$(basename "$suite")" bash "$suite"
 done
+
+# (Every suite has waited for it already; this only reaps it.)
+wait "$deps_pid" || true
 
 echo >&2
 printf '%s\n' "${summary[@]}" >&2

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # The Python package (python/, crates/texfilter-py): a venv under target/py-venv with what
-# the tests need (maturin, pytest, numpy, pandas, pyarrow, Pillow to read PNGs
-# independently, Ray for the distributed sweep), the package installed by the README's
-# command (`pip install ./python`, here without build isolation so it uses the venv's
-# maturin and needs no second download), the CLI that the renders are held
+# the tests need (scripts/test-deps.sh python: maturin, pytest, numpy, pandas, pyarrow,
+# Pillow to read PNGs independently, Ray for the distributed sweep), the package installed
+# by the README's command (`pip install ./python`, here without build isolation so it uses
+# the venv's maturin and needs no second download), the CLI that the renders are held
 # against bit for bit (the one `cargo test --workspace` builds: test-all.sh has built it
 # already, so this costs nothing there), then pytest.
 set -euo pipefail
@@ -11,16 +11,11 @@ root="$(cd "$(dirname "$0")/../.." && pwd)"
 cd "$root"
 
 venv="$root/target/py-venv"
-python="${PYTHON:-python3}"
-if [[ ! -x "$venv/bin/python" ]]; then
-  echo "20-python: creating $venv" >&2
-  "$python" -m venv "$venv"
-fi
+# The venv and the test requirements (test-all.sh may have started this in the background).
+"$root/scripts/test-deps.sh" python
 # maturin's build backend runs the `maturin` executable from PATH.
 export PATH="$venv/bin:$PATH"
 pip=("$venv/bin/python" -m pip --disable-pip-version-check -q)
-echo "20-python: installing test requirements" >&2
-"${pip[@]}" install "maturin>=1.5,<2" "pytest>=7" "numpy>=1.21" "pandas>=1.3" "pyarrow>=8" "pillow>=9" "ray>=2.9"
 
 echo "20-python: building and installing the package (pip install ./python)" >&2
 # The release build, in 256 codegen units (incremental) rather than 16, as the test

@@ -13,13 +13,7 @@ if [[ "$(uname -m)" != "x86_64" ]]; then
   echo "25-old-cpu: not an x86-64 machine; nothing to check" >&2
   exit 0
 fi
-if ! command -v qemu-x86_64 >/dev/null 2>&1; then
-  sudo=()
-  [[ "$(id -u)" -ne 0 ]] && sudo=(sudo)
-  echo "25-old-cpu: installing qemu-user" >&2
-  "${sudo[@]}" apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq qemu-user >/dev/null
-fi
+"$root/scripts/test-deps.sh" debian qemu-x86_64=qemu-user
 # The binary `cargo test --workspace` built (see 30-browser.sh).
 cargo test --workspace --no-run --quiet
 bin="$root/target/debug/texfilter"

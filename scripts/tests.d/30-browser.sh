@@ -8,16 +8,7 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 cd "$root"
 
-missing=()
-command -v chromium >/dev/null 2>&1 || command -v chromium-browser >/dev/null 2>&1 || missing+=(chromium)
-command -v chromedriver >/dev/null 2>&1 || missing+=(chromium-driver)
-if ((${#missing[@]})); then
-  sudo=()
-  [[ "$(id -u)" -ne 0 ]] && sudo=(sudo)
-  echo "30-browser: installing ${missing[*]}" >&2
-  "${sudo[@]}" apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq "${missing[@]}" >/dev/null
-fi
+"$root/scripts/test-deps.sh" debian 'chromium|chromium-browser=chromium' chromedriver=chromium-driver
 command -v python3 >/dev/null 2>&1 || { echo "30-browser: python3 is needed" >&2; exit 1; }
 
 # The binary `cargo test --workspace` builds for the CLI's own tests (the test profile
