@@ -176,7 +176,7 @@ impl LevelChoice {
 }
 
 /// [`sample_level0`] with bilinear filtering for the lanes of a quad, four lookups side by
-/// side. Requires [`simd::applies`].
+/// side. Requires [`simd::repeats`].
 #[inline(always)]
 pub(super) fn sample_quad_level0_linear<F: TexelRead>(
     texture: &Texture,
@@ -191,7 +191,7 @@ pub(super) fn sample_quad_level0_linear<F: TexelRead>(
 
 /// [`sample_level0`] with nearest filtering for the lanes of a quad: the four lanes'
 /// coordinates, floors and wraps as vectors ([`simd::nearest4`]), then each lane's texel.
-/// Requires [`simd::applies`].
+/// Requires [`simd::repeats`].
 #[inline(always)]
 pub(super) fn sample_quad_level0_nearest<F: TexelRead>(
     texture: &Texture,
@@ -237,7 +237,7 @@ fn quad_lambdas(
 
 /// [`lambda`] (the `Length` formula) and [`sample_at_lod`] for the lanes of a quad: the four
 /// levels of detail computed together ([`quad_lambdas`]), then the lookups side by side
-/// where they can be (`four_lane`: [`simd::applies`], worked out by the caller).
+/// where they can be (`four_lane`: [`simd::repeats`], worked out by the caller).
 #[inline(always)]
 pub(super) fn sample_quad<F: TexelRead>(
     texture: &Texture,
@@ -247,7 +247,7 @@ pub(super) fn sample_quad<F: TexelRead>(
     mask: u8,
     four_lane: bool,
 ) -> QuadSamples {
-    debug_assert_eq!(four_lane, simd::applies(texture, sampler));
+    debug_assert_eq!(four_lane, simd::repeats(sampler));
     let lambdas = quad_lambdas(texture, sampler, quad, mask);
     let linear = |m: FilterMode| m == FilterMode::Linear;
     if four_lane
@@ -351,7 +351,7 @@ fn sample_quad_trilinear<F: TexelRead>(
 
 /// The lanes of a quad at their chosen levels: four lookups side by side ([`simd`]) where
 /// every lane filters bilinearly from the same finer level (nearly every quad), lane by
-/// lane ([`LevelChoice::sample`]) otherwise. Requires [`simd::applies`].
+/// lane ([`LevelChoice::sample`]) otherwise. Requires [`simd::repeats`].
 #[inline(always)]
 fn sample_quad_levels<F: TexelRead>(
     texture: &Texture,

@@ -62,12 +62,12 @@ fn wrap_pair(i: i32, n: i32, mode: AddressMode) -> [Option<i32>; 2] {
 /// `rem_euclid` was left out of line, compiled without the v3 features ([`crate::cpu`]),
 /// 15 % of a frame of a 768-texel texture.
 ///
-/// The `idiv` here is about 7 % of that frame (perf). A multiply by the f64 reciprocal with
+/// The `idiv` here was about 7 % of that frame (perf). A multiply by the f64 reciprocal with
 /// one correction step is exact for every i32, but computed per call (`1.0 / n`, then two
-/// conversions) it made the frame 7 % slower (8 interleaved pairs); a reciprocal stored
-/// once per level, or a four-lane path, is what remains to try.
+/// conversions) it made the frame 7 % slower (8 interleaved pairs); for four lanes at once
+/// it pays (`simd::rem4`, which the quad lookups use).
 #[inline(always)]
-fn wrap(i: i32, n: i32) -> i32 {
+pub(super) fn wrap(i: i32, n: i32) -> i32 {
     debug_assert!(n > 0);
     let r = i % n;
     if r < 0 {
@@ -118,7 +118,7 @@ fn floor_i32(x: f32) -> i32 {
 /// +-2^30: far beyond any texture (sides are at most 2^31 texels / 1) and inside i32 with
 /// room for the +1 of a bilinear footprint. NaN stays NaN.
 #[inline(always)]
-fn clamp_coordinate(x: f32) -> f32 {
+pub(super) fn clamp_coordinate(x: f32) -> f32 {
     const LIMIT: f32 = (1u32 << 30) as f32;
     x.clamp(-LIMIT, LIMIT)
 }

@@ -193,7 +193,7 @@ fn sample_quad_inline(
     footprints: &[Footprint; 4],
     mask: u8,
 ) -> [Sample; 4] {
-    match ShortMethod::of(texture, sampler) {
+    match ShortMethod::of(sampler) {
         Some(method) => with_format!(texture, f => {
             let quad = QuadFootprints::from_lanes(footprints);
             let mut out =
@@ -261,7 +261,7 @@ pub(crate) fn sample_quad_short_inline(
 }
 
 /// The methods of [`sample_quad_short_inline`] (those whose lookups read a few texels),
-/// and whether the four-lane lookups serve the texture ([`simd::applies`]): worked out once
+/// and whether the four-lane lookups serve the sampler ([`simd::repeats`]): worked out once
 /// for all of a draw's quads.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct ShortMethod {
@@ -277,15 +277,15 @@ enum ShortFamily {
 }
 
 impl ShortMethod {
-    /// `sampler`'s method on `texture` if it is one of these, `None` for the long lookups.
+    /// `sampler`'s method if it is one of these, `None` for the long lookups.
     #[inline(always)]
-    pub(crate) fn of(texture: &Texture, sampler: &SamplerDescriptor) -> Option<Self> {
+    pub(crate) fn of(sampler: &SamplerDescriptor) -> Option<Self> {
         let family = match sampler.method() {
             Method::Level0 { filter } => ShortFamily::Level0 { filter },
             Method::Isotropic { formula } => ShortFamily::Isotropic { formula },
             Method::Anisotropic { .. } | Method::Ewa { .. } | Method::Feline { .. } => return None,
         };
-        let four_lane = simd::applies(texture, sampler);
+        let four_lane = simd::repeats(sampler);
         Some(ShortMethod { family, four_lane })
     }
 }

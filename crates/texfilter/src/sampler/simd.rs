@@ -1,6 +1,7 @@
 //! Four bilinear lookups at once, in SoA form (a vector per colour channel holding four
-//! lookups), for the common case: one level of a power-of-two texture addressed with
-//! `Repeat`. The four lookups are a quad's lanes, or four probes of an anisotropic lookup.
+//! lookups), for the common case: one level of a texture addressed with `Repeat` (of any
+//! size for a quad's lanes; of a power-of-two size for the four or eight probes of an
+//! anisotropic or Feline lookup, [`RepeatLevel`]).
 //!
 //! Why: one lookup at a time is a long dependent chain (coordinates, floor, wrap, four
 //! loads, three lerps) with little for the core to overlap; four side by side fill the
@@ -27,6 +28,15 @@ pub(super) fn applies(texture: &Texture, sampler: &SamplerDescriptor) -> bool {
         && sampler.address_mode_v == AddressMode::Repeat
         && texture.width().is_power_of_two()
         && texture.height().is_power_of_two()
+}
+
+/// Whether the isotropic quad lookups ([`bilinear4`], [`bilinear4_two_levels`],
+/// [`nearest4`]) serve this sampler: `Repeat` on both axes, levels of any size (a side
+/// that is not a power of two wraps with a remainder, four lanes at once:
+/// [`repeat_pairs4`]).
+#[inline(always)]
+pub(super) fn repeats(sampler: &SamplerDescriptor) -> bool {
+    sampler.address_mode_u == AddressMode::Repeat && sampler.address_mode_v == AddressMode::Repeat
 }
 
 /// [`applies`] for one level.
@@ -172,38 +182,147 @@ fn to_i32x8(x: f32x8) -> i32x8 {
     }
 }
 
-/// Bilinear lookups at (u[i], v[i]), i = 0..4, in level `l` (power-of-two, `Repeat`); raw
+/// `i.rem_euclid(n)` of four lanes (n > 0): the scalar path's `level::wrap`, lane by lane.
+///
+/// With AVX the four remainders come from a multiply by the f64 reciprocal: the quotient
+/// `floor(i * (1 / n))` is the true one or one less (the product's error, below
+/// `|i| / n * 2^-52`, is less than the `1 / n` that separates a quotient that is not an
+/// integer from the next integer, so it can only move an exact integer down), so the
+/// remainder is in [0, 2n) and one conditional subtraction makes it exact; the test
+/// checks every lane against `rem_euclid`. Without AVX, one division per lane.
+#[inline(always)]
+pub(super) fn rem4(i: [i32; 4], n: i32) -> [i32; 4] {
+    #[cfg(target_arch = "x86_64")]
+    if crate::cpu::has_v3() {
+        use std::arch::x86_64::*;
+        // SAFETY: the CPU has AVX and SSE4.1 (has_v3); [i32; 4] and __m128i have the same
+        // size.
+        unsafe {
+            let i: __m128i = std::mem::transmute::<[i32; 4], __m128i>(i);
+            let q = _mm256_floor_pd(_mm256_mul_pd(
+                _mm256_cvtepi32_pd(i),
+                _mm256_set1_pd(1.0 / n as f64),
+            ));
+            // q is within i32 (|q| <= |i|): the conversion is exact.
+            let q = _mm256_cvttpd_epi32(q);
+            let n4 = _mm_set1_epi32(n);
+            let r = _mm_sub_epi32(i, _mm_mullo_epi32(q, n4));
+            let over = _mm_cmpgt_epi32(r, _mm_set1_epi32(n - 1));
+            let r = _mm_sub_epi32(r, _mm_and_si128(over, n4));
+            return std::mem::transmute::<__m128i, [i32; 4]>(r);
+        }
+    }
+    per_lane!(|k| super::level::wrap(i[k], n))
+}
+
+/// Four coordinates wrapped by `Repeat` along a side of `n` texels: a mask for a power of
+/// two, [`rem4`] otherwise (`level::wrap_coordinate`, lane by lane).
+#[inline(always)]
+fn wrap4(i: [i32; 4], n: i32) -> [i32; 4] {
+    if n & (n - 1) == 0 {
+        let m = n - 1;
+        return per_lane!(|k| i[k] & m);
+    }
+    rem4(i, n)
+}
+
+/// The two texel columns (or rows) of four bilinear lookups along a side of `n` texels
+/// under `Repeat`, from the truncated coordinates `i`: `level::bilinear`'s general path,
+/// lane by lane (`wrap_pair`): a power-of-two side masks `i` and `i + 1`; any other side
+/// wraps `i` with a remainder and finds the second from the first.
+#[inline(always)]
+fn repeat_pairs4(i: [i32; 4], n: i32) -> ([i32; 4], [i32; 4]) {
+    if n & (n - 1) == 0 {
+        let m = n - 1;
+        return (
+            per_lane!(|k| i[k] & m),
+            per_lane!(|k| i[k].wrapping_add(1) & m),
+        );
+    }
+    let first = rem4(i, n);
+    let second = per_lane!(|k| {
+        let b = first[k] + 1;
+        if b == n {
+            0
+        } else {
+            b
+        }
+    });
+    (first, second)
+}
+
+/// `level::clamp_coordinate` of four lanes: +-2^30, NaN kept (maxps and minps return
+/// their second operand where either is NaN).
+#[inline(always)]
+fn clamp_coordinates(x: Vec4) -> Vec4 {
+    let limit = Vec4::splat((1u32 << 30) as f32);
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{__m128, _mm_max_ps, _mm_min_ps};
+        // SAFETY: SSE is part of the x86_64 baseline.
+        unsafe {
+            let t: __m128 = x.into();
+            Vec4::from(_mm_min_ps(limit.into(), _mm_max_ps((-limit).into(), t)))
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        Vec4::from_array(x.to_array().map(super::level::clamp_coordinate))
+    }
+}
+
+/// The texel indices of four bilinear lookups' corners (00, 10, 01, 11) in a level of
+/// `w` x `h` texels under `Repeat`, from the floored coordinates `x0`, `y0`, as
+/// `level::bilinear` finds them: where both sides are powers of two, the truncated
+/// coordinates masked; otherwise both clamped to +-2^30 first (NaN kept, so it truncates to
+/// i32::MIN as there), then wrapped side by side ([`repeat_pairs4`]). (The clamp matters
+/// on a power-of-two side too when the other is not: 2^30 + 128 masked by 256 is 128,
+/// clamped first it is 0.) Indices are below 2^31 (levels hold fewer texels:
+/// `texture::check_texel_count`).
+#[inline(always)]
+fn corner_indices4(x0: Vec4, y0: Vec4, w: i32, h: i32) -> [[u32; 4]; 4] {
+    let both_pow2 = (w & (w - 1)) | (h & (h - 1)) == 0;
+    let (ix, iy) = if both_pow2 {
+        (to_i32x4(x0), to_i32x4(y0))
+    } else {
+        (
+            to_i32x4(clamp_coordinates(x0)),
+            to_i32x4(clamp_coordinates(y0)),
+        )
+    };
+    let (xa, xb) = repeat_pairs4(ix, w);
+    let (ya, yb) = repeat_pairs4(iy, h);
+    let w = w as u32;
+    let (ra, rb) = (
+        per_lane!(|k| ya[k] as u32 * w),
+        per_lane!(|k| yb[k] as u32 * w),
+    );
+    [
+        per_lane!(|k| ra[k] + xa[k] as u32),
+        per_lane!(|k| ra[k] + xb[k] as u32),
+        per_lane!(|k| rb[k] + xa[k] as u32),
+        per_lane!(|k| rb[k] + xb[k] as u32),
+    ]
+}
+
+/// Bilinear lookups at (u[i], v[i]), i = 0..4, in level `l` (`Repeat`, any size); raw
 /// units, SoA.
 #[inline(always)]
 pub(super) fn bilinear4<F: TexelRead>(l: &Level, f: F, u: Vec4, v: Vec4) -> Soa {
     let (w, h) = (l.width() as i32, l.height() as i32);
-    debug_assert!(w.count_ones() == 1 && h.count_ones() == 1);
     // As the scalar path: x = u * width - 1/2, texel centres at integers.
     let x = u * w as f32 - Vec4::splat(0.5);
     let y = v * h as f32 - Vec4::splat(0.5);
     let (x0, y0) = (x.floor(), y.floor());
     let (s, t) = (x - x0, y - y0);
-    let (ix, iy) = (to_i32x4(x0), to_i32x4(y0));
-    let shift = w.trailing_zeros();
-    // (A macro, not a closure: the closure, called four times, stayed out of line,
-    // compiled for the baseline: 4 % of the 512-sample reference.)
-    macro_rules! corner {
-        ($dx:expr, $dy:expr) => {
-            per_lane!(|i| {
-                let cx = (ix[i].wrapping_add($dx) & (w - 1)) as u32;
-                let cy = (iy[i].wrapping_add($dy) & (h - 1)) as u32;
-                // Below 2^31 (levels hold fewer texels: `texture::check_texel_count`).
-                (cy << shift) | cx
-            })
-        };
-    }
-    // SAFETY: masked coordinates lie in [0, w) x [0, h), so every index is in the level.
+    let [i00, i10, i01, i11] = corner_indices4(x0, y0, w, h);
+    // SAFETY: wrapped coordinates lie in [0, w) x [0, h), so every index is in the level.
     let (c00, c10, c01, c11) = unsafe {
         (
-            load4(l, f, corner!(0, 0)),
-            load4(l, f, corner!(1, 0)),
-            load4(l, f, corner!(0, 1)),
-            load4(l, f, corner!(1, 1)),
+            load4(l, f, i00),
+            load4(l, f, i10),
+            load4(l, f, i01),
+            load4(l, f, i11),
         )
     };
     let (one_s, one_t) = (Vec4::ONE - s, Vec4::ONE - t);
@@ -229,7 +348,7 @@ pub(super) fn bilinear4<F: TexelRead>(l: &Level, f: F, u: Vec4, v: Vec4) -> Soa 
 /// channel, about 100 instructions per corner; here one gather per level and corner fetches
 /// whole RGBA8 words, which are unpacked once for eight lanes. The arithmetic is
 /// [`bilinear4`]'s, operation for operation on each lane (coordinates, floor, wrap with a
-/// mask, `a * (1 - s) + b * s`), and the raw units are the formats' own (`format.rs`: 0..255
+/// mask or [`corner_indices4`], `a * (1 - s) + b * s`), and the raw units are the formats' own (`format.rs`: 0..255
 /// floats), so the results are bit-identical
 /// (tested against the scalar path in `sampler::tests`).
 #[cfg(target_arch = "x86_64")]
@@ -269,7 +388,7 @@ pub(super) unsafe fn bilinear4_two_levels_avx2(
     debug_assert_eq!(second.format(), hi.format());
     let (wh, hh) = (hi.width() as i32, hi.height() as i32);
     let (wl, hl) = (second.width() as i32, second.height() as i32);
-    debug_assert!([wh, hh, wl, hl].iter().all(|n| n.count_ones() == 1));
+    let all_pow2 = (wh & (wh - 1)) | (hh & (hh - 1)) | (wl & (wl - 1)) | (hl & (hl - 1)) == 0;
     // SAFETY: the CPU has AVX2 (the caller's contract). Every gathered index is a
     // masked coordinate pair of its own level (`(y & (h - 1)) << log2 w | (x & (w - 1))`),
     // below that level's texel count; the glam, array and arch vector types have the same
@@ -295,24 +414,60 @@ pub(super) unsafe fn bilinear4_two_levels_avx2(
         let (s, t) = (_mm256_sub_ps(x, x0), _mm256_sub_ps(y, y0));
         // vcvttps2dq: NaN and out of range give i32::MIN, as `to_i32x4`.
         let (ix, iy) = (_mm256_cvttps_epi32(x0), _mm256_cvttps_epi32(y0));
-        let one = _mm256_set1_epi32(1);
-        let (x_mask, y_mask) = (halves_epi!(wh - 1, wl - 1), halves_epi!(hh - 1, hl - 1));
-        let shift = halves_epi!(wh.trailing_zeros() as i32, wl.trailing_zeros() as i32);
-        let (xa, xb) = (
-            _mm256_and_si256(ix, x_mask),
-            _mm256_and_si256(_mm256_add_epi32(ix, one), x_mask),
-        );
-        let (ra, rb) = (
-            _mm256_sllv_epi32(_mm256_and_si256(iy, y_mask), shift),
-            _mm256_sllv_epi32(_mm256_and_si256(_mm256_add_epi32(iy, one), y_mask), shift),
-        );
+        // Each corner's eight texel indices: masks and shifts where every side is a power
+        // of two, [`corner_indices4`] per level otherwise.
+        let corners: [__m256i; 4] = if all_pow2 {
+            let one = _mm256_set1_epi32(1);
+            let (x_mask, y_mask) = (halves_epi!(wh - 1, wl - 1), halves_epi!(hh - 1, hl - 1));
+            let shift = halves_epi!(wh.trailing_zeros() as i32, wl.trailing_zeros() as i32);
+            let (xa, xb) = (
+                _mm256_and_si256(ix, x_mask),
+                _mm256_and_si256(_mm256_add_epi32(ix, one), x_mask),
+            );
+            let (ra, rb) = (
+                _mm256_sllv_epi32(_mm256_and_si256(iy, y_mask), shift),
+                _mm256_sllv_epi32(_mm256_and_si256(_mm256_add_epi32(iy, one), y_mask), shift),
+            );
+            [
+                _mm256_or_si256(ra, xa),
+                _mm256_or_si256(ra, xb),
+                _mm256_or_si256(rb, xa),
+                _mm256_or_si256(rb, xb),
+            ]
+        } else {
+            macro_rules! lower {
+                ($v:expr) => {
+                    Vec4::from(_mm256_castps256_ps128($v))
+                };
+            }
+            macro_rules! upper {
+                ($v:expr) => {
+                    Vec4::from(_mm256_extractf128_ps::<1>($v))
+                };
+            }
+            let of_hi = corner_indices4(lower!(x0), lower!(y0), wh, hh);
+            let of_lo = if lo.is_some() {
+                corner_indices4(upper!(x0), upper!(y0), wl, hl)
+            } else {
+                [[0; 4]; 4]
+            };
+            macro_rules! both {
+                ($c:expr) => {
+                    _mm256_set_m128i(
+                        std::mem::transmute::<[u32; 4], __m128i>(of_lo[$c]),
+                        std::mem::transmute::<[u32; 4], __m128i>(of_hi[$c]),
+                    )
+                };
+            }
+            [both!(0), both!(1), both!(2), both!(3)]
+        };
         let (hi_base, lo_base) = (
             hi.rgba8_texels().as_ptr() as *const i32,
             second.rgba8_texels().as_ptr() as *const i32,
         );
         macro_rules! gather {
-            ($row:expr, $column:expr) => {{
-                let idx = _mm256_or_si256($row, $column);
+            ($idx:expr) => {{
+                let idx = $idx;
                 let low = _mm_i32gather_epi32::<4>(hi_base, _mm256_castsi256_si128(idx));
                 let high = if lo.is_some() {
                     _mm_i32gather_epi32::<4>(lo_base, _mm256_extracti128_si256::<1>(idx))
@@ -323,10 +478,10 @@ pub(super) unsafe fn bilinear4_two_levels_avx2(
             }};
         }
         let words = [
-            gather!(ra, xa),
-            gather!(ra, xb),
-            gather!(rb, xa),
-            gather!(rb, xb),
+            gather!(corners[0]),
+            gather!(corners[1]),
+            gather!(corners[2]),
+            gather!(corners[3]),
         ];
         let byte = _mm256_set1_epi32(255);
         // Channel c of eight words in the format's raw units (0..255 floats).
@@ -360,36 +515,18 @@ pub(super) unsafe fn bilinear4_two_levels_avx2(
     }
 }
 
-/// The texel indices of nearest lookups at (u[i], v[i]), i = 0..4, in level `l`
-/// (power-of-two, `Repeat`): `level::filter`'s nearest arithmetic for four lanes at once
-/// (x = u * width, floor, clamped to +-2^30 with NaN kept, truncated with NaN to i32::MIN,
-/// wrapped with the mask), so the same texels as the scalar path.
+/// The texel indices of nearest lookups at (u[i], v[i]), i = 0..4, in level `l` (`Repeat`,
+/// any size): `level::filter`'s nearest arithmetic for four lanes at once (x = u * width,
+/// floor, clamped to +-2^30 with NaN kept, truncated with NaN to i32::MIN, wrapped:
+/// [`wrap4`]), so the same texels as the scalar path.
 #[inline(always)]
 pub(super) fn nearest4(l: &Level, u: Vec4, v: Vec4) -> [u32; 4] {
     let (w, h) = (l.width() as i32, l.height() as i32);
-    debug_assert!(w.count_ones() == 1 && h.count_ones() == 1);
-    let limit = Vec4::splat((1u32 << 30) as f32);
-    // max/min with the value second: NaN passes through both, as f32::clamp keeps it.
-    let clamp = |t: Vec4| -> Vec4 {
-        #[cfg(target_arch = "x86_64")]
-        {
-            use std::arch::x86_64::{__m128, _mm_max_ps, _mm_min_ps};
-            // SAFETY: SSE is part of the x86_64 baseline.
-            unsafe {
-                let t: __m128 = t.into();
-                Vec4::from(_mm_min_ps(limit.into(), _mm_max_ps((-limit).into(), t)))
-            }
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        {
-            Vec4::from_array(t.to_array().map(|x| x.clamp(-limit.x, limit.x)))
-        }
-    };
-    let ix = to_i32x4(clamp((u * w as f32).floor()));
-    let iy = to_i32x4(clamp((v * h as f32).floor()));
-    let shift = w.trailing_zeros();
+    let ix = to_i32x4(clamp_coordinates((u * w as f32).floor()));
+    let iy = to_i32x4(clamp_coordinates((v * h as f32).floor()));
+    let (x, y) = (wrap4(ix, w), wrap4(iy, h));
     // Below 2^31 (levels hold fewer texels: `texture::check_texel_count`).
-    per_lane!(|i| (((iy[i] & (h - 1)) as u32) << shift) | (ix[i] & (w - 1)) as u32)
+    per_lane!(|i| y[i] as u32 * w as u32 + x[i] as u32)
 }
 
 /// lerp(a, b, d) per lane and channel, as `Vec4::lerp` computes it.

@@ -284,7 +284,7 @@ impl Scene {
             transform,
             texture: self.texture.clone(),
             sampler,
-            short_method: ShortMethod::of(&self.texture, &sampler),
+            short_method: ShortMethod::of(&sampler),
             view: opts.view,
         };
         frame.clear(self.clear_color_linear());

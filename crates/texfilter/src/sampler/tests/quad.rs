@@ -6,11 +6,13 @@ use glam::{Vec2, Vec4};
 
 use super::{hashed_pixels, quad_footprints, random_footprint, rgba8_texture, texture_from_fn};
 use crate::color::ColorSpace;
-use crate::sampler::format::with_format;
+use crate::sampler::format::{with_format, TexelRead};
 use crate::sampler::{
     level, sample, sample_quad, simd, AddressMode, Filter, FilterMode, Footprint, MipmapFilter,
     Sample, SamplerDescriptor,
 };
+#[cfg(target_arch = "x86_64")]
+use crate::texture::TexelFormat;
 
 #[test]
 fn quad_lookups_equal_single_lookups_bit_for_bit() {
@@ -471,4 +473,172 @@ fn four_lambdas_are_biased_and_clamped_as_one() {
             }
         }
     }
+}
+
+#[test]
+fn four_lane_remainders_equal_rem_euclid() {
+    // `simd::rem4` (the f64-reciprocal remainder with one correction) against
+    // `i32::rem_euclid` for the sides of non-power-of-two levels and their doubles, at the
+    // edges of the quotient (multiples of n and their neighbours), the clamped coordinate
+    // range (+-2^30) and the i32 limits that NaN and overflow truncate to.
+    let sides = [
+        1,
+        2,
+        3,
+        5,
+        6,
+        7,
+        12,
+        24,
+        48,
+        96,
+        100,
+        192,
+        384,
+        768,
+        1000,
+        1023,
+        1025,
+        1536,
+        16383,
+        65535,
+        1 << 20 | 1,
+        (1 << 30) - 1,
+        i32::MAX,
+    ];
+    for n in sides {
+        let mut values = vec![
+            i32::MIN,
+            i32::MIN + 1,
+            -(1 << 30) - 1,
+            -(1 << 30),
+            -(1 << 30) + 1,
+            -1,
+            0,
+            1,
+            (1 << 30) - 1,
+            1 << 30,
+            (1 << 30) + 1,
+            i32::MAX - 1,
+            i32::MAX,
+        ];
+        // Multiples of n near 0 and near the ends of the range, and their neighbours.
+        let top = (i32::MAX / n) as i64;
+        for k in [0, 1, 2, 3, top / 2, top - 1, top, top + 1] {
+            for d in [-1, 0, 1] {
+                for m in [k * n as i64 + d, -k * n as i64 + d] {
+                    values.extend(i32::try_from(m));
+                }
+            }
+        }
+        values.extend((0..400u32).map(|i| i.wrapping_mul(2_654_435_761) as i32));
+        while values.len() % 4 != 0 {
+            values.push(0);
+        }
+        for four in values.chunks(4) {
+            let i: [i32; 4] = four.try_into().unwrap();
+            let want = i.map(|i| i.rem_euclid(n));
+            assert_eq!(simd::rem4(i, n), want, "{i:?} mod {n}");
+        }
+    }
+}
+
+#[test]
+fn four_lane_lookups_on_sides_that_are_not_powers_of_two_equal_the_scalar_ones() {
+    // `simd::bilinear4`, `simd::nearest4` and (with AVX2) the two-level gathers, on levels
+    // whose sides are not powers of two (wrapped with `simd::rem4`) or only one of which is
+    // (where the scalar path clamps both coordinates before it wraps), against
+    // `level::filter` under Repeat, bit for bit. Coordinates include those whose texel
+    // coordinate lies between 2^30 and 2^31 on a power-of-two side wider than 128 texels,
+    // where clamping first changes the texel, and NaN and infinities.
+    let textures = [
+        rgba8_texture(
+            48,
+            40,
+            hashed_pixels(48 * 40, 2_654_435_761),
+            ColorSpace::Linear,
+        ),
+        rgba8_texture(12, 7, hashed_pixels(12 * 7, 40_503), ColorSpace::Srgb),
+        rgba8_texture(
+            256,
+            3,
+            hashed_pixels(256 * 3, 2_246_822_519),
+            ColorSpace::Linear,
+        ),
+        rgba8_texture(
+            3,
+            512,
+            hashed_pixels(3 * 512, 3_266_489_917),
+            ColorSpace::Linear,
+        ),
+        texture_from_fn(24, 5, |x, y| ((x * 5 + y * 3) % 17) as f32 / 17.0),
+    ];
+    let s = Filter::Bilinear.sampler();
+    let wide = |i: u32| {
+        // Texel coordinates of 1.25 * 2^30 (and below -2^30) on a 256- or 512-texel side.
+        let x = [1.25, -1.25, 1.75, -1.75][(i / 37 % 4) as usize] * (1u64 << 30) as f32;
+        x / [256.0, 512.0][(i / 7 % 2) as usize]
+    };
+    let coordinate = |i: u32| match i % 23 {
+        0 => f32::NAN,
+        1 => f32::INFINITY,
+        2 => f32::NEG_INFINITY,
+        3 => 1e9,
+        4 => -3e7,
+        5 | 6 => wide(i),
+        _ => (i.wrapping_mul(2_654_435_761) >> 8) as f32 / (1u32 << 24) as f32 * 7.0 - 3.0,
+    };
+    let bits = |c: Vec4| c.to_array().map(f32::to_bits);
+    let mut levels_seen = 0;
+    for tex in &textures {
+        assert!(
+            !simd::applies(tex, &s),
+            "a texture the pow2 paths do not serve"
+        );
+        assert!(simd::repeats(&s));
+        for level in 0..tex.level_count() {
+            let l = tex.level(level);
+            levels_seen += 1;
+            for q in 0..300u32 {
+                let u: [f32; 4] = std::array::from_fn(|k| coordinate(4 * q + k as u32));
+                let v: [f32; 4] = std::array::from_fn(|k| coordinate(4 * q + k as u32 + 11));
+                let (u4, v4) = (Vec4::from_array(u), Vec4::from_array(v));
+                with_format!(tex, f => {
+                    let four = simd::colors(&simd::bilinear4(l, f, u4, v4));
+                    let nearest = simd::nearest4(l, u4, v4);
+                    for k in 0..4 {
+                        let (uv, at) = (Vec2::new(u[k], v[k]), (level, u[k], v[k]));
+                        let want = level::filter(l, f, &s, FilterMode::Linear, uv).0;
+                        assert_eq!(bits(four[k]), bits(want), "bilinear4 {at:?}");
+                        let want = level::filter(l, f, &s, FilterMode::Nearest, uv).0;
+                        let texels = l.width() as usize * l.height() as usize;
+                        assert!((nearest[k] as usize) < texels, "nearest4 {at:?}");
+                        // SAFETY: in the level (asserted above).
+                        let got = unsafe { f.load(l, nearest[k] as usize) };
+                        assert_eq!(bits(got), bits(want), "nearest4 {at:?}");
+                    }
+                });
+                #[cfg(target_arch = "x86_64")]
+                if std::is_x86_feature_detected!("avx2") && tex.format() == TexelFormat::Rgba8Unorm
+                {
+                    let second = (level + 1 < tex.level_count()).then(|| tex.level(level + 1));
+                    // SAFETY: the CPU has AVX2 (just checked).
+                    let (a, b) = unsafe { simd::bilinear4_two_levels_avx2(l, second, u4, v4) };
+                    let (a, b) = (simd::colors(&a), simd::colors(&b));
+                    with_format!(tex, f => {
+                        for k in 0..4 {
+                            let (uv, at) = (Vec2::new(u[k], v[k]), (level, u[k], v[k]));
+                            let want = level::filter(l, f, &s, FilterMode::Linear, uv).0;
+                            assert_eq!(bits(a[k]), bits(want), "finer level {at:?}");
+                            if let Some(c) = second {
+                                let want = level::filter(c, f, &s, FilterMode::Linear, uv).0;
+                                assert_eq!(bits(b[k]), bits(want), "coarser level {at:?}");
+                            }
+                        }
+                    });
+                }
+            }
+        }
+    }
+    assert!(levels_seen > 20);
 }
