@@ -20,8 +20,9 @@ use crate::texture::{Level, Texture};
 /// Four values of each channel: `[r, g, b, a]`, lane i of each the i-th lookup.
 pub(super) type Soa = [Vec4; 4];
 
-/// Whether [`bilinear4`] serves this texture and sampler: `Repeat` on both axes and
-/// power-of-two sides (so every level is power-of-two and wraps with a mask).
+/// Whether the anisotropic and Feline probes' paths ([`RepeatLevel`]) serve this texture
+/// and sampler: `Repeat` on both axes and power-of-two sides (so every level is
+/// power-of-two and wraps with a mask). The quad lookups need only [`repeats`].
 #[inline(always)]
 pub(super) fn applies(texture: &Texture, sampler: &SamplerDescriptor) -> bool {
     sampler.address_mode_u == AddressMode::Repeat
