@@ -1,6 +1,11 @@
 //! The quad and SIMD paths against the single lookups and the scalar paths they must equal
 //! bit for bit: `sample_quad` lane by lane, the `Repeat` fast paths against the general
 //! ones, and `simd`'s bilinear lookups and lane sums against their scalar forms.
+//!
+//! Why this file is long (~650 lines): every test here holds a fast path to the scalar
+//! path bit for bit over the same classes of input (NaN, infinities, huge coordinates,
+//! every level); together they are the one place that says which fast path exists and what
+//! it must equal.
 
 use glam::{Vec2, Vec4};
 
