@@ -37,7 +37,9 @@ mkdir -p "$root/target"
 ) >"$root/target/test-deps.log" 2>&1 &
 deps_pid=$!
 
-run_suite "cargo test --workspace" cargo test --workspace
+# (--no-fail-fast: every test binary runs and reports, not only those before the first to
+# fail.)
+run_suite "cargo test --workspace" cargo test --workspace --no-fail-fast
 for suite in "$root"/scripts/tests.d/*.sh; do
   [[ -e "$suite" ]] || continue
   run_suite "scripts/tests.d/$(basename "$suite")" bash "$suite"
