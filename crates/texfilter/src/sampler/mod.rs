@@ -196,13 +196,8 @@ fn sample_quad_inline(
     match ShortMethod::of(sampler) {
         Some(method) => with_format!(texture, f => {
             let quad = QuadFootprints::from_lanes(footprints);
-            let mut out =
-                sample_quad_raw_short(texture, f, sampler, method, &quad, mask).lane_samples(mask);
-            // (A loop, not `map`: `map` on arrays was left out of line, 7 % of a frame.)
-            for s in &mut out {
-                s.color = f.finish(s.color);
-            }
-            out
+            let out = sample_quad_raw_short(texture, f, sampler, method, &quad, mask);
+            finish4(f, out.lane_samples(mask))
         }),
         None => sample_quad_long(texture, sampler, footprints, mask),
     }
@@ -218,13 +213,18 @@ fn sample_quad_long(
     mask: u8,
 ) -> [Sample; 4] {
     dispatch!(with_format!(texture, f => {
-        let mut out = sample_quad_raw_long(texture, f, sampler, footprints, mask);
-        // (A loop, not `map`: `map` on arrays was left out of line, 7 % of a frame.)
-        for s in &mut out {
-            s.color = f.finish(s.color);
-        }
-        out
+        finish4(f, sample_quad_raw_long(texture, f, sampler, footprints, mask))
     }))
+}
+
+/// [`finish`] for four lanes.
+#[inline(always)]
+fn finish4<F: TexelRead>(f: F, mut out: [Sample; 4]) -> [Sample; 4] {
+    // (A loop, not `map`: `map` on arrays was left out of line, 7 % of a frame.)
+    for s in &mut out {
+        s.color = f.finish(s.color);
+    }
+    out
 }
 
 /// [`sample_quad_inline`] for the methods whose lookups read a few texels (nearest,
