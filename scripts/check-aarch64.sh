@@ -28,4 +28,4 @@ CARGO_TARGET_DIR="$root/target/aarch64" \
   CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_LINKER=aarch64-linux-gnu-gcc \
   CARGO_TARGET_AARCH64_UNKNOWN_LINUX_GNU_RUNNER="qemu-aarch64 -L /usr/aarch64-linux-gnu" \
   cargo test -p texfilter --lib --target "$target" \
-  --config 'profile.dev.package."*".opt-level=1' --config 'profile.test.opt-level=1'
+  --config 'profile.dev.package."*".opt-level=1' --config 'profile.dev.opt-level=1'

@@ -2,10 +2,10 @@
 # The Python package (python/, crates/texfilter-py): a venv under target/py-venv with what
 # the tests need (scripts/test-deps.sh python: maturin, pytest, numpy, pandas, pyarrow,
 # Pillow to read PNGs independently, Ray for the distributed sweep), the package installed
-# by the README's command (`pip install ./python`, here without build isolation so it uses
-# the venv's maturin and needs no second download), the CLI that the renders are held
-# against bit for bit (the one `cargo test --workspace` builds: test-all.sh has built it
-# already, so this costs nothing there), then pytest.
+# by the README's command (`pip install ./python`; here without build isolation, so it
+# uses the venv's maturin and needs no second download, and in the dev profile), the CLI
+# that the renders are held against bit for bit (the one `cargo test --workspace` builds:
+# test-all.sh has built it already, so this costs nothing there), then pytest.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 cd "$root"
@@ -18,12 +18,17 @@ export PATH="$venv/bin:$PATH"
 pip=("$venv/bin/python" -m pip --disable-pip-version-check -q)
 
 echo "20-python: building and installing the package (pip install ./python)" >&2
-# The release build, in 256 codegen units (incremental) rather than 16, as the test
-# profile's library: the same results (the tests check them; the code may run a little
-# slower, and nothing here times it), built faster on two cores (the library alone in the
-# test profile: 186 s against 219 s in 16 units). This was the test run's longest step:
-# 381 s of a fresh clone's run at e80874d; the whole Python suite took 392 s after it.
-CARGO_PROFILE_RELEASE_INCREMENTAL=true \
+# In the dev profile (MATURIN_PEP517_ARGS passes maturin's own flags through pip), which
+# the test profile inherits unchanged (Cargo.toml), and with the features `cargo test
+# --workspace` resolves (the pins in crates/texfilter-py/Cargo.toml, which
+# scripts/check-feature-parity.sh checks): so maturin finds the library and its
+# dependencies already built by test-all.sh's `cargo test` and compiles only the binding
+# (10 to 25 s). The release build that `pip install ./python` makes for a user took 381 s
+# of a quiet fresh clone's run (e80874d) and most of CI's Python suite. The dev profile is
+# optimized like release (opt-level 3) and adds debug assertions and overflow checks: the
+# same results, checked harder.
+"$root/scripts/check-feature-parity.sh"
+MATURIN_PEP517_ARGS="--profile dev" \
   "${pip[@]}" install --no-build-isolation --force-reinstall --no-deps ./python
 
 echo "20-python: building the CLI the tests compare with (cargo test --workspace --no-run)" >&2
