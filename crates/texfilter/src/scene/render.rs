@@ -117,8 +117,29 @@ impl Program for TexturedProgram {
         self.view_color(&s)
     }
 
+    /// The program drawn through `dyn Program` (the views other than colour, and tests),
+    /// not the tile loop's direct stage. The lookups go through [`sampler::sample_quad`],
+    /// which chooses its code level itself; compiling them into this path as well was
+    /// another copy of them in the library's build.
     fn fragment_quad(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4] {
-        self.shade_quad(quad)
+        if self.view == View::Flat {
+            return [FLAT_COLOR; 4];
+        }
+        let footprints = crate::lanes::per_lane!(|l| {
+            let uv = quad.grad2(l, 0);
+            Footprint {
+                uv: uv.value,
+                duv_dx: uv.ddx,
+                duv_dy: uv.ddy,
+            }
+        });
+        let (texture, sampler, mask) = (&self.texture, &self.sampler, quad.mask);
+        let samples =
+            QuadSamples::from_samples(&sampler::sample_quad(texture, sampler, &footprints, mask));
+        let (out, texels) = self.view_colors(mask, &samples);
+        // Only the shaded lanes' counts (`sample_quad` gives 0 for the others).
+        quad.add_texels4(texels);
+        out
     }
 }
 
@@ -146,31 +167,6 @@ impl crate::raster::quads::QuadStage for TexturedProgram {
 }
 
 impl TexturedProgram {
-    /// [`Program::fragment_quad`]'s work: the program drawn through `dyn Program` (the
-    /// views other than colour, and tests), not the tile loop's direct stage. The lookups
-    /// go through [`sampler::sample_quad`], which chooses its code level itself; compiling
-    /// them into this path as well was another copy of them in the library's build.
-    fn shade_quad(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4] {
-        if self.view == View::Flat {
-            return [FLAT_COLOR; 4];
-        }
-        let footprints = crate::lanes::per_lane!(|l| {
-            let uv = quad.grad2(l, 0);
-            Footprint {
-                uv: uv.value,
-                duv_dx: uv.ddx,
-                duv_dy: uv.ddy,
-            }
-        });
-        let (texture, sampler, mask) = (&self.texture, &self.sampler, quad.mask);
-        let samples =
-            QuadSamples::from_samples(&sampler::sample_quad(texture, sampler, &footprints, mask));
-        let (out, texels) = self.view_colors(mask, &samples);
-        // Only the shaded lanes' counts (`sample_quad` gives 0 for the others).
-        quad.add_texels4(texels);
-        out
-    }
-
     /// What the view shows for the lanes in `mask` of a quad's lookups, and their texel
     /// counts (the other lanes' are unspecified: the renderer does not read them).
     #[inline(always)]
