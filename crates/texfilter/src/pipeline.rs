@@ -13,6 +13,7 @@
 //! memory stays at one tile of samples whatever the sample count. Every pixel accumulates
 //! its samples in a fixed order, so the image is bit-identical for any thread count.
 
+use std::cell::RefCell;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 
@@ -267,14 +268,13 @@ impl Frame {
         let total = grid.count() as u64;
         let done = AtomicU64::new(0);
         let weights = FilterTable::new(self.settings.pixel_filter);
-        // Each worker reuses one pass buffer for all its tiles (no allocation per tile).
-        (0..grid.count())
-            .into_par_iter()
-            .for_each_init(PassBuffer::default, |pass, t| {
-                let rect = TileRect::new(&grid, t, w, h, margin);
-                self.render_tile(pass, &rect, &triangles, &bins[t as usize], &weights, writer);
-                progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+        (0..grid.count()).into_par_iter().for_each(|t| {
+            let rect = TileRect::new(&grid, t, w, h, margin);
+            with_pass_buffer(|pass| {
+                self.render_tile(pass, &rect, &triangles, &bins[t as usize], &weights, writer)
             });
+            progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+        });
     }
 
     /// Vertex stage, clipping and setup for every draw, in draw order.
@@ -290,8 +290,11 @@ impl Frame {
         let mut out = TriangleList::default();
         for (d, draw) in self.draws.iter().enumerate() {
             let n = draw.program.varying_count();
+            // (`with_min_len`: a small mesh's vertices run on this thread, without waking
+            // the others for a few microseconds of work.)
             let vertices: Vec<ClipVertex> = (0..draw.vertex_count)
                 .into_par_iter()
+                .with_min_len(CHUNK)
                 .map(|i| {
                     let mut v = [0.0f32; MAX_VARYINGS];
                     let position = draw
@@ -442,6 +445,22 @@ impl Frame {
             unsafe { out.write_row(rect.x0, y, row) };
         });
     }
+}
+
+thread_local! {
+    /// Each thread's pass buffer, kept from tile to tile and from frame to frame: a frame
+    /// allocates nothing for its passes once its threads have rendered one of its size.
+    /// (`for_each_init` made one per rayon job, and a 256x256 frame splits into dozens.)
+    static PASS_BUFFER: RefCell<PassBuffer> = RefCell::new(PassBuffer::default());
+}
+
+/// Runs `f` on this thread's pass buffer, or on a new one when it is in use (a frame
+/// rendered from inside a tile's shader: not done by the library, but not ruled out).
+fn with_pass_buffer(f: impl FnOnce(&mut PassBuffer)) {
+    PASS_BUFFER.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut pass) => f(&mut pass),
+        Err(_) => f(&mut PassBuffer::default()),
+    })
 }
 
 /// Clip space to window space (y down, depth [-1, 1] to [0, 1]).
