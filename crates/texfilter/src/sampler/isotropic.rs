@@ -7,7 +7,7 @@
 //! [`sample_quad_level0_linear`]) that does the same operations four lanes at a time; the
 //! tests (`tests/quad.rs`) compare the two bit for bit.
 
-use glam::{Vec2, Vec4};
+use glam::{BVec4A, Vec2, Vec4};
 
 use super::descriptor::{
     FilterMode, Footprint, LodFormula, MipmapFilter, QuadFootprints, QuadSamples, Sample,
@@ -258,6 +258,20 @@ pub(super) fn sample_quad<F: TexelRead>(
         if let Some(out) = sample_quad_trilinear(texture, f, quad, mask, lambdas) {
             return out;
         }
+    } else if four_lane && sampler.min_filter == sampler.mag_filter {
+        // The other mip modes (each with one filter both ways, as all of the filter list's
+        // are): the level choices as vectors, when the lanes share their finer level.
+        let levels = match sampler.mipmap_filter {
+            MipmapFilter::Linear => QuadLevels::mip_linear(texture, mask, lambdas),
+            MipmapFilter::Nearest => QuadLevels::mip_nearest(texture, mask, lambdas),
+            MipmapFilter::None => None,
+        };
+        if let Some(levels) = levels {
+            return match sampler.min_filter {
+                FilterMode::Linear => levels.bilinear(texture, f, quad),
+                FilterMode::Nearest => levels.nearest(texture, f, quad),
+            };
+        }
     }
     let lambdas = lambdas.to_array();
     let choices: [LevelChoice; 4] = per_lane!(|l| LevelChoice::new(texture, sampler, lambdas[l]));
@@ -347,6 +361,162 @@ fn sample_quad_trilinear<F: TexelRead>(
         texels: per_lane!(|k| 4 << ((blending >> k) & 1)),
         lods: lods.to_array(),
     })
+}
+
+/// [`LevelChoice::new`] of a quad's four lanes, worked out as vectors, when every lane set
+/// in the quad's mask reads the same finer level `hi` (else the constructors return `None`
+/// and the caller takes the general path); for a sampler whose minifying and magnifying
+/// filters are the same, so that one lookup serves every lane.
+///
+/// Why: the four lanes' level choices, blend tests and uniformity check were about 200
+/// instructions a quad, branch by branch (and the mip-nearest modes, which had no vector
+/// form, cost more than trilinear). The same values as `LevelChoice::new`, so the same
+/// results: the quad tests compare `sample_quad` with `sample` bit for bit.
+struct QuadLevels {
+    hi: usize,
+    /// The lanes of the mask that blend in level `hi + 1`, as bits and as a vector mask.
+    blending: u8,
+    blending_lanes: BVec4A,
+    /// Each lane's blend weight of level `hi + 1` (read only where blending).
+    delta: Vec4,
+    /// The lod each lane reports.
+    lods: Vec4,
+}
+
+impl QuadLevels {
+    /// GL's `*_MIPMAP_LINEAR`. Per lane this is `LevelChoice::new`: lambda NaN or <= 0
+    /// magnifies (level 0, no blend, lod 0); lambda at or past the last level reads the
+    /// last alone; otherwise levels floor(lambda) and the next, blended by lambda -
+    /// floor(lambda), the lod lambda itself (`lod::linear_levels`).
+    #[inline(always)]
+    fn mip_linear(texture: &Texture, mask: u8, l: Vec4) -> Option<Self> {
+        let last = texture.level_count() - 1;
+        // `lod::linear_levels` caps the last level at 64 (a pyramid has at most 32).
+        let top_level = last.min(64);
+        let valid = l.cmpgt(Vec4::ZERO); // NaN compares false
+        let top = l.cmpge(Vec4::splat(top_level as f32)) & valid;
+        let below = valid & !top;
+        let floor = l.floor();
+        let delta = l - floor;
+        let blending_lanes = below & delta.cmpne(Vec4::ZERO);
+        // (One cvttps2dq: `f32 as usize` is a saturating conversion, about a dozen
+        // instructions a lane.)
+        let floor = simd::to_i32x4(floor);
+        // Each lane's level: floor(lambda) below the top, the top level at or past it, 0
+        // when magnifying (selected with masks: branches here were a fifth of the lookup's
+        // cost).
+        let (below_bits, top_bits) = (below.bitmask(), top.bitmask());
+        macro_rules! all_ones {
+            ($bits:expr, $k:expr) => {
+                -((($bits >> $k) & 1) as i32)
+            };
+        }
+        let level: [i32; 4] = per_lane!(|k| {
+            // An integer in [0, top_level) where below (as `linear_levels` converts it), so
+            // the truncating conversion is exact.
+            (floor[k] & all_ones!(below_bits, k)) | (top_level as i32 & all_ones!(top_bits, k))
+        });
+        let hi = uniform_level(level, mask)?;
+        Some(QuadLevels {
+            hi,
+            blending: blending_lanes.bitmask() as u8 & mask,
+            blending_lanes,
+            delta,
+            lods: Vec4::select(valid, l.min(Vec4::splat(last as f32)), Vec4::ZERO),
+        })
+    }
+
+    /// GL's `*_MIPMAP_NEAREST`. Per lane this is `LevelChoice::new`: lambda NaN or <= 0
+    /// magnifies (level 0, lod 0); otherwise the level `lod::nearest_level` rounds lambda
+    /// to, ceil(lambda + 1/2) - 1 within [0, last], which is also the lod. No blends.
+    #[inline(always)]
+    fn mip_nearest(texture: &Texture, mask: u8, l: Vec4) -> Option<Self> {
+        let last = (texture.level_count() - 1) as f32;
+        let valid = l.cmpgt(Vec4::ZERO); // NaN compares false
+                                         // Integers in [0, last] (infinity rounds to the last level, as the saturating
+                                         // `as usize` of `nearest_level` does), so the conversion below is exact.
+        let d = ((l + Vec4::splat(0.5)).ceil() - Vec4::ONE).max(Vec4::ZERO);
+        let level = Vec4::select(valid, d.min(Vec4::splat(last)), Vec4::ZERO);
+        let hi = uniform_level(simd::to_i32x4(level), mask)?;
+        Some(QuadLevels {
+            hi,
+            blending: 0,
+            blending_lanes: BVec4A::FALSE,
+            delta: Vec4::ZERO,
+            lods: level,
+        })
+    }
+
+    /// Bilinear lookups in the chosen levels, side by side ([`two_levels`]), then the
+    /// blend where the lanes blend.
+    #[inline(always)]
+    fn bilinear<F: TexelRead>(
+        &self,
+        texture: &Texture,
+        f: F,
+        quad: &QuadFootprints,
+    ) -> QuadSamples {
+        let (hi, blending) = (self.hi, self.blending);
+        let (c_hi, c_lo) = two_levels(
+            texture,
+            f,
+            hi,
+            (blending != 0).then_some(hi + 1),
+            quad.u,
+            quad.v,
+        );
+        let soa = match c_lo {
+            Some(c_lo) => {
+                // The blended lanes take the mix, the others their finer level alone.
+                let mixed = simd::lerp4(&c_hi, &c_lo, self.delta);
+                per_lane!(|c| Vec4::select(self.blending_lanes, mixed[c], c_hi[c]))
+            }
+            None => c_hi,
+        };
+        QuadSamples {
+            colors: simd::colors(&soa),
+            // 8 where blending, 4 otherwise.
+            texels: per_lane!(|k| 4 << ((blending >> k) & 1)),
+            lods: self.lods.to_array(),
+        }
+    }
+
+    /// Nearest lookups in the chosen levels, the four lanes' texel indices as vectors
+    /// ([`simd::nearest4`]), then the blend where the lanes blend (as
+    /// [`LevelChoice::sample`] blends).
+    #[inline(always)]
+    fn nearest<F: TexelRead>(&self, texture: &Texture, f: F, quad: &QuadFootprints) -> QuadSamples {
+        let (hi, blending) = (self.hi, self.blending);
+        let texels_of = |level: usize| {
+            let level = texture.level(level);
+            let index = simd::nearest4(level, quad.u, quad.v);
+            // Every lane, masked or not: a masked coordinate lies in the level whatever
+            // the lane. SAFETY: `nearest4` wraps every lane into the level.
+            per_lane!(|l| unsafe { f.load(level, index[l] as usize) })
+        };
+        let mut colors = texels_of(hi);
+        if blending != 0 {
+            let (lo, delta) = (texels_of(hi + 1), self.delta.to_array());
+            for l in lanes_in(blending) {
+                colors[l] = colors[l].lerp(lo[l], delta[l]);
+            }
+        }
+        QuadSamples {
+            colors,
+            // 2 where blending, 1 otherwise.
+            texels: per_lane!(|k| 1 << ((blending >> k) & 1)),
+            lods: self.lods.to_array(),
+        }
+    }
+}
+
+/// The level every lane of `mask` reads (the first such lane's), or `None` when they differ.
+#[inline(always)]
+fn uniform_level(level: [i32; 4], mask: u8) -> Option<usize> {
+    let first = (mask.trailing_zeros() & 3) as usize;
+    let hi = level[first];
+    let same = per_lane!(|k| ((level[k] == hi) as u8) << k);
+    ((same[0] | same[1] | same[2] | same[3]) & mask == mask).then_some(hi as usize)
 }
 
 /// The lanes of a quad at their chosen levels: four lookups side by side ([`simd`]) where

@@ -2,7 +2,7 @@
 //! bit for bit: `sample_quad` lane by lane, the `Repeat` fast paths against the general
 //! ones, and `simd`'s bilinear lookups and lane sums against their scalar forms.
 //!
-//! Why this file is long (~650 lines): every test here holds a fast path to the scalar
+//! Why this file is long (~700 lines): every test here holds a fast path to the scalar
 //! path bit for bit over the same classes of input (NaN, infinities, huge coordinates,
 //! every level); together they are the one place that says which fast path exists and what
 //! it must equal.
@@ -178,7 +178,9 @@ fn quads_of_neighbouring_pixels_equal_single_lookups_bit_for_bit() {
     };
     for filter in [
         Filter::Bilinear,
+        Filter::NearestMipNearest,
         Filter::BilinearMipNearest,
+        Filter::NearestMipLinear,
         Filter::Trilinear,
         Filter::Anisotropic(8),
     ] {
@@ -196,6 +198,61 @@ fn quads_of_neighbouring_pixels_equal_single_lookups_bit_for_bit() {
                     bits(sample(&tex, &s, &fps[l])),
                     "{filter:?} quad {q} lane {l}"
                 );
+            }
+        }
+    }
+}
+
+#[test]
+fn level_choices_at_exact_halves_and_integers_equal_single_lookups_bit_for_bit() {
+    // The vector level choices at the edges where they round: lambda exactly k (trilinear's
+    // floor, no blend) and exactly k + 1/2 (the nearest-level modes round halves down, to
+    // level k). Random footprints almost never land there. rho^2 is a power of two: both
+    // derivatives 2^k texels along u, and along v as well for the halves.
+    let tex = rgba8_texture(
+        64,
+        64,
+        hashed_pixels(64 * 64, 2654435761),
+        ColorSpace::Linear,
+    );
+    let bits = |s: Sample| {
+        (
+            s.color.to_array().map(f32::to_bits),
+            s.texels,
+            s.lod.to_bits(),
+        )
+    };
+    for filter in [
+        Filter::NearestMipNearest,
+        Filter::BilinearMipNearest,
+        Filter::NearestMipLinear,
+        Filter::Trilinear,
+    ] {
+        let s = filter.sampler();
+        for k in 0..6 {
+            for half in [false, true] {
+                let d = (1u32 << k) as f32 / 64.0;
+                let duv = Vec2::new(d, if half { d } else { 0.0 });
+                let fps: [Footprint; 4] = std::array::from_fn(|l| Footprint {
+                    uv: Vec2::new(0.3 + 0.11 * l as f32, 0.7 - 0.05 * l as f32),
+                    duv_dx: duv,
+                    duv_dy: duv.perp(),
+                });
+                let quad = sample_quad(&tex, &s, &fps, 0b1111);
+                for l in 0..4 {
+                    let single = sample(&tex, &s, &fps[l]);
+                    assert_eq!(
+                        bits(quad[l]),
+                        bits(single),
+                        "{filter} lambda {k}{} lane {l}",
+                        if half { ".5" } else { "" }
+                    );
+                    // The expected lod, from the rules themselves.
+                    let lambda = k as f32 + if half { 0.5 } else { 0.0 };
+                    let nearest = s.mipmap_filter == MipmapFilter::Nearest;
+                    let want = if nearest { k as f32 } else { lambda };
+                    assert_eq!(single.lod, want, "{filter} lambda {lambda}");
+                }
             }
         }
     }
