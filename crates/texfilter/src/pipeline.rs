@@ -15,7 +15,7 @@
 
 use std::cell::RefCell;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use glam::Vec4;
 use rayon::prelude::*;
@@ -115,11 +115,36 @@ pub struct DrawCall {
 /// let image = frame.render();
 /// assert!(image.pixels.iter().all(|&p| p == Vec4::ONE)); // the triangle covers the screen
 /// ```
-#[derive(Clone)]
 pub struct Frame {
     settings: RenderSettings,
     clear_color: Vec4,
     draws: Vec<DrawCall>,
+    /// The last render's setup buffers, for the next render to reuse.
+    scratch: Mutex<SetupScratch>,
+}
+
+impl Clone for Frame {
+    /// The draws and settings; the copy starts with buffers of its own.
+    fn clone(&self) -> Self {
+        Frame {
+            settings: self.settings,
+            clear_color: self.clear_color,
+            draws: self.draws.clone(),
+            scratch: Mutex::default(),
+        }
+    }
+}
+
+/// What a render's setup and binning fill, kept from one render of a frame to the next
+/// (as a GL driver keeps its vertex and bin buffers): after the first render at a size,
+/// rendering again allocates nothing for them. Fresh buffers for the 2-million-triangle
+/// frame faulted in about 100 MB every frame, a quarter of its CPU time in the kernel.
+#[derive(Default)]
+struct SetupScratch {
+    /// One draw's vertex stage outputs (reused draw after draw).
+    vertices: Vec<ClipVertex>,
+    triangles: TriangleList,
+    bins: Vec<Vec<u32>>,
 }
 
 impl Frame {
@@ -137,6 +162,7 @@ impl Frame {
             settings,
             clear_color: Vec4::ZERO,
             draws: Vec::new(),
+            scratch: Mutex::default(),
         })
     }
 
@@ -260,18 +286,25 @@ impl Frame {
 
     /// Setup, binning, then every tile rendered (in parallel) into `writer`.
     fn render_tiles(&self, writer: &impl TileWriter, progress: &(dyn Fn(u64, u64) + Sync)) {
-        let triangles = self.setup_triangles();
+        // This frame's buffers; a render of it running at the same time on another thread
+        // (or one that panicked and poisoned them) leaves them be and uses its own.
+        let mut own = SetupScratch::default();
+        let mut kept = self.scratch.try_lock().ok();
+        let scratch = kept.as_deref_mut().unwrap_or(&mut own);
+        self.setup_triangles(scratch);
+        let (triangles, bins) = (&scratch.triangles, &mut scratch.bins);
         let (w, h) = (self.settings.width as i32, self.settings.height as i32);
         let margin = self.settings.pixel_filter.margin();
         let grid = TileGrid::new(w, h, margin);
-        let bins = bin_triangles(&triangles, &grid, margin);
+        bin_triangles(triangles, &grid, margin, bins);
+        let bins = &*bins;
         let total = grid.count() as u64;
         let done = AtomicU64::new(0);
         let weights = FilterTable::new(self.settings.pixel_filter);
         (0..grid.count()).into_par_iter().for_each(|t| {
             let rect = TileRect::new(&grid, t, w, h, margin);
             with_pass_buffer(|pass| {
-                self.render_tile(pass, &rect, &triangles, &bins[t as usize], &weights, writer)
+                self.render_tile(pass, &rect, triangles, &bins[t as usize], &weights, writer)
             });
             progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
         });
@@ -283,29 +316,35 @@ impl Frame {
     /// list (and every image) is the same for any thread count; triangles inside the view
     /// volume skip the clipper's polygon (a 2-million-triangle frame spent a fifth of its
     /// time copying polygons and a tenth allocating window vertices one triangle at a time).
-    fn setup_triangles(&self) -> TriangleList {
+    fn setup_triangles(&self, scratch: &mut SetupScratch) {
         /// Triangles per parallel task: enough to amortize the task, few enough to balance.
         const CHUNK: usize = 4096;
         let (w, h) = (self.settings.width, self.settings.height);
-        let mut out = TriangleList::default();
+        let mut buffers = scratch.triangles.take_buffers();
+        let out = &mut scratch.triangles;
         for (d, draw) in self.draws.iter().enumerate() {
             let n = draw.program.varying_count();
             // (`with_min_len`: a small mesh's vertices run on this thread, without waking
-            // the others for a few microseconds of work.)
-            let vertices: Vec<ClipVertex> = (0..draw.vertex_count)
-                .into_par_iter()
-                .with_min_len(CHUNK)
-                .map(|i| {
-                    let mut v = [0.0f32; MAX_VARYINGS];
-                    let position = draw
-                        .program
-                        .vertex(&VertexInput::new(&draw.mesh, i), &mut v[..n]);
-                    ClipVertex {
-                        position,
-                        varyings: v,
-                    }
-                })
-                .collect();
+            // the others for a few microseconds of work. `par_extend` of an indexed
+            // iterator writes into the buffer's capacity.)
+            let vertices = &mut scratch.vertices;
+            vertices.clear();
+            vertices.par_extend(
+                (0..draw.vertex_count)
+                    .into_par_iter()
+                    .with_min_len(CHUNK)
+                    .map(|i| {
+                        let mut v = [0.0f32; MAX_VARYINGS];
+                        let position = draw
+                            .program
+                            .vertex(&VertexInput::new(&draw.mesh, i), &mut v[..n]);
+                        ClipVertex {
+                            position,
+                            varyings: v,
+                        }
+                    }),
+            );
+            let vertices = &*vertices;
             let setup = |p: [&ClipVertex; 3]| {
                 SetupTriangle::new(
                     p.map(|v| to_window(v.position, w, h)),
@@ -317,12 +356,19 @@ impl Frame {
                     d as u32,
                 )
             };
-            let chunks: Vec<Vec<SetupTriangle>> = draw
-                .mesh
-                .indices()
-                .par_chunks(CHUNK)
-                .map(|tris| {
-                    let mut set_up = Vec::with_capacity(tris.len());
+            // One buffer per chunk of triangles, last frame's where there are enough.
+            let indices = draw.mesh.indices();
+            let count = indices.len().div_ceil(CHUNK);
+            if buffers.len() < count {
+                buffers.resize_with(count, Vec::new);
+            }
+            let mut chunks: Vec<Vec<SetupTriangle>> =
+                buffers.drain(buffers.len() - count..).collect();
+            chunks
+                .par_iter_mut()
+                .zip(indices.par_chunks(CHUNK))
+                .for_each(|(set_up, tris)| {
+                    set_up.reserve(tris.len());
                     for tri in tris {
                         let cv = tri.map(|i| &vertices[i as usize]);
                         if trivially_inside(cv.map(|v| v.position)) {
@@ -335,14 +381,15 @@ impl Frame {
                             set_up.extend(setup([&pv[0], &pv[k], &pv[k + 1]]));
                         }
                     }
-                    set_up
-                })
-                .collect();
+                });
             for chunk in chunks {
                 out.push_chunk(chunk);
             }
         }
-        out
+        // Buffers this frame did not need, kept (empty) for a later one that does.
+        for spare in buffers {
+            out.push_chunk(spare);
+        }
     }
 
     /// Renders one tile: every pass of its samples (clear, rasterize, shade), the resolve

@@ -93,12 +93,15 @@ pub(crate) struct TriangleList {
     /// The id of each chunk's first triangle.
     starts: Vec<u32>,
     len: u32,
+    /// Empty chunks pushed, kept for their buffers ([`TriangleList::take_buffers`]).
+    spare: Vec<Vec<SetupTriangle>>,
 }
 
 impl TriangleList {
     /// Appends a chunk.
     pub fn push_chunk(&mut self, chunk: Vec<SetupTriangle>) {
         if chunk.is_empty() {
+            self.spare.push(chunk);
             return;
         }
         let n = u32::try_from(chunk.len()).ok();
@@ -107,6 +110,20 @@ impl TriangleList {
         self.starts.push(self.len);
         self.len = len.expect("fewer than 2^32 set-up triangles");
         self.chunks.push(chunk);
+    }
+
+    /// Empties the list and hands back every chunk's buffer, emptied with its capacity
+    /// kept, for the next frame's setup to fill: a 2-million-triangle frame set up into
+    /// fresh buffers faulted in about 100 MB, a quarter of its time in the kernel.
+    pub fn take_buffers(&mut self) -> Vec<Vec<SetupTriangle>> {
+        self.starts.clear();
+        self.len = 0;
+        let mut buffers = std::mem::take(&mut self.chunks);
+        buffers.append(&mut self.spare);
+        for b in &mut buffers {
+            b.clear();
+        }
+        buffers
     }
 
     /// Every triangle with its id, in draw order.
@@ -162,13 +179,18 @@ impl<'a> Iterator for BinTriangles<'a> {
 }
 
 /// For every tile of `grid`, the ids of the triangles whose bounding box, grown by
-/// `margin` pixels, touches it (in triangle order, which is draw order).
+/// `margin` pixels, touches it (in triangle order, which is draw order), into `bins`
+/// (resized to the tile count; each bin's buffer reused).
 pub(crate) fn bin_triangles(
     triangles: &TriangleList,
     grid: &TileGrid,
     margin: i32,
-) -> Vec<Vec<u32>> {
-    let mut bins = vec![Vec::new(); grid.count() as usize];
+    bins: &mut Vec<Vec<u32>>,
+) {
+    bins.resize_with(grid.count() as usize, Vec::new);
+    for bin in bins.iter_mut() {
+        bin.clear();
+    }
     for (id, t) in triangles.iter() {
         let [x0, y0, x1, y1] = t.bbox;
         let tx0 = ((x0 - margin).max(0) / grid.w).min(grid.tiles_x - 1);
@@ -181,7 +203,6 @@ pub(crate) fn bin_triangles(
             }
         }
     }
-    bins
 }
 
 #[cfg(test)]
@@ -229,5 +250,37 @@ mod tests {
             let found: Vec<u32> = list.in_bin(&bin).map(|t| t.draw).collect();
             assert_eq!(found, bin);
         }
+    }
+
+    #[test]
+    fn a_list_hands_back_every_buffer_and_refills_like_a_new_one() {
+        let mut list = TriangleList::default();
+        list.push_chunk((0..5).map(triangle).collect());
+        list.push_chunk(Vec::with_capacity(9)); // empty: kept for its buffer
+        list.push_chunk((5..7).map(triangle).collect());
+        let buffers = list.take_buffers();
+        assert_eq!(buffers.len(), 3);
+        assert!(buffers.iter().all(Vec::is_empty));
+        let mut capacities: Vec<usize> = buffers.iter().map(Vec::capacity).collect();
+        capacities.sort_unstable();
+        assert!(capacities[0] >= 2 && capacities[1] >= 5 && capacities[2] >= 9);
+        assert_eq!(list.iter().count(), 0, "the list is empty after");
+        // Refilled from those buffers, it lists ids from 0 again.
+        for (k, mut b) in buffers.into_iter().enumerate() {
+            b.extend((0..2).map(|i| triangle(10 * k as u32 + i)));
+            list.push_chunk(b);
+        }
+        let ids: Vec<(u32, u32)> = list.iter().map(|(id, t)| (id, t.draw)).collect();
+        assert_eq!(ids, [(0, 0), (1, 1), (2, 10), (3, 11), (4, 20), (5, 21)]);
+    }
+
+    #[test]
+    fn bins_reused_for_another_grid_hold_only_the_new_frame() {
+        let mut list = TriangleList::default();
+        list.push_chunk(vec![triangle(0)]); // pixels 1..9 square
+        let mut bins = vec![vec![7, 8, 9]; 40];
+        bin_triangles(&list, &TileGrid::new(16, 16, 0), 0, &mut bins);
+        // One column of 64x16 tiles: the triangle in tile 0 alone.
+        assert_eq!(bins, vec![vec![0u32]]);
     }
 }

@@ -346,3 +346,75 @@ fn the_rgba8_target_holds_the_float_image_encoded() {
         }
     }
 }
+
+#[test]
+fn a_frame_rendered_again_or_after_more_draws_shades_each_pixel_once_a_render() {
+    // A frame keeps its setup buffers (vertices, set-up triangles, bins) from one render to
+    // the next: nothing left in them may be drawn again. Without depth testing a leftover
+    // triangle would be shaded a second time, so the recorder counts every fragment: each
+    // render of a 60 x 60 grid (7200 triangles, two chunks of setup) adds exactly one per
+    // pixel inside it, also after a second draw is added.
+    use std::sync::Arc;
+    use texfilter::pipeline::{DrawState, Frame};
+    let (w, h) = (90u32, 70u32);
+    let n = 60u32;
+    let pts: Vec<Vec2> = (0..=n)
+        .flat_map(|j| (0..=n).map(move |i| Vec2::new(i as f32, j as f32) / n as f32 * 1.6 - 0.8))
+        .collect();
+    let tris: Vec<[u32; 3]> = (0..n)
+        .flat_map(|j| {
+            (0..n).flat_map(move |i| {
+                let v = |a: u32, b: u32| b * (n + 1) + a;
+                [
+                    [v(i, j), v(i + 1, j), v(i + 1, j + 1)],
+                    [v(i, j), v(i + 1, j + 1), v(i, j + 1)],
+                ]
+            })
+        })
+        .collect();
+    let (grid, corner) = (Recorder::new(w, h), Recorder::new(w, h));
+    let mut frame = Frame::new(RenderSettings::new(w, h)).unwrap();
+    let state = DrawState::default();
+    assert!(!state.depth_test);
+    let program = recording_program(grid.clone(), Mat4::IDENTITY);
+    frame
+        .draw(Arc::new(mesh_2d(&pts, tris)), Arc::new(program), state)
+        .unwrap();
+    // Pixel centres well inside the grid's square, in window space.
+    let inside = |x: u32, y: u32| {
+        let (cx, cy) = (
+            (x as f32 + 0.5) / w as f32 * 2.0 - 1.0,
+            1.0 - (y as f32 + 0.5) / h as f32 * 2.0,
+        );
+        cx.abs() < 0.79 && cy.abs() < 0.79
+    };
+    let corner_pts = [
+        Vec2::new(-1.0, -1.0),
+        Vec2::new(-0.5, -1.0),
+        Vec2::new(-1.0, -0.5),
+    ];
+    for render in 1..=3u32 {
+        if render == 3 {
+            let program = recording_program(corner.clone(), Mat4::IDENTITY);
+            let mesh = mesh_2d(&corner_pts, vec![[0, 1, 2]]);
+            frame
+                .draw(Arc::new(mesh), Arc::new(program), state)
+                .unwrap();
+        }
+        frame.render();
+        for y in 0..h {
+            for x in 0..w {
+                if inside(x, y) {
+                    assert_eq!(
+                        grid.count(x, y),
+                        render,
+                        "pixel ({x}, {y}) after render {render}"
+                    );
+                }
+            }
+        }
+    }
+    // The second draw, added before the third render, was shaded once (its bottom-left
+    // pixel).
+    assert_eq!(corner.count(0, h - 1), 1);
+}
