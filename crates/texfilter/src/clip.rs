@@ -73,6 +73,19 @@ pub fn trivially_inside(positions: [Vec4; 3]) -> bool {
             .all(|&p| plane_distances(p).iter().all(|&x| x >= 0.0))
 }
 
+/// Whether [`clip_triangle`] returns an empty polygon without clipping: a non-finite
+/// position, or every vertex outside one plane. Callers test it before building the
+/// polygon's copies of the vertices (most of a 2-million-triangle frame's clipped triangles
+/// lie wholly behind the eye or past the guard band).
+#[inline]
+pub fn trivially_outside(positions: [Vec4; 3]) -> bool {
+    if positions.iter().any(|p| !p.is_finite()) {
+        return true;
+    }
+    let d = positions.map(plane_distances);
+    (0..7).any(|k| d.iter().all(|dv| dv[k] < 0.0))
+}
+
 /// Clips triangle `tri` (with `n` varyings); returns the convex polygon inside the view
 /// volume (empty when culled). Non-finite positions give an empty polygon.
 pub fn clip_triangle(tri: &[ClipVertex; 3], n: usize) -> Polygon {
@@ -80,25 +93,23 @@ pub fn clip_triangle(tri: &[ClipVertex; 3], n: usize) -> Polygon {
         vertices: [tri[0]; MAX_CLIPPED],
         len: 0,
     };
-    if tri.iter().any(|v| !v.position.is_finite()) {
-        return empty;
-    }
-    let d: [[f32; 7]; 3] = tri.each_ref().map(|v| plane_distances(v.position));
-    // Trivial accept: every vertex inside every plane (as `trivially_inside`).
-    if d.iter().all(|dv| dv.iter().all(|&x| x >= 0.0)) {
-        let mut p = empty;
-        tri.iter().for_each(|v| p.push(*v));
-        return p;
-    }
-    // Trivial reject: all vertices outside one plane.
-    if (0..7).any(|k| d.iter().all(|dv| dv[k] < 0.0)) {
+    if trivially_outside(tri.each_ref().map(|v| v.position)) {
         return empty;
     }
     let mut poly = empty;
     tri.iter().for_each(|v| poly.push(*v));
     for plane in 0..7 {
-        let mut out = empty;
         let verts = poly.vertices();
+        // A plane every vertex is inside leaves the polygon as it is (the loop below would
+        // copy each vertex in order): skipped, with its copy of the polygon. (This is also
+        // the trivial accept: inside every plane, the triangle itself.)
+        if verts
+            .iter()
+            .all(|v| plane_distances(v.position)[plane] >= 0.0)
+        {
+            continue;
+        }
+        let mut out = empty;
         for (i, a) in verts.iter().enumerate() {
             let b = &verts[(i + 1) % verts.len()];
             let da = plane_distances(a.position)[plane];
@@ -173,5 +184,112 @@ mod tests {
             cv(0.0, 1.0, 0.0, 1.0),
         ];
         assert!(clip_triangle(&t, 0).vertices().is_empty());
+    }
+
+    /// Sutherland-Hodgman as the textbook states it: every plane in turn, no shortcut.
+    fn clip_every_plane(tri: &[ClipVertex; 3], n: usize) -> Vec<ClipVertex> {
+        if tri.iter().any(|v| !v.position.is_finite()) {
+            return Vec::new();
+        }
+        let mut poly = tri.to_vec();
+        for plane in 0..7 {
+            let mut out = Vec::new();
+            for (i, a) in poly.iter().enumerate() {
+                let b = &poly[(i + 1) % poly.len()];
+                let (da, db) = (
+                    plane_distances(a.position)[plane],
+                    plane_distances(b.position)[plane],
+                );
+                if da >= 0.0 {
+                    out.push(*a);
+                }
+                if (da >= 0.0) != (db >= 0.0) {
+                    out.push(lerp_vertex(a, b, da / (da - db), n));
+                }
+            }
+            poly = out;
+            if poly.len() < 3 {
+                return Vec::new();
+            }
+        }
+        poly
+    }
+
+    #[test]
+    fn the_shortcuts_clip_exactly_as_every_plane_in_turn() {
+        // Triangles around the view volume (behind the eye, past the guard band, across
+        // the near and far planes, on them exactly): the skipped planes, the trivial
+        // accept and `trivially_outside` give the textbook's polygon bit for bit.
+        let h = |i: u32| {
+            let v = i
+                .wrapping_mul(2654435761)
+                .wrapping_add(0x9e37_79b9)
+                .wrapping_mul(2246822519);
+            (v >> 8) as f32 / (1u32 << 24) as f32
+        };
+        let coordinate = |i: u32| match i % 7 {
+            0 => 0.0,
+            1 => 1.0,
+            2 => -1.0,
+            3 => GUARD_BAND,
+            _ => (h(i) - 0.5) * 40.0,
+        };
+        let (mut clipped, mut outside, mut inside) = (0, 0, 0);
+        for t in 0..20_000u32 {
+            let tri: [ClipVertex; 3] = std::array::from_fn(|k| {
+                let i = 13 * t + 4 * k as u32;
+                let mut v = if t % 3 == 0 {
+                    // Well inside (a third of them).
+                    let w = 1.0 + h(i + 3);
+                    cv(
+                        (h(i) - 0.5) * w,
+                        (h(i + 1) - 0.5) * w,
+                        (h(i + 2) - 0.5) * w,
+                        w,
+                    )
+                } else {
+                    cv(
+                        coordinate(i),
+                        coordinate(i + 1),
+                        coordinate(i + 2),
+                        h(i + 3) * 4.0 - 1.0,
+                    )
+                };
+                v.varyings[0] = h(i + 5);
+                v
+            });
+            let want = clip_every_plane(&tri, 1);
+            let got = clip_triangle(&tri, 1);
+            let bits = |v: &ClipVertex| {
+                (
+                    v.position.to_array().map(f32::to_bits),
+                    v.varyings[0].to_bits(),
+                )
+            };
+            let (got_bits, want_bits): (Vec<_>, Vec<_>) = (
+                got.vertices().iter().map(bits).collect(),
+                want.iter().map(bits).collect(),
+            );
+            assert_eq!(
+                got_bits,
+                want_bits,
+                "triangle {t}: {:?}",
+                tri.map(|v| v.position)
+            );
+            let positions = tri.map(|v| v.position);
+            if trivially_outside(positions) {
+                assert!(want.is_empty(), "triangle {t} is not outside");
+                outside += 1;
+            } else if trivially_inside(positions) {
+                inside += 1;
+            } else if !want.is_empty() {
+                clipped += 1;
+            }
+        }
+        // Every kind was met.
+        assert!(
+            outside > 1000 && inside > 100 && clipped > 1000,
+            "{outside} {inside} {clipped}"
+        );
     }
 }

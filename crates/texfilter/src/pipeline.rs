@@ -20,7 +20,7 @@ use std::sync::{Arc, Mutex};
 use glam::Vec4;
 use rayon::prelude::*;
 
-use crate::clip::{clip_triangle, trivially_inside, ClipVertex};
+use crate::clip::{clip_triangle, trivially_inside, trivially_outside, ClipVertex};
 use crate::color::ColorSpace;
 use crate::cpu::dispatch;
 use crate::framebuffer::{
@@ -371,8 +371,12 @@ impl Frame {
                     set_up.reserve(tris.len());
                     for tri in tris {
                         let cv = tri.map(|i| &vertices[i as usize]);
-                        if trivially_inside(cv.map(|v| v.position)) {
+                        let positions = cv.map(|v| v.position);
+                        if trivially_inside(positions) {
                             set_up.extend(setup(cv));
+                            continue;
+                        }
+                        if trivially_outside(positions) {
                             continue;
                         }
                         let poly = clip_triangle(&cv.map(|v| *v), n);
