@@ -287,16 +287,9 @@ pub(super) fn sample_quad<F: TexelRead>(
 }
 
 /// Trilinear (GL_LINEAR_MIPMAP_LINEAR) for the lanes of a quad when every lane set in
-/// `mask` reads the same finer level: [`LevelChoice::new`] of the four `lambdas` (biased
-/// and clamped) worked out as vectors, then [`sample_quad_levels`]'s lookups and blend;
-/// `None` when the lanes' finer levels differ (the caller then takes the general path).
-///
-/// Why: the four lanes' level choices, blend tests and uniformity check were about 200
-/// instructions a quad, branch by branch. Per lane this is `LevelChoice::new` with linear
-/// filters both ways: lambda NaN or <= 0 magnifies (level 0, no blend, lod 0); lambda at or
-/// past the last level reads the last alone; otherwise levels floor(lambda) and the next,
-/// blended by lambda - floor(lambda), the lod lambda itself. The same values, so the same
-/// results (the quad tests compare `sample_quad` with `sample` bit for bit).
+/// `mask` reads the same finer level ([`QuadLevels::mip_linear`]), bilinear in both levels
+/// ([`QuadLevels::bilinear`]); `None` when the lanes' finer levels differ (the caller then
+/// takes the general path).
 #[inline(always)]
 fn sample_quad_trilinear<F: TexelRead>(
     texture: &Texture,
@@ -305,62 +298,8 @@ fn sample_quad_trilinear<F: TexelRead>(
     mask: u8,
     l: Vec4,
 ) -> Option<QuadSamples> {
-    let last = texture.level_count() - 1;
-    // `lod::linear_levels` caps the last level at 64 (a pyramid has at most 32).
-    let top_level = last.min(64);
-    let valid = l.cmpgt(Vec4::ZERO); // NaN compares false
-    let top = l.cmpge(Vec4::splat(top_level as f32)) & valid;
-    let below = valid & !top;
-    let floor = l.floor();
-    let delta = l - floor;
-    let blending_lanes = below & delta.cmpne(Vec4::ZERO);
-    let blending = blending_lanes.bitmask() as u8 & mask;
-    // (One cvttps2dq: `f32 as usize` is a saturating conversion, about a dozen
-    // instructions a lane.)
-    let floor = simd::to_i32x4(floor);
-    // Each lane's level: floor(lambda) below the top, the top level at or past it, 0 when
-    // magnifying (selected with masks: branches here were a fifth of the lookup's cost).
-    let (below, top) = (below.bitmask(), top.bitmask());
-    macro_rules! all_ones {
-        ($bits:expr, $k:expr) => {
-            -((($bits >> $k) & 1) as i32)
-        };
-    }
-    let level: [i32; 4] = per_lane!(|k| {
-        // An integer in [0, top_level) where below (as `linear_levels` converts it), so
-        // the truncating conversion is exact.
-        (floor[k] & all_ones!(below, k)) | (top_level as i32 & all_ones!(top, k))
-    });
-    let first = (mask.trailing_zeros() & 3) as usize;
-    let hi = level[first];
-    let same = per_lane!(|k| ((level[k] == hi) as u8) << k);
-    if (same[0] | same[1] | same[2] | same[3]) & mask != mask {
-        return None;
-    }
-    let hi = hi as usize;
-    let (c_hi, c_lo) = two_levels(
-        texture,
-        f,
-        hi,
-        (blending != 0).then_some(hi + 1),
-        quad.u,
-        quad.v,
-    );
-    let soa = match c_lo {
-        Some(c_lo) => {
-            // The blended lanes take the mix, the others their finer level alone.
-            let mixed = simd::lerp4(&c_hi, &c_lo, delta);
-            per_lane!(|c| Vec4::select(blending_lanes, mixed[c], c_hi[c]))
-        }
-        None => c_hi,
-    };
-    let lods = Vec4::select(valid, l.min(Vec4::splat(last as f32)), Vec4::ZERO);
-    Some(QuadSamples {
-        colors: simd::colors(&soa),
-        // 8 where blending, 4 otherwise.
-        texels: per_lane!(|k| 4 << ((blending >> k) & 1)),
-        lods: lods.to_array(),
-    })
+    let levels = QuadLevels::mip_linear(texture, mask, l)?;
+    Some(levels.bilinear(texture, f, quad))
 }
 
 /// [`LevelChoice::new`] of a quad's four lanes, worked out as vectors, when every lane set
