@@ -32,12 +32,27 @@ impl Attribute {
     }
 
     /// Vertex `i`, missing components filled as OpenGL does: (0, 0, 0, 1).
+    ///
+    /// ```
+    /// use texfilter::mesh::Mesh;
+    /// let mut m = Mesh::new();
+    /// m.set_attribute(1, 2, vec![0.25, 0.5, 0.75, 1.0]).unwrap();
+    /// let uv = m.attribute(1).unwrap();
+    /// assert_eq!(uv.get(1), glam::Vec4::new(0.75, 1.0, 0.0, 1.0));
+    /// ```
     #[inline]
     pub fn get(&self, i: usize) -> glam::Vec4 {
-        let mut v = [0.0, 0.0, 0.0, 1.0];
-        let src = &self.data[i * self.components..][..self.components];
-        v[..self.components].copy_from_slice(src);
-        glam::Vec4::from_array(v)
+        use glam::Vec4;
+        // One arm per component count, not a copy of `components` floats: a copy of a
+        // length known only at run time was a call to memcpy per attribute per vertex, a
+        // tenth of the 2-million-triangle frame's vertex stage.
+        match self.data[i * self.components..][..self.components] {
+            [x] => Vec4::new(x, 0.0, 0.0, 1.0),
+            [x, y] => Vec4::new(x, y, 0.0, 1.0),
+            [x, y, z] => Vec4::new(x, y, z, 1.0),
+            [x, y, z, w] => Vec4::new(x, y, z, w),
+            _ => unreachable!("set_attribute takes 1 to 4 components"),
+        }
     }
 }
 
@@ -135,5 +150,36 @@ impl Mesh {
             }
         }
         Ok(n)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec4;
+
+    #[test]
+    fn attributes_of_every_width_fill_the_missing_components_as_opengl_does() {
+        // OpenGL reads a vertex attribute of fewer than four components as (x, 0, 0, 1),
+        // (x, y, 0, 1) or (x, y, z, 1). Three vertices of each width, read by index.
+        let mut m = Mesh::new();
+        for c in 1..=4 {
+            let data: Vec<f32> = (0..3 * c).map(|k| (10 * c + k) as f32).collect();
+            m.set_attribute(c, c, data).unwrap();
+        }
+        for c in 1..=4usize {
+            let a = m.attribute(c).unwrap();
+            for i in 0..3 {
+                let mut want = [0.0, 0.0, 0.0, 1.0];
+                for (k, w) in want.iter_mut().enumerate().take(c) {
+                    *w = (10 * c + i * c + k) as f32;
+                }
+                assert_eq!(
+                    a.get(i),
+                    Vec4::from_array(want),
+                    "{c} components, vertex {i}"
+                );
+            }
+        }
     }
 }
