@@ -25,6 +25,26 @@ pub struct ClipVertex {
     pub varyings: [f32; MAX_VARYINGS],
 }
 
+impl ClipVertex {
+    /// A vertex at clip position `position` with `varyings` (at most [`MAX_VARYINGS`];
+    /// the rest are 0).
+    ///
+    /// ```
+    /// use texfilter::clip::ClipVertex;
+    /// use glam::Vec4;
+    /// let v = ClipVertex::new(Vec4::W, &[0.25, 0.5]);
+    /// assert_eq!((v.position, &v.varyings[..3]), (Vec4::W, &[0.25, 0.5, 0.0][..]));
+    /// ```
+    pub fn new(position: Vec4, varyings: &[f32]) -> Self {
+        let mut v = [0.0; MAX_VARYINGS];
+        v[..varyings.len()].copy_from_slice(varyings);
+        ClipVertex {
+            position,
+            varyings: v,
+        }
+    }
+}
+
 /// Most vertices a triangle can have after clipping against 7 planes.
 pub const MAX_CLIPPED: usize = 3 + 7;
 

@@ -31,7 +31,7 @@ use crate::mesh::Mesh;
 use crate::raster::quads::{rasterize_into, PassBuffer};
 use crate::raster::{CullMode, SamplePattern, SetupTriangle, WindowVertex};
 use crate::resolve::{FilterTable, TileAccumulator};
-use crate::tiling::{bin_triangles, TileGrid, TileRect, TriangleList};
+use crate::tiling::{bin_triangles, SetupChunk, TileGrid, TileRect, TriangleList};
 use crate::{Error, Result};
 
 pub use crate::lanes::MAX_VARYINGS;
@@ -141,8 +141,9 @@ impl Clone for Frame {
 /// frame faulted in about 100 MB every frame, a quarter of its CPU time in the kernel.
 #[derive(Default)]
 struct SetupScratch {
-    /// One draw's vertex stage outputs (reused draw after draw).
-    vertices: Vec<ClipVertex>,
+    /// One draw's vertex stage outputs (reused draw after draw), [`run_vertex_stage`]'s
+    /// layout.
+    vertices: Vec<f32>,
     triangles: TriangleList,
     bins: Vec<Vec<u32>>,
 }
@@ -324,65 +325,57 @@ impl Frame {
         let out = &mut scratch.triangles;
         for (d, draw) in self.draws.iter().enumerate() {
             let n = draw.program.varying_count();
-            // (`with_min_len`: a small mesh's vertices run on this thread, without waking
-            // the others for a few microseconds of work. `par_extend` of an indexed
-            // iterator writes into the buffer's capacity.)
-            let vertices = &mut scratch.vertices;
-            vertices.clear();
-            vertices.par_extend(
-                (0..draw.vertex_count)
-                    .into_par_iter()
-                    .with_min_len(CHUNK)
-                    .map(|i| {
-                        let mut v = [0.0f32; MAX_VARYINGS];
-                        let position = draw
-                            .program
-                            .vertex(&VertexInput::new(&draw.mesh, i), &mut v[..n]);
-                        ClipVertex {
-                            position,
-                            varyings: v,
-                        }
-                    }),
-            );
-            let vertices = &*vertices;
-            let setup = |p: [&ClipVertex; 3]| {
-                SetupTriangle::new(
-                    p.map(|v| to_window(v.position, w, h)),
-                    p.map(|v| &v.varyings),
-                    n,
+            let stride = 4 + n;
+            run_vertex_stage(draw, n, &mut scratch.vertices);
+            let vertices = &*scratch.vertices;
+            // Vertex i's clip position and varyings.
+            let vertex = |i: u32| {
+                let v = &vertices[i as usize * stride..][..stride];
+                (Vec4::from_slice(v), &v[4..])
+            };
+            let setup = |positions: [Vec4; 3], varyings: [&[f32]; 3], chunk: &mut SetupChunk| {
+                let tri = SetupTriangle::new(
+                    positions.map(|p| to_window(p, w, h)),
+                    varyings,
                     draw.state.cull,
                     w,
                     h,
                     d as u32,
-                )
+                    &mut chunk.varyings,
+                );
+                chunk.triangles.extend(tri);
             };
             // One buffer per chunk of triangles, last frame's where there are enough.
             let indices = draw.mesh.indices();
             let count = indices.len().div_ceil(CHUNK);
             if buffers.len() < count {
-                buffers.resize_with(count, Vec::new);
+                buffers.resize_with(count, SetupChunk::default);
             }
-            let mut chunks: Vec<Vec<SetupTriangle>> =
-                buffers.drain(buffers.len() - count..).collect();
+            let mut chunks: Vec<SetupChunk> = buffers.drain(buffers.len() - count..).collect();
             chunks
                 .par_iter_mut()
                 .zip(indices.par_chunks(CHUNK))
                 .for_each(|(set_up, tris)| {
-                    set_up.reserve(tris.len());
+                    set_up.clear(n);
+                    set_up.triangles.reserve(tris.len());
+                    set_up.varyings.reserve(tris.len() * n);
                     for tri in tris {
-                        let cv = tri.map(|i| &vertices[i as usize]);
-                        let positions = cv.map(|v| v.position);
+                        let [v0, v1, v2] = tri.map(vertex);
+                        let positions = [v0.0, v1.0, v2.0];
                         if trivially_inside(positions) {
-                            set_up.extend(setup(cv));
+                            setup(positions, [v0.1, v1.1, v2.1], set_up);
                             continue;
                         }
                         if trivially_outside(positions) {
                             continue;
                         }
-                        let poly = clip_triangle(&cv.map(|v| *v), n);
+                        let corners = [v0, v1, v2].map(|(p, v)| ClipVertex::new(p, v));
+                        let poly = clip_triangle(&corners, n);
                         let pv = poly.vertices();
                         for k in 1..pv.len().saturating_sub(1) {
-                            set_up.extend(setup([&pv[0], &pv[k], &pv[k + 1]]));
+                            let corners = [&pv[0], &pv[k], &pv[k + 1]];
+                            let varyings = corners.map(|v| &v.varyings[..n]);
+                            setup(corners.map(|v| v.position), varyings, set_up);
                         }
                     }
                 });
@@ -431,18 +424,19 @@ impl Frame {
     /// features; closures cannot be marked `#[inline(always)]` on stable Rust.)
     #[inline(always)]
     fn render_pass_body(&self, pass: &mut PassBuffer, triangles: &TriangleList, bin: &[u32]) {
-        for tri in triangles.in_bin(bin) {
+        for (tri, qf) in triangles.in_bin(bin) {
             let draw = &self.draws[tri.draw as usize];
             let depth_test = draw.state.depth_test.then_some(draw.state.depth_func);
             #[cfg(feature = "scene")]
             if let Some(program) = &draw.textured {
                 let derivatives = self.settings.derivatives;
-                rasterize_into(pass, tri, &**program, depth_test, derivatives);
+                rasterize_into(pass, tri, qf, &**program, depth_test, derivatives);
                 continue;
             }
             rasterize_into(
                 pass,
                 tri,
+                qf,
                 &*draw.program,
                 depth_test,
                 self.settings.derivatives,
@@ -515,6 +509,33 @@ fn with_pass_buffer(f: impl FnOnce(&mut PassBuffer)) {
 }
 
 /// Clip space to window space (y down, depth [-1, 1] to [0, 1]).
+/// Runs `draw`'s vertex stage (its program has `n` varyings) into `out`: each vertex's clip
+/// position then its varyings, 4 + n floats a vertex.
+///
+/// Sized to the program, not to the most varyings a program may have: 80 bytes a vertex
+/// wrote and read back 80 MB a frame for the 1-million-vertex plane, where its 2
+/// varyings need 24. `out` keeps last frame's length, so a draw of as many vertices
+/// writes over it without clearing first.
+fn run_vertex_stage(draw: &DrawCall, n: usize, out: &mut Vec<f32>) {
+    /// Vertices per parallel task: a small mesh's run on this thread, without waking the
+    /// others for a few microseconds of work.
+    const CHUNK: usize = 4096;
+    let stride = 4 + n;
+    out.resize(draw.vertex_count * stride, 0.0);
+    out.par_chunks_mut(CHUNK * stride)
+        .enumerate()
+        .for_each(|(c, chunk)| {
+            // Zeros where a program leaves a varying unwritten, as in a fresh buffer (one
+            // fill a chunk: a fill of each vertex's few varyings was a call to memset).
+            chunk.fill(0.0);
+            for (j, v) in chunk.chunks_exact_mut(stride).enumerate() {
+                let (position, varyings) = v.split_at_mut(4);
+                let input = VertexInput::new(&draw.mesh, c * CHUNK + j);
+                position.copy_from_slice(&draw.program.vertex(&input, varyings).to_array());
+            }
+        });
+}
+
 fn to_window(p: Vec4, width: u32, height: u32) -> WindowVertex {
     let q = 1.0 / p.w;
     let ndc = p.truncate() * q;

@@ -82,46 +82,81 @@ impl TileRect {
     }
 }
 
+/// One parallel task's set-up triangles, all of one draw, and their varyings.
+#[derive(Default)]
+pub(crate) struct SetupChunk {
+    pub triangles: Vec<SetupTriangle>,
+    /// `varying_count` entries per triangle, in the triangles' order: what
+    /// [`SetupTriangle::new`] appends.
+    pub varyings: Vec<[f32; 3]>,
+    /// The draw's varying count.
+    pub varying_count: usize,
+}
+
+impl SetupChunk {
+    /// Empties the chunk for a draw with `varying_count` varyings, keeping its buffers.
+    pub fn clear(&mut self, varying_count: usize) {
+        self.triangles.clear();
+        self.varyings.clear();
+        self.varying_count = varying_count;
+    }
+
+    /// Triangle `i` and its varyings.
+    #[inline(always)]
+    pub fn get(&self, i: usize) -> (&SetupTriangle, &[[f32; 3]]) {
+        let n = self.varying_count;
+        (&self.triangles[i], &self.varyings[i * n..(i + 1) * n])
+    }
+
+    fn is_empty(&self) -> bool {
+        self.triangles.is_empty()
+    }
+}
+
 /// The set-up triangles of a frame, in draw order, kept in the chunks the parallel setup
-/// produced them in: concatenating them copied every triangle (about 370 bytes each) once
-/// more and faulted in a second list as large, 15 % and 9 % of the 2-million-triangle
-/// frame. A triangle's id, what the bins hold, is its place in draw order; a bin's ids
-/// ascend, so [`TriangleList::in_bin`] finds each one's chunk by stepping forward.
+/// produced them in: concatenating them copied every triangle once more and faulted in a
+/// second list as large, 15 % and 9 % of the 2-million-triangle frame. A triangle's id,
+/// what the bins hold, is its place in draw order; a bin's ids ascend, so
+/// [`TriangleList::in_bin`] finds each one's chunk by stepping forward.
 #[derive(Default)]
 pub(crate) struct TriangleList {
-    chunks: Vec<Vec<SetupTriangle>>,
+    chunks: Vec<SetupChunk>,
     /// The id of each chunk's first triangle.
     starts: Vec<u32>,
     len: u32,
     /// Empty chunks pushed, kept for their buffers ([`TriangleList::take_buffers`]).
-    spare: Vec<Vec<SetupTriangle>>,
+    spare: Vec<SetupChunk>,
 }
 
 impl TriangleList {
     /// Appends a chunk.
-    pub fn push_chunk(&mut self, chunk: Vec<SetupTriangle>) {
+    pub fn push_chunk(&mut self, chunk: SetupChunk) {
         if chunk.is_empty() {
             self.spare.push(chunk);
             return;
         }
-        let n = u32::try_from(chunk.len()).ok();
-        // (Over 2^32 triangles is over a terabyte of set-up triangles.)
+        debug_assert_eq!(
+            chunk.varyings.len(),
+            chunk.triangles.len() * chunk.varying_count
+        );
+        let n = u32::try_from(chunk.triangles.len()).ok();
+        // (Over 2^32 triangles is over 700 GB of set-up triangles.)
         let len = n.and_then(|n| self.len.checked_add(n));
         self.starts.push(self.len);
         self.len = len.expect("fewer than 2^32 set-up triangles");
         self.chunks.push(chunk);
     }
 
-    /// Empties the list and hands back every chunk's buffer, emptied with its capacity
+    /// Empties the list and hands back every chunk's buffers, emptied with their capacity
     /// kept, for the next frame's setup to fill: a 2-million-triangle frame set up into
     /// fresh buffers faulted in about 100 MB, a quarter of its time in the kernel.
-    pub fn take_buffers(&mut self) -> Vec<Vec<SetupTriangle>> {
+    pub fn take_buffers(&mut self) -> Vec<SetupChunk> {
         self.starts.clear();
         self.len = 0;
         let mut buffers = std::mem::take(&mut self.chunks);
         buffers.append(&mut self.spare);
         for b in &mut buffers {
-            b.clear();
+            b.clear(0);
         }
         buffers
     }
@@ -133,13 +168,15 @@ impl TriangleList {
             .zip(&self.starts)
             .flat_map(|(chunk, &start)| {
                 chunk
+                    .triangles
                     .iter()
                     .enumerate()
                     .map(move |(i, t)| (start + i as u32, t))
             })
     }
 
-    /// The triangles of a bin (ids in ascending order, as [`bin_triangles`] lists them).
+    /// The triangles of a bin (ids in ascending order, as [`bin_triangles`] lists them),
+    /// each with its varyings.
     #[inline(always)]
     pub fn in_bin<'a>(&'a self, bin: &'a [u32]) -> BinTriangles<'a> {
         BinTriangles {
@@ -161,10 +198,10 @@ pub(crate) struct BinTriangles<'a> {
 }
 
 impl<'a> Iterator for BinTriangles<'a> {
-    type Item = &'a SetupTriangle;
+    type Item = (&'a SetupTriangle, &'a [[f32; 3]]);
 
     #[inline(always)]
-    fn next(&mut self) -> Option<&'a SetupTriangle> {
+    fn next(&mut self) -> Option<Self::Item> {
         let id = *self.ids.get(self.next)?;
         self.next += 1;
         let starts = &self.list.starts;
@@ -174,7 +211,7 @@ impl<'a> Iterator for BinTriangles<'a> {
         while self.chunk + 1 < starts.len() && id >= starts[self.chunk + 1] {
             self.chunk += 1;
         }
-        Some(&self.list.chunks[self.chunk][(id - starts[self.chunk]) as usize])
+        Some(self.list.chunks[self.chunk].get((id - starts[self.chunk]) as usize))
     }
 }
 
@@ -208,31 +245,50 @@ pub(crate) fn bin_triangles(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::lanes::MAX_VARYINGS;
     use crate::raster::{CullMode, WindowVertex};
 
-    /// A small triangle tagged with `tag` in its draw field.
-    fn triangle(tag: u32) -> SetupTriangle {
+    /// Appends a small triangle tagged with `tag` in its draw field, with one varying
+    /// that holds the tag too.
+    fn push_triangle(chunk: &mut SetupChunk, tag: u32) {
         let v = |x: f32, y: f32| WindowVertex {
             x,
             y,
             z: 0.5,
             q: 1.0,
         };
-        let none = [0.0; MAX_VARYINGS];
+        let value = [tag as f32];
         let corners = [v(1.0, 1.0), v(9.0, 1.0), v(1.0, 9.0)];
-        SetupTriangle::new(corners, [&none; 3], 0, CullMode::None, 16, 16, tag).unwrap()
+        let t = SetupTriangle::new(
+            corners,
+            [&value[..]; 3],
+            CullMode::None,
+            16,
+            16,
+            tag,
+            &mut chunk.varyings,
+        );
+        chunk.triangles.push(t.unwrap());
+    }
+
+    /// A chunk of the triangles tagged `tags`.
+    fn chunk(tags: impl IntoIterator<Item = u32>) -> SetupChunk {
+        let mut c = SetupChunk::default();
+        c.clear(1);
+        for tag in tags {
+            push_triangle(&mut c, tag);
+        }
+        c
     }
 
     #[test]
-    fn triangle_ids_find_every_triangle_in_draw_order() {
+    fn triangle_ids_find_every_triangle_and_its_varyings_in_draw_order() {
         // Chunks of many sizes, empty ones among them.
-        let sizes = [3usize, 0, 40_000, 1, 0, 7, 4096];
+        let sizes = [3u32, 0, 40_000, 1, 0, 7, 4096];
         let mut list = TriangleList::default();
         let mut tag = 0;
         for n in sizes {
-            list.push_chunk((0..n).map(|i| triangle(tag + i as u32)).collect());
-            tag += n as u32;
+            list.push_chunk(chunk(tag..tag + n));
+            tag += n;
         }
         let all: Vec<(u32, &SetupTriangle)> = list.iter().collect();
         assert_eq!(all.len() as u32, tag);
@@ -247,37 +303,56 @@ mod tests {
             vec![40_011, 1, tag - 1, 0],
         ];
         for bin in bins {
-            let found: Vec<u32> = list.in_bin(&bin).map(|t| t.draw).collect();
-            assert_eq!(found, bin);
+            let found: Vec<(u32, [f32; 3])> = list
+                .in_bin(&bin)
+                .map(|(t, qf)| {
+                    assert_eq!(qf.len(), 1, "the draw's one varying");
+                    (t.draw, qf[0])
+                })
+                .collect();
+            let want: Vec<(u32, [f32; 3])> = bin.iter().map(|&id| (id, [id as f32; 3])).collect();
+            assert_eq!(found, want);
         }
     }
 
     #[test]
     fn a_list_hands_back_every_buffer_and_refills_like_a_new_one() {
         let mut list = TriangleList::default();
-        list.push_chunk((0..5).map(triangle).collect());
-        list.push_chunk(Vec::with_capacity(9)); // empty: kept for its buffer
-        list.push_chunk((5..7).map(triangle).collect());
+        list.push_chunk(chunk(0..5));
+        let mut empty = SetupChunk::default();
+        empty.triangles.reserve(9);
+        list.push_chunk(empty); // empty: kept for its buffer
+        list.push_chunk(chunk(5..7));
         let buffers = list.take_buffers();
         assert_eq!(buffers.len(), 3);
-        assert!(buffers.iter().all(Vec::is_empty));
-        let mut capacities: Vec<usize> = buffers.iter().map(Vec::capacity).collect();
+        assert!(buffers
+            .iter()
+            .all(|b| b.triangles.is_empty() && b.varyings.is_empty()));
+        let mut capacities: Vec<usize> = buffers.iter().map(|b| b.triangles.capacity()).collect();
         capacities.sort_unstable();
         assert!(capacities[0] >= 2 && capacities[1] >= 5 && capacities[2] >= 9);
         assert_eq!(list.iter().count(), 0, "the list is empty after");
-        // Refilled from those buffers, it lists ids from 0 again.
+        // Refilled from those buffers, it lists ids from 0 again, with the new varyings.
         for (k, mut b) in buffers.into_iter().enumerate() {
-            b.extend((0..2).map(|i| triangle(10 * k as u32 + i)));
+            b.clear(1);
+            for i in 0..2 {
+                push_triangle(&mut b, 10 * k as u32 + i);
+            }
             list.push_chunk(b);
         }
         let ids: Vec<(u32, u32)> = list.iter().map(|(id, t)| (id, t.draw)).collect();
         assert_eq!(ids, [(0, 0), (1, 1), (2, 10), (3, 11), (4, 20), (5, 21)]);
+        let values: Vec<f32> = list
+            .in_bin(&[0, 1, 2, 3, 4, 5])
+            .map(|(_, qf)| qf[0][0])
+            .collect();
+        assert_eq!(values, [0.0, 1.0, 10.0, 11.0, 20.0, 21.0]);
     }
 
     #[test]
     fn bins_reused_for_another_grid_hold_only_the_new_frame() {
         let mut list = TriangleList::default();
-        list.push_chunk(vec![triangle(0)]); // pixels 1..9 square
+        list.push_chunk(chunk([0])); // pixels 1..9 square
         let mut bins = vec![vec![7, 8, 9]; 40];
         bin_triangles(&list, &TileGrid::new(16, 16, 0), 0, &mut bins);
         // One column of 64x16 tiles: the triangle in tile 0 alone.

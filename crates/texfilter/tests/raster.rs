@@ -418,3 +418,57 @@ fn a_frame_rendered_again_or_after_more_draws_shades_each_pixel_once_a_render() 
     // pixel).
     assert_eq!(corner.count(0, h - 1), 1);
 }
+
+#[test]
+fn a_varying_the_vertex_stage_leaves_unwritten_is_zero_whatever_was_drawn_before() {
+    // The vertex stage's outputs are one buffer, reused draw after draw and render after
+    // render. A program that writes only some of its varyings must still see zeros in the
+    // others (as in a fresh buffer), not what an earlier draw of as many vertices wrote.
+    use std::sync::Arc;
+    use texfilter::pipeline::{DrawState, FnProgram, Frame};
+    let (w, h) = (40u32, 30u32);
+    let square = [
+        Vec2::new(-1.0, -1.0),
+        Vec2::new(1.0, -1.0),
+        Vec2::new(1.0, 1.0),
+        Vec2::new(-1.0, 1.0),
+    ];
+    let quad = || Arc::new(mesh_2d(&square, vec![[0, 1, 2], [0, 2, 3]]));
+    let everything = FnProgram::new(
+        3,
+        |v, out| {
+            out.fill(5.0);
+            v.attribute(0)
+        },
+        |_| Vec4::ONE,
+    );
+    let rec = Recorder::new(w, h);
+    let r = rec.clone();
+    let first_only = FnProgram::new(
+        3,
+        |v, out| {
+            out[0] = 1.0;
+            v.attribute(0)
+        },
+        move |f| {
+            r.record(f, [f.varying(0), f.varying(1), f.varying(2), 0.0, 0.0, 0.0]);
+            Vec4::ONE
+        },
+    );
+    let mut frame = Frame::new(RenderSettings::new(w, h)).unwrap();
+    let state = DrawState::default();
+    frame.draw(quad(), Arc::new(everything), state).unwrap();
+    frame.draw(quad(), Arc::new(first_only), state).unwrap();
+    for render in 1..=2 {
+        frame.render();
+        for (x, y) in (0..h).flat_map(|y| (0..w).map(move |x| (x, y))) {
+            assert_eq!(
+                rec.count(x, y),
+                render,
+                "pixel ({x}, {y}) shaded once a render"
+            );
+            let got = [0, 1, 2].map(|k| rec.value(x, y, k));
+            assert_eq!(got, [1.0, 0.0, 0.0], "pixel ({x}, {y}), render {render}");
+        }
+    }
+}

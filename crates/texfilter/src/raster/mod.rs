@@ -10,8 +10,6 @@
 
 pub mod quads;
 
-use crate::lanes::MAX_VARYINGS;
-
 /// Bits of sub-pixel precision of vertex and sample positions.
 pub const SUBPIXEL_BITS: u32 = 12;
 /// One pixel in fixed-point units.
@@ -22,7 +20,12 @@ pub const ONE: i64 = 1 << SUBPIXEL_BITS;
 pub const MAX_WINDOW_COORD: f32 = 131072.0;
 
 /// A triangle in window space, ready to rasterize: vertices ordered so its area is
-/// positive, edge function coefficients, and per-vertex attributes for interpolation.
+/// positive, edge function coefficients, and per-vertex depth and 1/w for interpolation.
+///
+/// Its varyings are kept apart, sized to its draw ([`SetupTriangle::new`] appends them to
+/// a list): slots for the most varyings a program may have were 192 of the triangle's 370
+/// bytes, where the built-in scenes use 2, and a 2-million-triangle frame wrote and read
+/// them all back once a frame.
 #[derive(Clone, Debug)]
 pub struct SetupTriangle {
     /// Edge i (opposite vertex i): `w_i(P) = a[i] * P.x + b[i] * P.y + c[i]`, P in fixed point.
@@ -39,10 +42,6 @@ pub struct SetupTriangle {
     pub z: [f32; 3],
     /// 1 / w_clip per vertex.
     pub q: [f32; 3],
-    /// Varyings divided by w_clip per vertex (perspective-correct interpolation).
-    pub qf: [[f32; MAX_VARYINGS]; 3],
-    /// Number of varyings used.
-    pub varying_count: usize,
     /// Which draw call it belongs to.
     pub draw: u32,
     /// d(barycentric_i)/dx per pixel.
@@ -143,14 +142,38 @@ fn to_fixed(v: f32) -> i64 {
 impl SetupTriangle {
     /// Sets up a triangle; `None` if it is degenerate (zero area after snapping), culled,
     /// or outside the `width` x `height` framebuffer.
+    ///
+    /// A triangle set up also appends its varyings divided by w_clip (for
+    /// perspective-correct interpolation) to `qf`: one entry per varying of `varyings`
+    /// (each vertex's values, all of one length), holding that varying at the triangle's
+    /// three vertices in the triangle's order. A triangle that is not set up appends
+    /// nothing.
+    ///
+    /// ```
+    /// use texfilter::raster::{CullMode, SetupTriangle, WindowVertex};
+    /// let v = |x, y, q| WindowVertex { x, y, z: 0.5, q };
+    /// let uv = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
+    /// let varyings = uv.each_ref().map(|a| &a[..]);
+    /// let mut qf = Vec::new();
+    /// let corners = [v(1.0, 1.0, 1.0), v(1.0, 9.0, 0.5), v(9.0, 1.0, 0.25)];
+    /// let tri = SetupTriangle::new(corners, varyings, CullMode::None, 16, 16, 0, &mut qf);
+    /// assert_eq!(tri.map(|t| t.bbox), Some([1, 1, 10, 10]));
+    /// // u, then v, at each vertex times its 1/w, with the second and third vertices
+    /// // swapped to make the triangle's area positive.
+    /// assert_eq!(qf, [[0.0, 0.0, 0.5], [0.0, 0.25, 0.0]]);
+    /// // A triangle of zero area: nothing set up, nothing appended.
+    /// let flat = [v(1.0, 1.0, 1.0), v(5.0, 5.0, 1.0), v(9.0, 9.0, 1.0)];
+    /// assert!(SetupTriangle::new(flat, varyings, CullMode::None, 16, 16, 0, &mut qf).is_none());
+    /// assert_eq!(qf.len(), 2);
+    /// ```
     pub fn new(
         v: [WindowVertex; 3],
-        varyings: [&[f32; MAX_VARYINGS]; 3],
-        varying_count: usize,
+        varyings: [&[f32]; 3],
         cull: CullMode,
         width: u32,
         height: u32,
         draw: u32,
+        qf: &mut Vec<[f32; 3]>,
     ) -> Option<Self> {
         // The guard band keeps real vertices within 4.5 x 16384 pixels; clipping in f32 can
         // still produce garbage far outside when the input spans huge magnitudes. Such a
@@ -199,12 +222,8 @@ impl SetupTriangle {
             return None;
         }
         let vo = order.map(|i| v[i]);
-        let mut qf = [[0.0f32; MAX_VARYINGS]; 3];
-        for (slot, &i) in order.iter().enumerate() {
-            for k in 0..varying_count {
-                qf[slot][k] = varyings[i][k] * v[i].q;
-            }
-        }
+        let n = varyings[0].len();
+        qf.extend((0..n).map(|k| order.map(|i| varyings[i][k] * v[i].q)));
         let inv_area = ONE as f64 / area as f64;
         Some(SetupTriangle {
             a,
@@ -214,8 +233,6 @@ impl SetupTriangle {
             bbox: [x0 as i32, y0 as i32, x1 as i32, y1 as i32],
             z: vo.map(|p| p.z),
             q: vo.map(|p| p.q),
-            qf,
-            varying_count,
             draw,
             dbdx: a.map(|ai| (ai as f64 * inv_area) as f32),
             dbdy: b.map(|bi| (bi as f64 * inv_area) as f32),

@@ -194,6 +194,7 @@ impl PassBuffer {
 pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
     pass: &mut PassBuffer,
     tri: &SetupTriangle,
+    qf: &[[f32; 3]],
     program: &S,
     depth_test: Option<DepthFunc>,
     derivatives: Derivatives,
@@ -203,7 +204,7 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
     let y0 = by0.max(pass.ry0) & !1;
     let x1 = bx1.min(pass.rx1);
     let y1 = by1.min(pass.ry1);
-    let n = tri.varying_count;
+    let n = qf.len();
     // Edge values relative to lane 0 and their extremes over the lanes, minus the
     // top-left bias: lane l is inside edge i iff w00[i] + offset[l][i] - bias[i] >= 0.
     let lane_offsets: [[i64; 3]; 4] = [
@@ -226,7 +227,12 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
     // Varyings 0 and 1 as the stage's footprints, vectors kept as vectors (see
     // `QuadStage::FOOTPRINTS_ONLY`).
     let by_footprints = S::FOOTPRINTS_ONLY;
-    debug_assert!(!by_footprints || n >= 2);
+    // Varyings 0 and 1 once, not per quad (zeros for a stage that does not use them).
+    let [qf_u, qf_v] = if by_footprints {
+        [qf[0], qf[1]]
+    } else {
+        [[0.0; 3]; 2]
+    };
     let mut footprints = QuadFootprints::default();
     // Edge values step by whole quads: 2 pixels right. The sample offset's part of them,
     // a * ox + b * oy, is one constant at one sample per pixel, and otherwise lies within
@@ -297,10 +303,10 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
                 // The arithmetic of the loop below for k = 0 and 1, without the arrays.
                 macro_rules! varying {
                     ($k:expr) => {
-                        (b[0] * tri.qf[0][$k] + b[1] * tri.qf[1][$k] + b[2] * tri.qf[2][$k]) * inv
+                        (b[0] * $k[0] + b[1] * $k[1] + b[2] * $k[2]) * inv
                     };
                 }
-                let (u, v) = (varying!(0), varying!(1));
+                let (u, v) = (varying!(qf_u), varying!(qf_v));
                 footprints = QuadFootprints {
                     u,
                     v,
@@ -310,8 +316,8 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
                     dv_dy: v.zwzw() - v.xyxy(),
                 };
             } else if derivatives == Derivatives::Quad {
-                for k in 0..n {
-                    let v = (b[0] * tri.qf[0][k] + b[1] * tri.qf[1][k] + b[2] * tri.qf[2][k]) * inv;
+                for (k, f) in qf.iter().enumerate() {
+                    let v = (b[0] * f[0] + b[1] * f[1] + b[2] * f[2]) * inv;
                     // d/dx within each row, d/dy within each column.
                     // (Arrays, not `Vec4` indexing: glam's `Index` is a match per access.)
                     let v_l = v.to_array();
@@ -353,7 +359,7 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
                     if mask & (1 << l) != 0 {
                         let bl = b.map(|bi| bi.to_array()[l]);
                         let (v, dx, dy) = (&mut values[l], &mut ddx[l], &mut ddy[l]);
-                        interpolate_analytic(tri, &bl, n, v, dx, dy);
+                        interpolate_analytic(tri, qf, &bl, v, dx, dy);
                     }
                 }
                 if by_footprints {
@@ -464,11 +470,11 @@ fn quad_span(
 
 /// Perspective-correct interpolation: f = sum(b_i q_i f_i) / sum(b_i q_i).
 #[inline(always)]
-fn interpolate(tri: &SetupTriangle, b: &[f32; 3], n: usize, out: &mut [f32; MAX_VARYINGS]) {
+fn interpolate(tri: &SetupTriangle, qf: &[[f32; 3]], b: &[f32; 3], out: &mut [f32; MAX_VARYINGS]) {
     let c = b[0] * tri.q[0] + b[1] * tri.q[1] + b[2] * tri.q[2];
     let inv = 1.0 / c;
-    for (k, o) in out.iter_mut().enumerate().take(n) {
-        *o = (b[0] * tri.qf[0][k] + b[1] * tri.qf[1][k] + b[2] * tri.qf[2][k]) * inv;
+    for (o, f) in out.iter_mut().zip(qf) {
+        *o = (b[0] * f[0] + b[1] * f[1] + b[2] * f[2]) * inv;
     }
 }
 
@@ -477,22 +483,20 @@ fn interpolate(tri: &SetupTriangle, b: &[f32; 3], n: usize, out: &mut [f32; MAX_
 #[inline(always)]
 fn interpolate_analytic(
     tri: &SetupTriangle,
+    qf: &[[f32; 3]],
     b: &[f32; 3],
-    n: usize,
     out: &mut [f32; MAX_VARYINGS],
     ddx: &mut [f32; MAX_VARYINGS],
     ddy: &mut [f32; MAX_VARYINGS],
 ) {
-    interpolate(tri, b, n, out);
+    interpolate(tri, qf, b, out);
     let c = b[0] * tri.q[0] + b[1] * tri.q[1] + b[2] * tri.q[2];
     let inv = 1.0 / c;
     let dcdx = tri.dbdx[0] * tri.q[0] + tri.dbdx[1] * tri.q[1] + tri.dbdx[2] * tri.q[2];
     let dcdy = tri.dbdy[0] * tri.q[0] + tri.dbdy[1] * tri.q[1] + tri.dbdy[2] * tri.q[2];
-    for k in 0..n {
-        let dadx =
-            tri.dbdx[0] * tri.qf[0][k] + tri.dbdx[1] * tri.qf[1][k] + tri.dbdx[2] * tri.qf[2][k];
-        let dady =
-            tri.dbdy[0] * tri.qf[0][k] + tri.dbdy[1] * tri.qf[1][k] + tri.dbdy[2] * tri.qf[2][k];
+    for (k, f) in qf.iter().enumerate() {
+        let dadx = tri.dbdx[0] * f[0] + tri.dbdx[1] * f[1] + tri.dbdx[2] * f[2];
+        let dady = tri.dbdy[0] * f[0] + tri.dbdy[1] * f[1] + tri.dbdy[2] * f[2];
         ddx[k] = (dadx - out[k] * dcdx) * inv;
         ddy[k] = (dady - out[k] * dcdy) * inv;
     }
