@@ -302,13 +302,20 @@ impl Frame {
         let total = grid.count() as u64;
         let done = AtomicU64::new(0);
         let weights = FilterTable::new(self.settings.pixel_filter);
-        (0..grid.count()).into_par_iter().for_each(|t| {
-            let rect = TileRect::new(&grid, t, w, h, margin);
-            with_pass_buffer(|pass| {
-                self.render_tile(pass, &rect, triangles, &bins[t as usize], &weights, writer)
+        // One tile a job (`with_max_len`): rayon's default splits the range into a few
+        // runs per thread, which cannot be stolen once they run, so a thread whose run held
+        // the tiles of the picture's busy part worked on while the other waited (the
+        // spider's frame was 1.2 times as fast on two threads as on one, the plane's 1.7).
+        (0..grid.count())
+            .into_par_iter()
+            .with_max_len(1)
+            .for_each(|t| {
+                let rect = TileRect::new(&grid, t, w, h, margin);
+                with_pass_buffer(|pass| {
+                    self.render_tile(pass, &rect, triangles, &bins[t as usize], &weights, writer)
+                });
+                progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
             });
-            progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
-        });
     }
 
     /// Vertex stage, clipping and setup for every draw, in draw order.
