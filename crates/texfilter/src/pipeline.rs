@@ -465,6 +465,10 @@ impl Frame {
         let s = &self.settings;
         let pattern = SamplePattern::new(s.samples_per_pixel, s.seed);
         pass.resize_for(rect.region());
+        if bin.is_empty() {
+            self.write_clear_tile(pass, rect, out);
+            return;
+        }
         if pattern.samples() == 1 && s.pixel_filter == PixelFilter::Box {
             // One sample, box resolve: the pass is the tile (the region has no margin).
             pass.reset(self.clear_color, &pattern, 0);
@@ -496,6 +500,30 @@ impl Frame {
             // SAFETY: this tile's own pixels; tiles are disjoint.
             unsafe { out.write_row(rect.x0, y, row) };
         });
+    }
+}
+
+impl Frame {
+    /// Writes a tile that no triangle reaches, nor its pixel filter's margin: every sample
+    /// in it is the clear colour, so every pixel is exactly that, with nothing covered and
+    /// no texels fetched, and no pass is run. (The 512-sample reference ran every pass over
+    /// the grazing plane's sky.)
+    #[inline(always)]
+    fn write_clear_tile(&self, pass: &mut PassBuffer, rect: &TileRect, out: &impl TileWriter) {
+        // One row of the (resized) pass buffer, written to each of the tile's rows.
+        let width = (rect.x1 - rect.x0) as usize;
+        pass.color[..width].fill(self.clear_color);
+        pass.texels[..width].fill(0);
+        pass.hit[..width].fill(false);
+        for y in rect.y0..rect.y1 {
+            let row = TileRow {
+                pixels: &pass.color[..width],
+                texels: &pass.texels[..width],
+                coverage: Coverage::Hits(&pass.hit[..width]),
+            };
+            // SAFETY: this tile's own pixels; tiles are disjoint.
+            unsafe { out.write_row(rect.x0, y, row) };
+        }
     }
 }
 

@@ -472,3 +472,74 @@ fn a_varying_the_vertex_stage_leaves_unwritten_is_zero_whatever_was_drawn_before
         }
     }
 }
+
+#[test]
+fn pixels_no_triangle_reaches_read_the_clear_colour_whatever_was_rendered_before() {
+    // Tiles that no triangle reaches (nor the pixel filter's margin) are written without
+    // a pass, from one row of this thread's pass buffer. Rendered after a frame that filled
+    // those buffers with another colour, every pixel away from a small corner triangle must
+    // read the clear colour, uncovered, and the triangle its own colour: at one sample with
+    // the box filter and at four with the Gaussian.
+    use std::sync::Arc;
+    use texfilter::framebuffer::PixelFilter;
+    use texfilter::pipeline::{DrawState, FnProgram, Frame};
+    let (w, h) = (200u32, 150u32);
+    let (paint, clear) = (
+        Vec4::new(0.3, 0.6, 0.9, 1.0),
+        Vec4::new(0.25, 0.5, 0.75, 1.0),
+    );
+    let flat = |c: Vec4| Arc::new(FnProgram::new(0, |v, _| v.attribute(0), move |_| c));
+    let everywhere = [
+        Vec2::new(-1.0, -1.0),
+        Vec2::new(1.0, -1.0),
+        Vec2::new(1.0, 1.0),
+        Vec2::new(-1.0, 1.0),
+    ];
+    // Window pixels x 150..200, y 0..30 (top right).
+    let corner = [
+        Vec2::new(0.5, 1.0),
+        Vec2::new(1.0, 1.0),
+        Vec2::new(1.0, 0.6),
+    ];
+    for (spp, filter) in [(1, PixelFilter::Box), (4, PixelFilter::Gaussian)] {
+        let settings = RenderSettings {
+            samples_per_pixel: spp,
+            pixel_filter: filter,
+            ..RenderSettings::new(w, h)
+        };
+        let mut full = Frame::new(settings).unwrap();
+        let quad = mesh_2d(&everywhere, vec![[0, 1, 2], [0, 2, 3]]);
+        full.draw(
+            Arc::new(quad),
+            flat(Vec4::ONE - paint),
+            DrawState::default(),
+        )
+        .unwrap();
+        full.render();
+        let mut frame = Frame::new(settings).unwrap();
+        frame.clear(clear);
+        let tri = mesh_2d(&corner, vec![[0, 1, 2]]);
+        frame
+            .draw(Arc::new(tri), flat(paint), DrawState::default())
+            .unwrap();
+        let image = frame.render();
+        for (x, y) in (0..h).flat_map(|y| (0..w).map(move |x| (x, y))) {
+            let i = (y * w + x) as usize;
+            if x < 140 || y > 40 {
+                let p = image.pixel(x, y);
+                assert!(
+                    (p - clear).abs().max_element() < 1e-6,
+                    "({x}, {y}) {filter:?}: {p}"
+                );
+                assert_eq!((image.coverage[i], image.texels[i]), (0, 0), "({x}, {y})");
+            }
+            if x > 190 && y < 5 {
+                let p = image.pixel(x, y);
+                assert!(
+                    (p - paint).abs().max_element() < 1e-6,
+                    "({x}, {y}) {filter:?}: {p}"
+                );
+            }
+        }
+    }
+}
