@@ -16,12 +16,14 @@ pub const GUARD_BAND: f32 = 8.0;
 /// Smallest w kept: points closer to the eye plane than this are clipped away.
 const W_EPSILON: f32 = 1e-6;
 
-/// A vertex after the vertex stage: clip position and its varyings.
+/// A vertex as the clipper takes and makes it: clip position and its varyings. (The vertex
+/// stage writes a flat buffer sized to the program; only the triangles the clipper cuts are
+/// copied into these.)
 #[derive(Clone, Copy, Debug)]
 pub struct ClipVertex {
     /// Clip-space position (x, y, z, w).
     pub position: Vec4,
-    /// Varyings (only the first `count` used).
+    /// Varyings (only the first `n` of [`clip_triangle`] used).
     pub varyings: [f32; MAX_VARYINGS],
 }
 

@@ -543,14 +543,13 @@ fn with_pass_buffer(f: impl FnOnce(&mut PassBuffer)) {
     })
 }
 
-/// Clip space to window space (y down, depth [-1, 1] to [0, 1]).
 /// Runs `draw`'s vertex stage (its program has `n` varyings) into `out`: each vertex's clip
 /// position then its varyings, 4 + n floats a vertex.
 ///
 /// Sized to the program, not to the most varyings a program may have: 80 bytes a vertex
 /// wrote and read back 80 MB a frame for the 1-million-vertex plane, where its 2
-/// varyings need 24. `out` keeps last frame's length, so a draw of as many vertices
-/// writes over it without clearing first.
+/// varyings need 24. `out` is reused from draw to draw and frame to frame (resizing it to
+/// the same length writes nothing); each chunk is zeroed just before its vertices run.
 fn run_vertex_stage(draw: &DrawCall, n: usize, out: &mut Vec<f32>) {
     /// Vertices per parallel task: a small mesh's run on this thread, without waking the
     /// others for a few microseconds of work.
@@ -571,6 +570,7 @@ fn run_vertex_stage(draw: &DrawCall, n: usize, out: &mut Vec<f32>) {
         });
 }
 
+/// Clip space to window space (y down, depth [-1, 1] to [0, 1]).
 fn to_window(p: Vec4, width: u32, height: u32) -> WindowVertex {
     let q = 1.0 / p.w;
     let ndc = p.truncate() * q;

@@ -247,8 +247,14 @@ mod tests {
     use super::*;
     use crate::raster::{CullMode, WindowVertex};
 
-    /// Appends a small triangle tagged with `tag` in its draw field, with one varying
-    /// that holds the tag too.
+    /// The varyings of the triangle tagged `tag`, when its chunk has `n`: distinct values.
+    fn tag_varyings(tag: u32, n: usize) -> Vec<[f32; 3]> {
+        let t = tag as f32;
+        [t, -t, t + 0.5][..n].iter().map(|&f| [f; 3]).collect()
+    }
+
+    /// Appends a small triangle tagged with `tag` in its draw field, with the chunk's count
+    /// of varyings ([`tag_varyings`]).
     fn push_triangle(chunk: &mut SetupChunk, tag: u32) {
         let v = |x: f32, y: f32| WindowVertex {
             x,
@@ -256,11 +262,14 @@ mod tests {
             z: 0.5,
             q: 1.0,
         };
-        let value = [tag as f32];
+        let values: Vec<f32> = tag_varyings(tag, chunk.varying_count)
+            .iter()
+            .map(|f| f[0])
+            .collect();
         let corners = [v(1.0, 1.0), v(9.0, 1.0), v(1.0, 9.0)];
         let t = SetupTriangle::new(
             corners,
-            [&value[..]; 3],
+            [&values[..]; 3],
             CullMode::None,
             16,
             16,
@@ -270,10 +279,10 @@ mod tests {
         chunk.triangles.push(t.unwrap());
     }
 
-    /// A chunk of the triangles tagged `tags`.
+    /// A chunk of the triangles tagged `tags`, with 3 varyings.
     fn chunk(tags: impl IntoIterator<Item = u32>) -> SetupChunk {
         let mut c = SetupChunk::default();
-        c.clear(1);
+        c.clear(3);
         for tag in tags {
             push_triangle(&mut c, tag);
         }
@@ -303,14 +312,12 @@ mod tests {
             vec![40_011, 1, tag - 1, 0],
         ];
         for bin in bins {
-            let found: Vec<(u32, [f32; 3])> = list
+            let found: Vec<(u32, Vec<[f32; 3]>)> = list
                 .in_bin(&bin)
-                .map(|(t, qf)| {
-                    assert_eq!(qf.len(), 1, "the draw's one varying");
-                    (t.draw, qf[0])
-                })
+                .map(|(t, qf)| (t.draw, qf.to_vec()))
                 .collect();
-            let want: Vec<(u32, [f32; 3])> = bin.iter().map(|&id| (id, [id as f32; 3])).collect();
+            let want: Vec<(u32, Vec<[f32; 3]>)> =
+                bin.iter().map(|&id| (id, tag_varyings(id, 3))).collect();
             assert_eq!(found, want);
         }
     }
@@ -332,9 +339,11 @@ mod tests {
         capacities.sort_unstable();
         assert!(capacities[0] >= 2 && capacities[1] >= 5 && capacities[2] >= 9);
         assert_eq!(list.iter().count(), 0, "the list is empty after");
-        // Refilled from those buffers, it lists ids from 0 again, with the new varyings.
+        // Refilled from those buffers for draws of 1, 0 and 2 varyings, it lists ids from 0
+        // again, each with its new draw's varyings.
+        let counts = [1, 0, 2];
         for (k, mut b) in buffers.into_iter().enumerate() {
-            b.clear(1);
+            b.clear(counts[k]);
             for i in 0..2 {
                 push_triangle(&mut b, 10 * k as u32 + i);
             }
@@ -342,11 +351,14 @@ mod tests {
         }
         let ids: Vec<(u32, u32)> = list.iter().map(|(id, t)| (id, t.draw)).collect();
         assert_eq!(ids, [(0, 0), (1, 1), (2, 10), (3, 11), (4, 20), (5, 21)]);
-        let values: Vec<f32> = list
+        let found: Vec<Vec<[f32; 3]>> = list
             .in_bin(&[0, 1, 2, 3, 4, 5])
-            .map(|(_, qf)| qf[0][0])
+            .map(|(_, qf)| qf.to_vec())
             .collect();
-        assert_eq!(values, [0.0, 1.0, 10.0, 11.0, 20.0, 21.0]);
+        let want: Vec<Vec<[f32; 3]>> = [(0, 1), (1, 1), (10, 0), (11, 0), (20, 2), (21, 2)]
+            .map(|(tag, n)| tag_varyings(tag, n))
+            .into();
+        assert_eq!(found, want);
     }
 
     #[test]

@@ -223,6 +223,10 @@ impl SetupTriangle {
         }
         let vo = order.map(|i| v[i]);
         let n = varyings[0].len();
+        debug_assert!(
+            varyings.iter().all(|f| f.len() == n),
+            "one count for every vertex"
+        );
         qf.extend((0..n).map(|k| order.map(|i| varyings[i][k] * v[i].q)));
         let inv_area = ONE as f64 / area as f64;
         Some(SetupTriangle {
