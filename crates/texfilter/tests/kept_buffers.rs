@@ -8,6 +8,22 @@ use texfilter::pipeline::RenderSettings;
 mod common;
 use common::*;
 
+/// The triangles of a grid of `nx` x `ny` cells over (nx + 1) x (ny + 1) vertices, row by
+/// row, two a cell.
+fn grid_triangles(nx: u32, ny: u32) -> Vec<[u32; 3]> {
+    let v = move |a: u32, b: u32| b * (nx + 1) + a;
+    (0..ny)
+        .flat_map(|j| {
+            (0..nx).flat_map(move |i| {
+                [
+                    [v(i, j), v(i + 1, j), v(i + 1, j + 1)],
+                    [v(i, j), v(i + 1, j + 1), v(i, j + 1)],
+                ]
+            })
+        })
+        .collect()
+}
+
 #[test]
 fn a_frame_rendered_again_or_after_more_draws_shades_each_pixel_once_a_render() {
     // A frame keeps its setup buffers (vertices, set-up triangles, bins) from one render to
@@ -22,17 +38,7 @@ fn a_frame_rendered_again_or_after_more_draws_shades_each_pixel_once_a_render() 
     let pts: Vec<Vec2> = (0..=n)
         .flat_map(|j| (0..=n).map(move |i| Vec2::new(i as f32, j as f32) / n as f32 * 1.6 - 0.8))
         .collect();
-    let tris: Vec<[u32; 3]> = (0..n)
-        .flat_map(|j| {
-            (0..n).flat_map(move |i| {
-                let v = |a: u32, b: u32| b * (n + 1) + a;
-                [
-                    [v(i, j), v(i + 1, j), v(i + 1, j + 1)],
-                    [v(i, j), v(i + 1, j + 1), v(i, j + 1)],
-                ]
-            })
-        })
-        .collect();
+    let tris = grid_triangles(n, n);
     let (grid, corner) = (Recorder::new(w, h), Recorder::new(w, h));
     let mut frame = Frame::new(RenderSettings::new(w, h)).unwrap();
     let state = DrawState::default();
@@ -105,17 +111,7 @@ fn every_draw_reads_its_own_vertex_outputs_and_unwritten_varyings_are_zero() {
         .map(|p| p * 2.0 - 1.0)
         .collect();
     assert!(pts.len() > 4096, "more than one chunk of vertices");
-    let cells: Vec<[u32; 3]> = (0..ny)
-        .flat_map(|j| {
-            (0..nx).flat_map(move |i| {
-                let v = |a: u32, b: u32| b * (nx + 1) + a;
-                [
-                    [v(i, j), v(i + 1, j), v(i + 1, j + 1)],
-                    [v(i, j), v(i + 1, j + 1), v(i, j + 1)],
-                ]
-            })
-        })
-        .collect();
+    let cells = grid_triangles(nx, ny);
     let recorders = [0; 3].map(|_| Recorder::new(w, h));
     // A program with `n` varyings whose vertex stage is `vertex` and whose fragment stage
     // records its first three varyings (0 past n) in `rec`.
