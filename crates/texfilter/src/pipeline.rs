@@ -501,9 +501,7 @@ impl Frame {
             unsafe { out.write_row(rect.x0, y, row) };
         });
     }
-}
 
-impl Frame {
     /// Writes a tile that no triangle reaches, nor its pixel filter's margin: every sample
     /// in it is the clear colour, so every pixel is exactly that, with nothing covered and
     /// no texels fetched, and no pass is run. (The 512-sample reference ran every pass over

@@ -255,8 +255,11 @@ pub(super) fn sample_quad<F: TexelRead>(
         && linear(sampler.min_filter)
         && linear(sampler.mag_filter)
     {
-        if let Some(out) = sample_quad_trilinear(texture, f, quad, mask, lambdas) {
-            return out;
+        // Trilinear, the filter drawn most, on its own (folded into the branch below it
+        // took 0.5 % more instructions): its level choices as vectors and bilinear in both
+        // levels, when the lanes share their finer level.
+        if let Some(levels) = QuadLevels::mip_linear(texture, mask, lambdas) {
+            return levels.bilinear(texture, f, quad);
         }
     } else if four_lane && sampler.min_filter == sampler.mag_filter {
         // The other mip modes (each with one filter both ways, as all of the filter list's
@@ -284,22 +287,6 @@ pub(super) fn sample_quad<F: TexelRead>(
         out[l] = choices[l].sample(texture, f, sampler, Vec2::new(u[l], v[l]));
     }
     QuadSamples::from_samples(&out)
-}
-
-/// Trilinear (GL_LINEAR_MIPMAP_LINEAR) for the lanes of a quad when every lane set in
-/// `mask` reads the same finer level ([`QuadLevels::mip_linear`]), bilinear in both levels
-/// ([`QuadLevels::bilinear`]); `None` when the lanes' finer levels differ (the caller then
-/// takes the general path).
-#[inline(always)]
-fn sample_quad_trilinear<F: TexelRead>(
-    texture: &Texture,
-    f: F,
-    quad: &QuadFootprints,
-    mask: u8,
-    l: Vec4,
-) -> Option<QuadSamples> {
-    let levels = QuadLevels::mip_linear(texture, mask, l)?;
-    Some(levels.bilinear(texture, f, quad))
 }
 
 /// [`LevelChoice::new`] of a quad's four lanes, worked out as vectors, when every lane set
@@ -371,9 +358,10 @@ impl QuadLevels {
     #[inline(always)]
     fn mip_nearest(texture: &Texture, mask: u8, l: Vec4) -> Option<Self> {
         let last = (texture.level_count() - 1) as f32;
-        let valid = l.cmpgt(Vec4::ZERO); // NaN compares false
-                                         // Integers in [0, last] (infinity rounds to the last level, as the saturating
-                                         // `as usize` of `nearest_level` does), so the conversion below is exact.
+        // (NaN compares false.)
+        let valid = l.cmpgt(Vec4::ZERO);
+        // Integers in [0, last] (infinity rounds to the last level, as the saturating
+        // `as usize` of `nearest_level` does), so the conversion below is exact.
         let d = ((l + Vec4::splat(0.5)).ceil() - Vec4::ONE).max(Vec4::ZERO);
         let level = Vec4::select(valid, d.min(Vec4::splat(last)), Vec4::ZERO);
         let hi = uniform_level(simd::to_i32x4(level), mask)?;

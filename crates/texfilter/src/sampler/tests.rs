@@ -19,7 +19,6 @@ mod mip_level;
 mod properties;
 mod quad;
 
-/// A linear texture from a function of the texel coordinates.
 /// Every address mode, for tests that run each.
 pub(super) const ADDRESS_MODES: [AddressMode; 4] = [
     AddressMode::Repeat,
@@ -28,6 +27,16 @@ pub(super) const ADDRESS_MODES: [AddressMode; 4] = [
     AddressMode::ClampToBorder,
 ];
 
+/// A lookup's colour, texel count and lod as bits, for comparing two paths bit for bit.
+pub(super) fn sample_bits(s: crate::sampler::Sample) -> ([u32; 4], u32, u32) {
+    (
+        s.color.to_array().map(f32::to_bits),
+        s.texels,
+        s.lod.to_bits(),
+    )
+}
+
+/// A linear texture from a function of the texel coordinates.
 pub(super) fn texture_from_fn(w: u32, h: u32, f: impl Fn(u32, u32) -> f32) -> Texture {
     let texels = (0..h)
         .flat_map(|y| (0..w).map(move |x| (x, y)))

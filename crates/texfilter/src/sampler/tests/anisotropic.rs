@@ -4,7 +4,7 @@
 use glam::Vec2;
 
 use super::{
-    footprints, hashed_pixels, isotropic_footprint, random_footprint, rgba8_texture,
+    footprints, hashed_pixels, isotropic_footprint, random_footprint, rgba8_texture, sample_bits,
     texture_from_fn,
 };
 use crate::color::ColorSpace;
@@ -13,7 +13,7 @@ use crate::sampler::format::with_format;
 use crate::sampler::isotropic::LevelChoice;
 use crate::sampler::simd;
 use crate::sampler::{
-    anisotropic_probes, sample, Filter, FilterMode, Footprint, Sample, SamplerDescriptor,
+    anisotropic_probes, sample, Filter, FilterMode, Footprint, SamplerDescriptor,
 };
 use crate::texture::Texture;
 
@@ -105,18 +105,11 @@ fn eight_probes_at_a_time_equal_the_probes_one_by_one_bit_for_bit() {
                 let levels = LevelChoice::new(tex, &s, probes.lambda);
                 // The condition of `sample_probes`'s eight-probe path.
                 assert!(levels.filter == FilterMode::Linear && simd::applies(tex, &s));
-                let bits = |s: Sample| {
-                    (
-                        s.color.to_array().map(f32::to_bits),
-                        s.texels,
-                        s.lod.to_bits(),
-                    )
-                };
                 let (got, expect) = with_format!(tex, f => (
                     sample_probes(tex, f, &s, &probes),
                     sample_probes_scalar(tex, f, &s, &levels, &probes),
                 ));
-                assert_eq!(bits(got), bits(expect), "{filter} {fp:?}");
+                assert_eq!(sample_bits(got), sample_bits(expect), "{filter} {fp:?}");
                 two_chunks |= probes.count() > 8;
                 blended |= levels.blends();
                 single |= !levels.blends() && probes.count() > 1;

@@ -6,7 +6,8 @@
 use glam::{Vec2, Vec4};
 
 use super::{
-    footprints, hashed_pixels, isotropic_footprint, random_footprint, rgba8_texture, ADDRESS_MODES,
+    footprints, hashed_pixels, isotropic_footprint, random_footprint, rgba8_texture, sample_bits,
+    ADDRESS_MODES,
 };
 use crate::color::ColorSpace;
 use crate::pixel_filter::PixelFilter;
@@ -388,13 +389,6 @@ fn feline_with_one_probe_equals_its_isotropic_lookup_bit_for_bit() {
     let pixels = hashed_pixels(64 * 64, 2_654_435_761);
     let tex = rgba8_texture(64, 64, pixels, ColorSpace::Srgb);
     let size = Vec2::splat(64.0);
-    let bits = |s: crate::sampler::Sample| {
-        (
-            s.color.to_array().map(f32::to_bits),
-            s.texels,
-            s.lod.to_bits(),
-        )
-    };
     for bias in [0.0f32, -0.5, 0.75] {
         let tri = SamplerDescriptor {
             lod_bias: bias,
@@ -414,14 +408,22 @@ fn feline_with_one_probe_equals_its_isotropic_lookup_bit_for_bit() {
             let e = footprint_ellipse(fp.duv_dx * size, fp.duv_dy * size);
             // Clamp 1: the minor axis becomes the major.
             let expect = sample_level(&tex, &tri, fp.uv, log2(e.sigma_major));
-            assert_eq!(bits(sample(&tex, &one, fp)), bits(expect), "{fp:?}");
+            assert_eq!(
+                sample_bits(sample(&tex, &one, fp)),
+                sample_bits(expect),
+                "{fp:?}"
+            );
         }
         for k in [0.3f32, 1.0, 2.5, 7.0, 40.0] {
             let fp = isotropic_footprint(Vec2::new(0.37, 0.61), k, 64.0);
             let e = footprint_ellipse(fp.duv_dx * size, fp.duv_dy * size);
             assert_eq!(e.sigma_major, e.sigma_minor);
             let expect = sample_level(&tex, &tri, fp.uv, log2(e.sigma_minor));
-            assert_eq!(bits(sample(&tex, &sixteen, &fp)), bits(expect), "{k}");
+            assert_eq!(
+                sample_bits(sample(&tex, &sixteen, &fp)),
+                sample_bits(expect),
+                "{k}"
+            );
         }
     }
 }
@@ -526,13 +528,6 @@ fn feline_eight_probes_at_a_time_equal_the_probe_by_probe_loop_bit_for_bit() {
         rgba8_texture(64, 32, pixels, ColorSpace::Linear),
         super::texture_from_fn(32, 64, |x, y| ((x * 7 + y * 3) % 13) as f32 / 13.0),
     ];
-    let bits = |s: crate::sampler::Sample| {
-        (
-            s.color.to_array().map(f32::to_bits),
-            s.texels,
-            s.lod.to_bits(),
-        )
-    };
     let mut many_probes = 0;
     for tex in &textures {
         for f in [Filter::Feline(16), Filter::Feline(8), Filter::Feline(2)] {
@@ -556,8 +551,8 @@ fn feline_eight_probes_at_a_time_equal_the_probe_by_probe_loop_bit_for_bit() {
                         raw
                     });
                     assert_eq!(
-                        bits(sample(tex, &s, &fp)),
-                        bits(expect),
+                        sample_bits(sample(tex, &s, &fp)),
+                        sample_bits(expect),
                         "{f} bias {bias} {fp:?}"
                     );
                 }

@@ -3,17 +3,9 @@
 
 use glam::Vec2;
 
-use super::{footprints, hashed_pixels, rgba8_texture};
+use super::{footprints, hashed_pixels, rgba8_texture, sample_bits};
 use crate::color::ColorSpace;
 use crate::sampler::{sample, sample_quad, Filter, Footprint, LodFormula, SamplerDescriptor};
-
-fn bits(s: crate::sampler::Sample) -> ([u32; 4], u32, u32) {
-    (
-        s.color.to_array().map(f32::to_bits),
-        s.texels,
-        s.lod.to_bits(),
-    )
-}
 
 /// A 64x48 8-bit texture of hashed colours: every level differs from the others.
 fn busy_texture() -> crate::texture::Texture {
@@ -86,8 +78,8 @@ fn a_fractional_level_blends_the_two_around_it_and_levels_past_the_last_clamp() 
         assert!((mixed.color - expect).abs().max_element() < 1e-5, "{fp:?}");
         assert_eq!(mixed.lod, 1.25);
         assert_eq!(
-            bits(sample(&t, &at(99.0), &fp)).0,
-            bits(sample(&t, &at(last), &fp)).0
+            sample_bits(sample(&t, &at(99.0), &fp)).0,
+            sample_bits(sample(&t, &at(last), &fp)).0
         );
     }
 }

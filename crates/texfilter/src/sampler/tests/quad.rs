@@ -9,7 +9,9 @@
 
 use glam::{Vec2, Vec4};
 
-use super::{hashed_pixels, quad_footprints, random_footprint, rgba8_texture, texture_from_fn};
+use super::{
+    hashed_pixels, quad_footprints, random_footprint, rgba8_texture, sample_bits, texture_from_fn,
+};
 use crate::color::ColorSpace;
 use crate::sampler::format::{with_format, TexelRead};
 use crate::sampler::{
@@ -169,13 +171,6 @@ fn quads_of_neighbouring_pixels_equal_single_lookups_bit_for_bit() {
     // has (same derivatives, uv one pixel apart), so the side-by-side paths run with lanes
     // blending at different weights; plus lanes with NaN and infinite coordinates.
     let tex = rgba8_texture(64, 64, hashed_pixels(64 * 64, 2246822519), ColorSpace::Srgb);
-    let bits = |s: Sample| {
-        (
-            s.color.to_array().map(f32::to_bits),
-            s.texels,
-            s.lod.to_bits(),
-        )
-    };
     for filter in [
         Filter::Bilinear,
         Filter::NearestMipNearest,
@@ -194,8 +189,8 @@ fn quads_of_neighbouring_pixels_equal_single_lookups_bit_for_bit() {
             let quad = sample_quad(&tex, &s, &fps, 0b1111);
             for l in 0..4 {
                 assert_eq!(
-                    bits(quad[l]),
-                    bits(sample(&tex, &s, &fps[l])),
+                    sample_bits(quad[l]),
+                    sample_bits(sample(&tex, &s, &fps[l])),
                     "{filter:?} quad {q} lane {l}"
                 );
             }
@@ -215,13 +210,6 @@ fn level_choices_at_exact_halves_and_integers_equal_single_lookups_bit_for_bit()
         hashed_pixels(64 * 64, 2654435761),
         ColorSpace::Linear,
     );
-    let bits = |s: Sample| {
-        (
-            s.color.to_array().map(f32::to_bits),
-            s.texels,
-            s.lod.to_bits(),
-        )
-    };
     for filter in [
         Filter::NearestMipNearest,
         Filter::BilinearMipNearest,
@@ -242,8 +230,8 @@ fn level_choices_at_exact_halves_and_integers_equal_single_lookups_bit_for_bit()
                 for l in 0..4 {
                     let single = sample(&tex, &s, &fps[l]);
                     assert_eq!(
-                        bits(quad[l]),
-                        bits(single),
+                        sample_bits(quad[l]),
+                        sample_bits(single),
                         "{filter} lambda {k}{} lane {l}",
                         if half { ".5" } else { "" }
                     );
