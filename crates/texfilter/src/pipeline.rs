@@ -29,7 +29,7 @@ use crate::framebuffer::{
 };
 use crate::mesh::Mesh;
 use crate::raster::quads::{rasterize_into, PassBuffer};
-use crate::raster::{CullMode, SamplePattern, SetupTriangle, WindowVertex};
+use crate::raster::{CullMode, SamplePattern, SampleSpread, SetupTriangle, Viewport, WindowVertex};
 use crate::resolve::{FilterTable, TileAccumulator};
 use crate::tiling::{bin_triangles, SetupChunk, TileGrid, TileRect, TriangleList};
 use crate::{Error, Result};
@@ -327,7 +327,13 @@ impl Frame {
     fn setup_triangles(&self, scratch: &mut SetupScratch) {
         /// Triangles per parallel task: enough to amortize the task, few enough to balance.
         const CHUNK: usize = 4096;
-        let (w, h) = (self.settings.width, self.settings.height);
+        let s = &self.settings;
+        let (w, h) = (s.width, s.height);
+        let viewport = Viewport {
+            width: w,
+            height: h,
+            samples: SampleSpread::of(&SamplePattern::new(s.samples_per_pixel, s.seed)),
+        };
         let mut buffers = scratch.triangles.take_buffers();
         let out = &mut scratch.triangles;
         for (d, draw) in self.draws.iter().enumerate() {
@@ -345,8 +351,7 @@ impl Frame {
                     positions.map(|p| to_window(p, w, h)),
                     varyings,
                     draw.state.cull,
-                    w,
-                    h,
+                    viewport,
                     d as u32,
                     &mut chunk.varyings,
                 );

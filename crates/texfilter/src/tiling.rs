@@ -245,7 +245,7 @@ pub(crate) fn bin_triangles(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::raster::{CullMode, WindowVertex};
+    use crate::raster::{CullMode, SampleSpread, Viewport, WindowVertex};
 
     /// The varyings of the triangle tagged `tag`, when its chunk has `n`: distinct values.
     fn tag_varyings(tag: u32, n: usize) -> Vec<[f32; 3]> {
@@ -271,8 +271,11 @@ mod tests {
             corners,
             [&values[..]; 3],
             CullMode::None,
-            16,
-            16,
+            Viewport {
+                width: 16,
+                height: 16,
+                samples: SampleSpread::ANYWHERE,
+            },
             tag,
             &mut chunk.varyings,
         );

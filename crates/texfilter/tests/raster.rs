@@ -13,44 +13,9 @@ use common::*;
 #[test]
 fn a_random_grid_mesh_covers_every_interior_pixel_exactly_once() {
     let (w, h) = (97u32, 83u32);
-    let n = 12; // 12 x 12 cells
     let mut rng = Lcg(42);
-    // Grid in NDC over [-0.8, 0.8]^2; interior vertices jittered, boundary straight.
-    let mut pts = Vec::new();
-    for j in 0..=n {
-        for i in 0..=n {
-            let mut p = Vec2::new(i as f32, j as f32) / n as f32 * 1.6 - 0.8;
-            if i > 0 && i < n && j > 0 && j < n {
-                // Up to 1/8 cell each way keeps every cell convex, so both diagonals are valid.
-                p += (Vec2::new(rng.next(), rng.next()) - 0.5) * (1.6 / n as f32) * 0.25;
-            }
-            pts.push(p);
-        }
-    }
-    let mut tris = Vec::new();
-    for j in 0..n {
-        for i in 0..n {
-            let v = |a: u32, b: u32| b * (n + 1) + a;
-            let (a, b, c, d) = (v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1));
-            // Random diagonal and random winding: both orientations must work.
-            let (t1, t2) = if rng.next() < 0.5 {
-                ([a, b, c], [a, c, d])
-            } else {
-                ([a, b, d], [b, c, d])
-            };
-            tris.push(if rng.next() < 0.5 {
-                t1
-            } else {
-                [t1[0], t1[2], t1[1]]
-            });
-            tris.push(if rng.next() < 0.5 {
-                t2
-            } else {
-                [t2[0], t2[2], t2[1]]
-            });
-        }
-    }
-    // Plus a fan of 9 triangles around a shared vertex, off to the side of the grid.
+    let (mut pts, mut tris) = jittered_grid(12, &mut rng); // 12 x 12 cells
+                                                           // Plus a fan of 9 triangles around a shared vertex, off to the side of the grid.
     let centre = pts.len() as u32;
     pts.push(Vec2::new(0.9, 0.9));
     let ring: Vec<u32> = (0..9)
@@ -105,6 +70,84 @@ fn a_random_grid_mesh_covers_every_interior_pixel_exactly_once() {
                 assert_eq!(rec.count(x, y), 1, "fan pixel ({x}, {y})");
             }
         }
+    }
+}
+
+/// A grid of `n` x `n` cells over NDC [-0.8, 0.8]^2, interior vertices jittered (by up to
+/// 1/8 cell each way, which keeps every cell convex), each cell cut along a random diagonal
+/// into two triangles of random winding: both orientations must work.
+fn jittered_grid(n: u32, rng: &mut Lcg) -> (Vec<Vec2>, Vec<[u32; 3]>) {
+    let mut pts = Vec::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            let mut p = Vec2::new(i as f32, j as f32) / n as f32 * 1.6 - 0.8;
+            if i > 0 && i < n && j > 0 && j < n {
+                p += (Vec2::new(rng.next(), rng.next()) - 0.5) * (1.6 / n as f32) * 0.25;
+            }
+            pts.push(p);
+        }
+    }
+    let mut tris = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            let v = |a: u32, b: u32| b * (n + 1) + a;
+            let (a, b, c, d) = (v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1));
+            let (t1, t2) = if rng.next() < 0.5 {
+                ([a, b, c], [a, c, d])
+            } else {
+                ([a, b, d], [b, c, d])
+            };
+            for t in [t1, t2] {
+                tris.push(if rng.next() < 0.5 {
+                    t
+                } else {
+                    [t[0], t[2], t[1]]
+                });
+            }
+        }
+    }
+    (pts, tris)
+}
+
+/// Cells a quarter of a pixel across: most triangles hold no pixel centre, and at one
+/// sample per pixel setup drops them (`SampleSpread::CENTRE`); the rest must still cover
+/// every sample of the grid's inside exactly once. Jittered samples (4 per pixel) may lie
+/// anywhere in a pixel, and no triangle may be dropped for lying between centres.
+#[test]
+fn a_grid_of_cells_smaller_than_a_pixel_covers_every_sample_inside_once() {
+    let (w, h) = (61u32, 47u32);
+    let mut rng = Lcg(7);
+    let (pts, tris) = jittered_grid(200, &mut rng);
+    let to_win = |p: Vec2| Vec2::new((p.x + 1.0) * 0.5 * w as f32, (1.0 - p.y) * 0.5 * h as f32);
+    let (lo, hi) = (to_win(Vec2::new(-0.8, 0.8)), to_win(Vec2::new(0.8, -0.8)));
+    assert!((hi.x - lo.x) / 200.0 < 0.25 && (hi.y - lo.y) / 200.0 < 0.25);
+    let mesh = mesh_2d(&pts, tris);
+    for spp in [1, 4] {
+        let rec = Recorder::new(w, h);
+        let program = recording_program(rec.clone(), Mat4::IDENTITY);
+        let settings = RenderSettings {
+            samples_per_pixel: spp,
+            ..RenderSettings::new(w, h)
+        };
+        render(mesh.clone(), program, settings);
+        let mut inside = 0;
+        for y in 0..h {
+            for x in 0..w {
+                // The pixel's square, whose samples all lie in it, against the grid's.
+                let (p0, p1) = (
+                    Vec2::new(x as f32, y as f32),
+                    Vec2::new(x as f32 + 1.0, y as f32 + 1.0),
+                );
+                let count = rec.count(x, y);
+                if p0.cmpgt(lo + 0.01).all() && p1.cmplt(hi - 0.01).all() {
+                    assert_eq!(count, spp, "pixel ({x}, {y}) at {spp} spp: {count} samples");
+                    inside += 1;
+                } else if p1.cmplt(lo - 0.01).any() || p0.cmpgt(hi + 0.01).any() {
+                    assert_eq!(count, 0, "pixel ({x}, {y}) outside, {count} samples");
+                }
+            }
+        }
+        assert!(inside > 1500, "{inside} pixels inside");
     }
 }
 
