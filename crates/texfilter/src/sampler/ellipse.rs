@@ -46,6 +46,18 @@ impl FootprintEllipse {
     }
 }
 
+/// sqrt(x^2 + y^2) for finite `x` and `y`: the square root in f64 of the f64 sum of the
+/// squares (each exact there), rounded to f32. That is how glibc's `hypotf` computes it, so
+/// the same bits as `f32::hypot` on Linux, but inline: the library call was 5 % of a
+/// feline16 frame. (It is also the same on every platform, where `f32::hypot` is whatever
+/// the platform's libm does.) No overflow or underflow: the squares of f32 values are
+/// within f64's range.
+#[inline(always)]
+fn hypot(x: f32, y: f32) -> f32 {
+    let (x, y) = (x as f64, y as f64);
+    (x * x + y * y).sqrt() as f32
+}
+
 /// The ellipse that the unit circle of screen space maps to under J = [`dx` `dy`] (columns:
 /// the footprint's derivatives, in texels): J's singular values and left singular vectors.
 ///
@@ -86,7 +98,7 @@ pub fn footprint_ellipse(dx: Vec2, dy: Vec2) -> FootprintEllipse {
     let b = x.x * x.y + y.x * y.y;
     let c = x.y * x.y + y.y * y.y;
     let half_diff = 0.5 * (a - c);
-    let d = half_diff.hypot(b);
+    let d = hypot(half_diff, b);
     let lambda_major = 0.5 * (a + c) + d;
     let sigma_major = lambda_major.sqrt();
     let det = (x.x * y.y - x.y * y.x).abs();
@@ -113,5 +125,72 @@ pub fn footprint_ellipse(dx: Vec2, dy: Vec2) -> FootprintEllipse {
         sigma_minor: sigma_minor * scale,
         major,
         minor: major.perp(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::hypot;
+
+    /// Finite f32 pairs of every magnitude, and of nearby magnitudes (where the sum of the
+    /// squares rounds).
+    fn pairs() -> impl Iterator<Item = (f32, f32)> {
+        let mut s: u64 = 0x9E37_79B9_7F4A_7C15;
+        std::iter::from_fn(move || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            let x = f32::from_bits(s as u32);
+            let y = if s & (1 << 40) != 0 {
+                f32::from_bits((s >> 32) as u32)
+            } else {
+                f32::from_bits((x.to_bits() & 0xff80_0000) | ((s >> 41) as u32 & 0x7f_ffff))
+            };
+            Some((x, y))
+        })
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .take(1_000_000)
+    }
+
+    #[test]
+    fn hypot_is_within_half_an_ulp_and_a_hair_of_the_f64_hypot() {
+        for (x, y) in pairs() {
+            let (ours, wide) = (hypot(x, y) as f64, (x as f64).hypot(y as f64));
+            // Half an f32 ulp of the f64 value (its f32 neighbours' spacing), plus the f64
+            // sum's and root's own rounding.
+            let ulp = (wide as f32).to_bits();
+            let spacing = (f32::from_bits(ulp + 1) as f64 - f32::from_bits(ulp) as f64).abs();
+            let tolerance = if wide < f32::MAX as f64 {
+                0.5 * spacing
+            } else {
+                0.0
+            };
+            if wide > f32::MAX as f64 {
+                assert!(ours.is_infinite(), "hypot({x:e}, {y:e}) = {ours:e}");
+            } else {
+                let err = (ours - wide).abs();
+                assert!(
+                    err <= tolerance * (1.0 + 1e-9),
+                    "hypot({x:e}, {y:e}): {ours:e} vs {wide:e}"
+                );
+            }
+        }
+        assert_eq!(hypot(3.0, -4.0), 5.0);
+        assert_eq!(hypot(-1e30, 1e-30), 1e30);
+        assert_eq!(hypot(0.0, -0.0), 0.0);
+    }
+
+    /// The bits glibc's `hypotf` gives (the claim that kept feline and EWA bit-identical
+    /// when the library call was replaced).
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    #[test]
+    fn hypot_is_glibcs_hypotf_bit_for_bit() {
+        for (x, y) in pairs() {
+            assert_eq!(
+                hypot(x, y).to_bits(),
+                x.hypot(y).to_bits(),
+                "hypot({x:e}, {y:e})"
+            );
+        }
     }
 }

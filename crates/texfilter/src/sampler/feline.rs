@@ -36,7 +36,7 @@
 //! bit for bit against the probe-by-probe loop ([`sample_feline_scalar`]).
 
 use glam::{Vec2, Vec4};
-use wide::f32x8;
+use wide::{f32x8, CmpLt};
 
 use super::descriptor::{FilterMode, Footprint, Sample, SamplerDescriptor};
 use super::ellipse::footprint_ellipse;
@@ -84,11 +84,11 @@ fn sample_feline_eight<F: TexelRead>(
     let lo = simd::RepeatLevel::new(texture.level(levels.lo));
     let mut color = Vec4::ZERO;
     for chunk in 0..probes.count.div_ceil(8) {
-        let mut offsets = [0.0f32; 8];
         let n = (probes.count - 8 * chunk).min(8);
-        offsets[..n].copy_from_slice(&probes.offsets[8 * chunk..8 * chunk + n]);
-        // Probe i at center + direction * offset i, as `FelineProbes::position`.
-        let offset = f32x8::from(offsets);
+        // Probe i at center + direction * offset i, as `FelineProbes::position` (offsets
+        // past the count are zero).
+        let eight = &probes.offsets[8 * chunk..8 * chunk + 8];
+        let offset = f32x8::from(<[f32; 8]>::try_from(eight).expect("eight"));
         let u = f32x8::splat(probes.center.x) + f32x8::splat(probes.direction.x) * offset;
         let v = f32x8::splat(probes.center.y) + f32x8::splat(probes.direction.y) * offset;
         let c_hi = hi.corners8(u, v);
@@ -147,7 +147,8 @@ pub struct FelineProbes {
     /// texture's size), so that probe i lies at `center + direction * offsets[i]`.
     direction: Vec2,
     count: usize,
-    /// Distance of each probe from the centre along the major axis, in level-0 texels.
+    /// Distance of each probe from the centre along the major axis, in level-0 texels
+    /// (zero past the count).
     offsets: [f32; MAX_PROBES],
     /// Normalized weights.
     weights: [f32; MAX_PROBES],
@@ -239,10 +240,23 @@ pub fn feline_probes(
     let sigma = PixelFilter::GAUSSIAN_SIGMA;
     let s = sigma * big;
     let h_over_s = (1.0 - small / big) / sigma;
+    // Eight probes at a time, each lane the scalar arithmetic (so the same bits), probes
+    // from n on zero: stored as whole vectors, so that the vector loads of
+    // [`sample_feline_eight`] read them back without waiting (one load of eight floats
+    // from eight scalar stores stalls until they retire).
     let mut t = [0.0f32; MAX_PROBES];
-    for (i, t) in t[..n].iter_mut().enumerate() {
-        *t = (2.0 * i as f32 - (n - 1) as f32) / (n - 1) as f32 * h_over_s;
-        probes.offsets[i] = *t * s;
+    let last = f32x8::splat((n - 1) as f32);
+    for (k, (t, offsets)) in t
+        .chunks_exact_mut(8)
+        .zip(probes.offsets.chunks_exact_mut(8))
+        .enumerate()
+    {
+        let i =
+            f32x8::from([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]) + f32x8::splat(8.0 * k as f32);
+        let ti = (f32x8::splat(2.0) * i - last) / last * f32x8::splat(h_over_s);
+        let ti = i.cmp_lt(f32x8::splat(n as f32)).blend(ti, f32x8::ZERO);
+        t.copy_from_slice(&ti.to_array());
+        offsets.copy_from_slice(&(ti * f32x8::splat(s)).to_array());
     }
     // Probe n - 1 - i's t is exactly -t_i (the same integers negated, then the same division
     // and product), so its weight is probe i's: half the exponentials (they were 14 % of a
@@ -255,8 +269,10 @@ pub fn feline_probes(
         probes.weights[i] = probes.weights[n - 1 - i];
     }
     let sum = probes.weights[..n].iter().fold(0.0f32, |sum, &w| sum + w);
-    for w in &mut probes.weights[..n] {
-        *w /= sum;
+    // Divided eight at a time (a division is exact in either form; the zeros past n stay).
+    for w in probes.weights.chunks_exact_mut(8) {
+        let w8 = f32x8::from(<[f32; 8]>::try_from(&*w).expect("eight")) / f32x8::splat(sum);
+        w.copy_from_slice(&w8.to_array());
     }
     probes.count = n;
     probes
