@@ -262,11 +262,10 @@ pub fn feline_probes(
     // and product), so its weight is probe i's: half the exponentials (they were 14 % of a
     // feline16 frame).
     let half = n.div_ceil(2);
-    for (w, &t) in probes.weights[..half].iter_mut().zip(&t[..half]) {
-        *w = (-0.5 * t * t).exp();
-    }
-    for i in half..n {
-        probes.weights[i] = probes.weights[n - 1 - i];
+    for (i, &t) in t[..half].iter().enumerate() {
+        let w = (-0.5 * t * t).exp();
+        probes.weights[i] = w;
+        probes.weights[n - 1 - i] = w;
     }
     let sum = probes.weights[..n].iter().fold(0.0f32, |sum, &w| sum + w);
     // Divided eight at a time (a division is exact in either form; the zeros past n stay).
