@@ -14,8 +14,8 @@ use common::*;
 fn a_random_grid_mesh_covers_every_interior_pixel_exactly_once() {
     let (w, h) = (97u32, 83u32);
     let mut rng = Lcg(42);
-    let (mut pts, mut tris) = jittered_grid(12, &mut rng); // 12 x 12 cells
-                                                           // Plus a fan of 9 triangles around a shared vertex, off to the side of the grid.
+    // 12 x 12 cells, plus a fan of 9 triangles around a shared vertex, off to the side.
+    let (mut pts, mut tris) = jittered_grid(12, &mut rng);
     let centre = pts.len() as u32;
     pts.push(Vec2::new(0.9, 0.9));
     let ring: Vec<u32> = (0..9)

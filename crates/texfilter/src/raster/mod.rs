@@ -57,10 +57,11 @@ pub struct SetupTriangle {
 /// pixel's top-left corner, on both axes.
 ///
 /// Setup keeps only the pixels whose sample can fall inside a triangle's bounds. With one
-/// sample at every pixel's centre, a triangle between two rows or columns of centres
-/// covers no sample and is not set up at all: most of the 2-million-triangle plane's
-/// triangles past mid-distance are smaller than a pixel, and dropping them before they
-/// were stored and binned took its frame from about 107 to 77 ms (2 threads).
+/// sample at every pixel's centre, a triangle whose bounds lie between two rows or columns
+/// of centres covers no sample and is not set up at all: most of the 2-million-triangle
+/// plane's triangles past mid-distance are smaller than a pixel, and dropping them before
+/// they were stored and binned took its frame from 96 to 69 ms (2 threads, medians of six
+/// interleaved rounds).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct SampleSpread {
     first: i64,
@@ -201,7 +202,9 @@ fn to_fixed(v: f32) -> i64 {
 
 impl SetupTriangle {
     /// Sets up a triangle; `None` if it is degenerate (zero area after snapping), culled,
-    /// or covers no sample of the `viewport` (outside it, or between the pixels' samples).
+    /// or its bounds hold no sample of the `viewport` (outside it, or between two rows or
+    /// columns of the pixels' samples). A triangle set up may still cover no sample (a
+    /// diagonal sliver whose bounds hold one it misses).
     ///
     /// A triangle set up also appends its varyings divided by w_clip (for
     /// perspective-correct interpolation) to `qf`: one entry per varying of `varyings`
@@ -493,6 +496,82 @@ mod tests {
                     m | (func.passes(zs.to_array()[l], stored.to_array()[l]) as u8) << l
                 });
                 assert_eq!(func.passes4(zs, stored), expected, "{func:?} {zs} {stored}");
+            }
+        }
+    }
+
+    /// `SampleSpread::pixels` against walking the pixels one by one: pixel p is in range
+    /// iff one of its possible sample positions `p * ONE + first..=p * ONE + last` lies in
+    /// `min..=max`. Negative extents, extents ending exactly on a centre, and extents
+    /// between two centres included.
+    #[test]
+    fn spread_pixels_are_those_whose_sample_can_lie_in_the_extent() {
+        let mut s = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = |range: i64| {
+            s = splitmix(s);
+            (s % range as u64) as i64
+        };
+        let h = ONE / 2;
+        let mut cases: Vec<(i64, i64)> = (0..20_000)
+            .map(|_| {
+                let min = next(12 * ONE) - 6 * ONE;
+                (min, min + next(3 * ONE))
+            })
+            .collect();
+        // On a centre, one unit either side of one, and between two.
+        cases.extend([
+            (h, h),
+            (h + 1, ONE + h - 1),
+            (-ONE + h, -ONE + h),
+            (h - 1, h - 1),
+        ]);
+        cases.extend([
+            (ONE + h + 1, 2 * ONE + h - 1),
+            (-3 * ONE, -3 * ONE),
+            (0, ONE - 1),
+        ]);
+        for spread in [SampleSpread::CENTRE, SampleSpread::ANYWHERE] {
+            let mut empty = 0;
+            for &(min, max) in &cases {
+                let hits: Vec<i64> = (-8..=8)
+                    .filter(|p| p * ONE + spread.first <= max && p * ONE + spread.last >= min)
+                    .collect();
+                let (lo, hi) = spread.pixels(min, max);
+                match (hits.first(), hits.last()) {
+                    (Some(&a), Some(&b)) => {
+                        assert_eq!((lo, hi), (a, b + 1), "{spread:?} {min} {max}")
+                    }
+                    _ => {
+                        assert!(lo >= hi, "{spread:?} {min} {max}: {lo}..{hi} but no pixel");
+                        empty += 1;
+                    }
+                }
+            }
+            // Samples anywhere: every extent meets a pixel. Centres: many lie between two.
+            if spread == SampleSpread::ANYWHERE {
+                assert_eq!(empty, 0);
+            } else {
+                assert!(empty > 1000, "{empty} extents between centres");
+            }
+        }
+    }
+
+    /// The spread setup assumes for a pattern holds every offset the passes use.
+    #[test]
+    fn every_sample_offset_lies_within_its_patterns_spread() {
+        for samples in [1, 2, 4, 5, 16, 512] {
+            let pattern = SamplePattern::new(samples, 7);
+            let spread = SampleSpread::of(&pattern);
+            for (x, y) in [(0, 0), (2, 0), (6, 10), (-4, 8), (1000, 2)] {
+                for s in 0..samples {
+                    let (ox, oy) = pattern.offset(x, y, s);
+                    for o in [ox, oy] {
+                        assert!(
+                            (spread.first..=spread.last).contains(&o),
+                            "{samples} spp: {o}"
+                        );
+                    }
+                }
             }
         }
     }

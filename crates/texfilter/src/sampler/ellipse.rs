@@ -152,32 +152,27 @@ mod tests {
         .take(1_000_000)
     }
 
+    /// Against the f64 `hypot` rounded to f32: the same float, or (where the f64 sum of
+    /// the squares rounds across a rounding boundary of the f32 result) its neighbour, and
+    /// that rarely. Overflowing results are infinite in both.
     #[test]
-    fn hypot_is_within_half_an_ulp_and_a_hair_of_the_f64_hypot() {
+    fn hypot_is_the_f64_hypot_rounded_or_its_neighbour() {
+        let (mut total, mut neighbours) = (0, 0);
         for (x, y) in pairs() {
-            let (ours, wide) = (hypot(x, y) as f64, (x as f64).hypot(y as f64));
-            // Half an f32 ulp of the f64 value (its f32 neighbours' spacing), plus the f64
-            // sum's and root's own rounding.
-            let ulp = (wide as f32).to_bits();
-            let spacing = (f32::from_bits(ulp + 1) as f64 - f32::from_bits(ulp) as f64).abs();
-            let tolerance = if wide < f32::MAX as f64 {
-                0.5 * spacing
-            } else {
-                0.0
-            };
-            if wide > f32::MAX as f64 {
-                assert!(ours.is_infinite(), "hypot({x:e}, {y:e}) = {ours:e}");
-            } else {
-                let err = (ours - wide).abs();
-                assert!(
-                    err <= tolerance * (1.0 + 1e-9),
-                    "hypot({x:e}, {y:e}): {ours:e} vs {wide:e}"
-                );
-            }
+            let (ours, wide) = (hypot(x, y), (x as f64).hypot(y as f64) as f32);
+            let apart = ours.to_bits().abs_diff(wide.to_bits());
+            assert!(apart <= 1, "hypot({x:e}, {y:e}) = {ours:e}, not {wide:e}");
+            total += 1;
+            neighbours += apart;
         }
+        assert!(
+            neighbours * 10_000 < total,
+            "{neighbours} of {total} one ulp off"
+        );
         assert_eq!(hypot(3.0, -4.0), 5.0);
         assert_eq!(hypot(-1e30, 1e-30), 1e30);
-        assert_eq!(hypot(0.0, -0.0), 0.0);
+        assert_eq!(hypot(3e38, 3e38), f32::INFINITY);
+        assert_eq!(hypot(0.0, -0.0).to_bits(), 0.0f32.to_bits());
     }
 
     /// The bits glibc's `hypotf` gives (the claim that kept feline and EWA bit-identical

@@ -48,6 +48,8 @@ use crate::texture::Texture;
 
 /// Most probes of a lookup (`anisotropy_clamp` is at most 16).
 const MAX_PROBES: usize = 16;
+// The probes are worked out and read eight at a time.
+const _: () = assert!(MAX_PROBES % 8 == 0);
 
 /// Feline lookup: the Gaussian-weighted isotropic lookups at the probes of
 /// [`feline_probes`], all in the levels that lambda chooses.
@@ -246,7 +248,7 @@ pub fn feline_probes(
     // from eight scalar stores stalls until they retire).
     let mut t = [0.0f32; MAX_PROBES];
     let last = f32x8::splat((n - 1) as f32);
-    for (k, (t, offsets)) in t
+    for (k, (t8, offsets)) in t
         .chunks_exact_mut(8)
         .zip(probes.offsets.chunks_exact_mut(8))
         .enumerate()
@@ -255,7 +257,7 @@ pub fn feline_probes(
             f32x8::from([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]) + f32x8::splat(8.0 * k as f32);
         let ti = (f32x8::splat(2.0) * i - last) / last * f32x8::splat(h_over_s);
         let ti = i.cmp_lt(f32x8::splat(n as f32)).blend(ti, f32x8::ZERO);
-        t.copy_from_slice(&ti.to_array());
+        t8.copy_from_slice(&ti.to_array());
         offsets.copy_from_slice(&(ti * f32x8::splat(s)).to_array());
     }
     // Probe n - 1 - i's t is exactly -t_i (the same integers negated, then the same division
@@ -268,7 +270,8 @@ pub fn feline_probes(
         probes.weights[n - 1 - i] = w;
     }
     let sum = probes.weights[..n].iter().fold(0.0f32, |sum, &w| sum + w);
-    // Divided eight at a time (a division is exact in either form; the zeros past n stay).
+    // Divided eight at a time (a division is correctly rounded in either form, so the same
+    // bits; the zeros past n stay zero).
     for w in probes.weights.chunks_exact_mut(8) {
         let w8 = f32x8::from(<[f32; 8]>::try_from(&*w).expect("eight")) / f32x8::splat(sum);
         w.copy_from_slice(&w8.to_array());

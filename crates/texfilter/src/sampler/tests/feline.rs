@@ -382,6 +382,53 @@ fn feline_probes_lie_inside_the_scaled_ellipse() {
     );
 }
 
+/// The probes' offsets and weights, computed eight at a time (`feline_probes`), are the
+/// module's formulas evaluated one probe at a time, bit for bit: t_i = (2i - (n - 1)) /
+/// (n - 1) * (1 - m / M) / sigma, offset t_i * sigma M, weight exp(-t_i^2 / 2) over the
+/// weights' sum in probe order.
+#[test]
+fn feline_probes_are_the_formulas_one_probe_at_a_time_bit_for_bit() {
+    let tex = Texture::checker_default_in(ColorSpace::Linear);
+    let mut fps = footprints();
+    fps.extend((0..500).map(random_footprint));
+    let mut seen = [false; 17];
+    for max in [2u16, 4, 9, 16] {
+        let s = Filter::Feline(max).sampler();
+        for fp in &fps {
+            let p = feline_probes(&tex, &s, fp);
+            let n = p.count();
+            seen[n] = true;
+            if n == 1 {
+                assert_eq!((p.offset(0), p.weight(0)), (0.0, 1.0));
+                continue;
+            }
+            let sigma = PixelFilter::GAUSSIAN_SIGMA;
+            let (big, small) = (p.sigma_major, p.sigma_minor);
+            let h_over_s = (1.0 - small / big) / sigma;
+            let t: Vec<f32> = (0..n)
+                .map(|i| (2.0 * i as f32 - (n - 1) as f32) / (n - 1) as f32 * h_over_s)
+                .collect();
+            let w: Vec<f32> = t.iter().map(|t| (-0.5 * t * t).exp()).collect();
+            let sum = w.iter().fold(0.0f32, |sum, &w| sum + w);
+            for i in 0..n {
+                let offset = t[i] * (sigma * big);
+                assert_eq!(
+                    p.offset(i).to_bits(),
+                    offset.to_bits(),
+                    "{fp:?}: offset {i} of {n}"
+                );
+                assert_eq!(
+                    p.weight(i).to_bits(),
+                    (w[i] / sum).to_bits(),
+                    "{fp:?}: weight {i}"
+                );
+            }
+        }
+    }
+    // Counts on both sides of eight, and sixteen, are covered.
+    assert!(seen[3] && seen[8] && seen[9] && seen[16], "{seen:?}");
+}
+
 #[test]
 fn feline_with_one_probe_equals_its_isotropic_lookup_bit_for_bit() {
     // With one probe (anisotropy_clamp 1, or an isotropic footprint) Feline is the
