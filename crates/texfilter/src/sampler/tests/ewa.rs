@@ -1,11 +1,15 @@
 //! Elliptical weighted average: the ellipse, its weights and the texels the walk visits,
-//! and the eight-lane walk against its scalar reference.
+//! the eight-lane walk against its scalar reference (pbrt's kernel and the pixel's
+//! Gaussian), and which kernel each filter name and the default state choose.
 
 use glam::{Vec2, Vec4};
 
 use super::{footprints, hashed_pixels, rgba8_texture, texture_from_fn, ADDRESS_MODES};
 use crate::color::ColorSpace;
-use crate::sampler::{ewa, format, sample, AddressMode, Filter, Footprint, SamplerDescriptor};
+use crate::pixel_filter::PixelFilter;
+use crate::sampler::{
+    ewa, format, sample, AddressMode, EwaKernel, Filter, Footprint, SamplerDescriptor,
+};
 use crate::texture::Texture;
 
 #[test]
@@ -344,4 +348,91 @@ fn eight_lane_walk_equals_the_scalar_walk_bit_for_bit() {
         }
     }
     assert!(fewest <= 4 && most > 200, "texels: {fewest} to {most}");
+}
+
+#[test]
+fn gaussian_eight_lane_walk_equals_the_scalar_walk_bit_for_bit() {
+    // The Gaussian kernel through the same eight-lane walk as pbrt's: against the scalar
+    // reference with the same table and scale.
+    let pixels = hashed_pixels(64 * 64, 2_654_435_761);
+    let textures = [
+        rgba8_texture(64, 64, pixels.clone(), ColorSpace::Srgb),
+        texture_from_fn(48, 40, |x, y| ((x * 3 + y * 5) % 11) as f32 / 11.0),
+    ];
+    for tex in &textures {
+        for mode in [AddressMode::Repeat, AddressMode::ClampToBorder] {
+            let s = SamplerDescriptor {
+                address_mode_u: mode,
+                address_mode_v: mode,
+                border_color: [0.25, 0.5, 0.75, 1.0],
+                ..Filter::Ewa(16).sampler()
+            };
+            for level in [0, 2] {
+                let l = tex.level(level);
+                let size = Vec2::new(l.width() as f32, l.height() as f32);
+                for i in 0..100u32 {
+                    let k = i as f32;
+                    let uv = Vec2::new((k * 0.618_034).fract(), (k * 0.414_214).fract());
+                    let angle = k * 0.37;
+                    let (major_len, minor_len) = (
+                        0.3 + (k * 0.29).fract() * 30.0,
+                        0.1 + (k * 0.71).fract() * 8.0,
+                    );
+                    let major = Vec2::new(angle.cos(), angle.sin()) * major_len / size;
+                    let minor = Vec2::new(-angle.sin(), angle.cos()) * minor_len / size;
+                    let kernel = EwaKernel::PixelGaussian;
+                    let sums = |s: ewa::EwaSums| {
+                        (
+                            s.weighted.to_array().map(f32::to_bits),
+                            s.weight_sum.to_bits(),
+                            s.texels,
+                        )
+                    };
+                    let (got, expect) = crate::sampler::format::with_format!(tex, f => (
+                        sums(ewa::ewa_sums_with(l, f, &s, kernel, uv, major, minor)),
+                        sums(ewa::ewa_sums_scalar_with(l, f, &s, kernel, uv, major, minor)),
+                    ));
+                    assert_eq!(got, expect, "{mode:?} level {level} case {i}");
+                }
+            }
+        }
+    }
+    // The table is the pixel filter's 1D weight at R r pixels.
+    let table = ewa::kernel_table(EwaKernel::PixelGaussian);
+    assert_eq!(table[0], PixelFilter::Gaussian.weight_1d(0.0));
+    assert_eq!(table[table.len() - 1], 0.0);
+}
+
+#[test]
+fn ewa_defaults_to_the_pixel_gaussian_and_ewa_pbrt_keeps_pbrts_kernel() {
+    // The measurements of docs/design.md chose the Gaussian kernel for `ewa` and for a
+    // state that names no kernel; `ewa-pbrt` is the kernel `ewa` had before.
+    let d = SamplerDescriptor::default();
+    assert_eq!((d.ewa_kernel, d.feline), (EwaKernel::PixelGaussian, false));
+    for f in Filter::ALL {
+        let s = f.sampler();
+        assert_eq!(
+            s.ewa_kernel == EwaKernel::Pbrt,
+            matches!(f, Filter::EwaPbrt(_)),
+            "{f}"
+        );
+        assert_eq!(s.feline, matches!(f, Filter::Feline(_)));
+    }
+    assert_eq!("ewa-gaussian".parse::<Filter>().unwrap(), Filter::Ewa(16));
+    assert_eq!("ewa-gaussian8".parse::<Filter>().unwrap(), Filter::Ewa(8));
+    assert_eq!("ewa-pbrt4".parse::<Filter>().unwrap(), Filter::EwaPbrt(4));
+    assert_eq!(Filter::EwaPbrt(4).to_string(), "ewa-pbrt4");
+    // A state without the field takes the default kernel; either can be named (serde_json
+    // comes with the report feature).
+    #[cfg(feature = "report")]
+    {
+        let old: SamplerDescriptor = serde_json::from_str(r#"{"ewa": true}"#).unwrap();
+        assert_eq!(
+            (old.ewa_kernel, old.feline),
+            (EwaKernel::PixelGaussian, false)
+        );
+        let pbrt: SamplerDescriptor =
+            serde_json::from_str(r#"{"ewa": true, "ewa_kernel": "pbrt"}"#).unwrap();
+        assert_eq!(pbrt.ewa_kernel, EwaKernel::Pbrt);
+    }
 }

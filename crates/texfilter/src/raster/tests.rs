@@ -1,0 +1,178 @@
+//! The fixed-point snap, the sample pattern and the sample spread against independent
+//! computations, and the four-lane depth test against the scalar one.
+
+use super::*;
+
+fn hash4(a: u64, b: u64, c: u64, d: u64) -> u64 {
+    splitmix(splitmix(splitmix(splitmix(a) ^ b) ^ c) ^ d)
+}
+
+#[test]
+fn offsets_from_quad_keys_equal_the_whole_hash() {
+    // The pattern as defined: one hash of (seed, quad, sample), then the stratum.
+    let reference = |p: &SamplePattern, seed: u64, x: i32, y: i32, s: u32| -> (i64, i64) {
+        if p.samples() == 1 {
+            return (ONE / 2, ONE / 2);
+        }
+        let h = hash4(seed, (x >> 1) as u64, (y >> 1) as u64, s as u64);
+        let jx = (h >> 40) as f64 / (1u64 << 24) as f64;
+        let jy = ((h >> 16) & 0xFF_FFFF) as f64 / (1u64 << 24) as f64;
+        let (nx, ny) = (p.nx as f64, p.ny as f64);
+        let ox = (((s % p.nx) as f64 + jx) / nx * ONE as f64) as i64;
+        let oy = (((s / p.nx) as f64 + jy) / ny * ONE as f64) as i64;
+        (ox.min(ONE - 1), oy.min(ONE - 1))
+    };
+    for (samples, seed) in [(1, 0), (4, 1), (512, 7), (6, 0xDEAD_BEEF)] {
+        let p = SamplePattern::new(samples, seed);
+        for (x, y) in [(0, 0), (3, 5), (-7, 12), (1023, 4000), (-2, -3)] {
+            for s in [0, 1, samples / 2, samples - 1] {
+                assert_eq!(
+                    p.offset(x, y, s),
+                    reference(&p, seed, x, y, s),
+                    "{samples} spp at ({x}, {y}), sample {s}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn fixed_point_rounds_as_f64_round() {
+    // Halves, values just beside them, both signs, and the range's ends.
+    let step = 1.0 / ONE as f32;
+    let mut values = vec![0.0f32, -0.0, MAX_WINDOW_COORD, -MAX_WINDOW_COORD];
+    for base in [0.0f32, 1.0, 7.0, 1000.0, 65535.0, 131071.0] {
+        for k in -3..=3 {
+            let v = base + (k as f32 + 0.5) * step;
+            values.extend([
+                v,
+                -v,
+                f32::from_bits(v.to_bits() + 1),
+                f32::from_bits(v.to_bits() - 1),
+            ]);
+        }
+    }
+    let mut seed = 1u32;
+    for _ in 0..100_000 {
+        seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
+        values.push((seed as f32 / u32::MAX as f32 - 0.5) * 2.0 * MAX_WINDOW_COORD);
+    }
+    for v in values {
+        let expected = (v as f64 * ONE as f64).round() as i64;
+        assert_eq!(to_fixed(v), expected, "{v}");
+    }
+}
+
+#[test]
+fn four_lane_depth_test_agrees_with_the_scalar_one() {
+    let values = [0.0, 0.25, 0.5, 1.0, f32::NAN, -0.0, f32::INFINITY];
+    for func in [DepthFunc::Less, DepthFunc::LessEqual, DepthFunc::Always] {
+        for (i, &z) in values.iter().enumerate() {
+            let zs = glam::Vec4::new(z, values[(i + 1) % 7], values[(i + 3) % 7], 0.5);
+            let stored = glam::Vec4::new(values[(i + 2) % 7], z, values[(i + 3) % 7], 0.25);
+            let expected = (0..4).fold(0u8, |m, l| {
+                m | (func.passes(zs.to_array()[l], stored.to_array()[l]) as u8) << l
+            });
+            assert_eq!(func.passes4(zs, stored), expected, "{func:?} {zs} {stored}");
+        }
+    }
+}
+
+/// `SampleSpread::pixels` against walking the pixels one by one: pixel p is in range
+/// iff one of its possible sample positions `p * ONE + first..=p * ONE + last` lies in
+/// `min..=max`. Negative extents, extents ending exactly on a centre, and extents
+/// between two centres included.
+#[test]
+fn spread_pixels_are_those_whose_sample_can_lie_in_the_extent() {
+    let mut s = 0x2545_F491_4F6C_DD1Du64;
+    let mut next = |range: i64| {
+        s = splitmix(s);
+        (s % range as u64) as i64
+    };
+    let h = ONE / 2;
+    let mut cases: Vec<(i64, i64)> = (0..20_000)
+        .map(|_| {
+            let min = next(12 * ONE) - 6 * ONE;
+            (min, min + next(3 * ONE))
+        })
+        .collect();
+    // On a centre, one unit either side of one, and between two.
+    cases.extend([
+        (h, h),
+        (h + 1, ONE + h - 1),
+        (-ONE + h, -ONE + h),
+        (h - 1, h - 1),
+    ]);
+    cases.extend([
+        (ONE + h + 1, 2 * ONE + h - 1),
+        (-3 * ONE, -3 * ONE),
+        (0, ONE - 1),
+    ]);
+    for spread in [SampleSpread::CENTRE, SampleSpread::ANYWHERE] {
+        let mut empty = 0;
+        for &(min, max) in &cases {
+            let hits: Vec<i64> = (-8..=8)
+                .filter(|p| p * ONE + spread.first <= max && p * ONE + spread.last >= min)
+                .collect();
+            let (lo, hi) = spread.pixels(min, max);
+            match (hits.first(), hits.last()) {
+                (Some(&a), Some(&b)) => {
+                    assert_eq!((lo, hi), (a, b + 1), "{spread:?} {min} {max}")
+                }
+                _ => {
+                    assert!(lo >= hi, "{spread:?} {min} {max}: {lo}..{hi} but no pixel");
+                    empty += 1;
+                }
+            }
+        }
+        // Samples anywhere: every extent meets a pixel. Centres: many lie between two.
+        if spread == SampleSpread::ANYWHERE {
+            assert_eq!(empty, 0);
+        } else {
+            assert!(empty > 1000, "{empty} extents between centres");
+        }
+    }
+}
+
+/// The spread setup assumes for a pattern holds every offset the passes use.
+#[test]
+fn every_sample_offset_lies_within_its_patterns_spread() {
+    for samples in [1, 2, 4, 5, 16, 512] {
+        let pattern = SamplePattern::new(samples, 7);
+        let spread = SampleSpread::of(&pattern);
+        for (x, y) in [(0, 0), (2, 0), (6, 10), (-4, 8), (1000, 2)] {
+            for s in 0..samples {
+                let (ox, oy) = pattern.offset(x, y, s);
+                for o in [ox, oy] {
+                    assert!(
+                        (spread.first..=spread.last).contains(&o),
+                        "{samples} spp: {o}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn pattern_is_stratified() {
+    let p = SamplePattern::new(16, 7);
+    let mut seen = [false; 16];
+    for s in 0..16 {
+        let (ox, oy) = p.offset(10, 20, s);
+        let cell = (ox * 4 / ONE + 4 * (oy * 4 / ONE)) as usize;
+        assert!(!seen[cell], "two samples in stratum {cell}");
+        seen[cell] = true;
+    }
+    // Same quad, same offsets; next quad, different.
+    assert_eq!(p.offset(10, 20, 3), p.offset(11, 21, 3));
+    assert_ne!(p.offset(10, 20, 3), p.offset(12, 20, 3));
+}
+
+#[test]
+fn strata_for_non_square_counts() {
+    let p = SamplePattern::new(512, 0);
+    assert_eq!((p.nx, p.ny), (16, 32));
+    let p = SamplePattern::new(7, 0);
+    assert_eq!((p.nx, p.ny), (1, 7));
+}
