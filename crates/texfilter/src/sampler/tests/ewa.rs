@@ -12,6 +12,21 @@ use crate::sampler::{
 };
 use crate::texture::Texture;
 
+/// Test ellipse `i`: a centre in [0, 1)^2, an angle, and axes (in texels) of
+/// `major.0 + f * major.1` and `minor.0 + g * minor.1` for fractions f, g in [0, 1), each
+/// stepped by an irrational amount so that the cases spread.
+fn test_ellipse(i: u32, major: (f32, f32), minor: (f32, f32)) -> (Vec2, Vec2, Vec2) {
+    let k = i as f32;
+    let uv = Vec2::new((k * 0.618_034).fract(), (k * 0.414_214).fract());
+    let angle = k * 0.37;
+    let (major_len, minor_len) = (
+        major.0 + (k * 0.29).fract() * major.1,
+        minor.0 + (k * 0.71).fract() * minor.1,
+    );
+    let direction = Vec2::new(angle.cos(), angle.sin());
+    (uv, direction * major_len, direction.perp() * minor_len)
+}
+
 #[test]
 fn ewa_on_a_linear_ramp_returns_the_ramp_at_the_centre() {
     // A ramp along x and y; its mip levels are the same ramp, so a symmetric filter
@@ -106,15 +121,7 @@ fn ewa_walk_visits_every_texel_inside_the_ellipse() {
         (-2.0 * i / 127.0).exp() - (-2.0f32).exp()
     };
     for i in 0..400u32 {
-        let k = i as f32;
-        let uv = Vec2::new((k * 0.618_034).fract(), (k * 0.414_214).fract());
-        let angle = k * 0.37;
-        let (major_len, minor_len) = (
-            1.0 + (k * 0.29).fract() * 20.0,
-            0.2 + (k * 0.71).fract() * 3.0,
-        );
-        let major = Vec2::new(angle.cos(), angle.sin()) * major_len;
-        let minor = Vec2::new(-angle.sin(), angle.cos()) * minor_len;
+        let (uv, major, minor) = test_ellipse(i, (1.0, 20.0), (0.2, 3.0));
         let got = ewa::ewa_sums(
             l,
             format::Unorm8,
@@ -371,15 +378,8 @@ fn gaussian_eight_lane_walk_equals_the_scalar_walk_bit_for_bit() {
                 let l = tex.level(level);
                 let size = Vec2::new(l.width() as f32, l.height() as f32);
                 for i in 0..100u32 {
-                    let k = i as f32;
-                    let uv = Vec2::new((k * 0.618_034).fract(), (k * 0.414_214).fract());
-                    let angle = k * 0.37;
-                    let (major_len, minor_len) = (
-                        0.3 + (k * 0.29).fract() * 30.0,
-                        0.1 + (k * 0.71).fract() * 8.0,
-                    );
-                    let major = Vec2::new(angle.cos(), angle.sin()) * major_len / size;
-                    let minor = Vec2::new(-angle.sin(), angle.cos()) * minor_len / size;
+                    let (uv, major, minor) = test_ellipse(i, (0.3, 30.0), (0.1, 8.0));
+                    let (major, minor) = (major / size, minor / size);
                     let kernel = EwaKernel::PixelGaussian;
                     let sums = |s: ewa::EwaSums| {
                         (
