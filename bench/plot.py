@@ -80,7 +80,8 @@ def peak_rss(a, image, texture_png):
     """Peak resident bytes of one `bench` process rendering one image x image nearest frame of
     the texture (the rusage of that child alone), with its JSON result."""
     cmd = [a.texfilter, "bench", "--scene", "grazing-plane", "--size", f"{image}x{image}", "--texture",
-           texture_png, "--filters", "nearest", "--frames", "1", "--warmup", "0", "--threads", "1", "--json"]
+           texture_png, "--filters", "nearest", "--frames", "1", "--warmup", "0", "--warmup-ms", "0", "--threads", "1",
+           "--json"]
     with tempfile.TemporaryFile() as err:
         p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=err)
         out = p.stdout.read()

@@ -76,7 +76,8 @@ def run_json(cmd, env=None):
 
 def texfilter_bench(a, filt, scene):
     cmd = [a.texfilter, "bench", "--scene", scene, "--size", a.size, "--color", "linear",
-           "--filters", filt, "--frames", str(a.frames), "--warmup", str(a.warmup), "--json"]
+           "--filters", filt, "--frames", str(a.frames), "--warmup", str(a.warmup),
+           "--warmup-ms", str(a.warmup_ms), "--json"]
     if a.threads:
         cmd += ["--threads", str(a.threads)]
     return run_json(cmd)[0]
@@ -88,10 +89,12 @@ def mesa_bench(a, mode, driver, out_png, scene, draw=None):
     env = dict(os.environ, GALLIUM_DRIVER=driver)
     if a.threads:
         env["LP_NUM_THREADS"] = str(a.threads)
-    frames, warmup = (a.frames, a.warmup) if driver == "llvmpipe" else (a.softpipe_frames, 1)
+    # softpipe's frames take seconds: one untimed frame warms it.
+    frames, warmup, warmup_ms = ((a.frames, a.warmup, a.warmup_ms) if driver == "llvmpipe"
+                                 else (a.softpipe_frames, 1, 0))
     what = ["--draw", draw] if draw else ["--scene", scene]
     r = run_json([a.glbench, "--mode", mode, *what, "--size", a.size, "--frames", str(frames),
-                  "--warmup", str(warmup), "--out", out_png], env)
+                  "--warmup", str(warmup), "--warmup-ms", str(warmup_ms), "--out", out_png], env)
     if driver not in r["renderer"]:
         fail(f"asked Mesa for {driver} but GL_RENDERER is '{r['renderer']}'")
     return r
@@ -214,10 +217,11 @@ def table(rows):
 
 def reference_bench(a):
     """The supersampled reference of docs/design.md at 256x256, 512 samples per pixel (bilinear at
-    level 0, Gaussian pixel filter): the issue's target is one frame under 1.5 s."""
+    level 0, Gaussian pixel filter): issue 14's target is one frame in at most 0.5 s. Warmed up
+    like every other row (a sweep renders many in one process)."""
     cmd = [a.texfilter, "bench", "--scene", "grazing-plane", "--size", "256x256", "--filters", "bilinear",
            "--spp", "512", "--pixel-filter", "gaussian", "--frames", str(a.reference_frames), "--warmup", "0",
-           "--json"]
+           "--warmup-ms", str(a.warmup_ms), "--json"]
     if a.threads:
         cmd += ["--threads", str(a.threads)]
     return run_json(cmd)[0]
@@ -246,16 +250,32 @@ def memory_bench(a):
 def scaling_bench(a):
     """Trilinear frame time per pixel from 256x256 to 4096x4096 (all cores; the median of
     more frames for the small sizes, whose 1 ms frames a scheduler hiccup moves most): the
-    largest over the smallest, which issue 14 wants within 20 %."""
-    per_pixel = {}
+    largest over the smallest, which issue 14 wants within 20 %. llvmpipe's trilinear frame at
+    each size, run right after, and texfilter's texels per pixel say how much of the spread
+    is the scene's: the larger the image, the more of the plane is magnified, where trilinear
+    reads one level's 4 texels instead of two levels' 8."""
+    per_pixel, llvmpipe, texels = {}, {}, {}
+    env = dict(os.environ, GALLIUM_DRIVER="llvmpipe")
+    if a.threads:
+        env["LP_NUM_THREADS"] = str(a.threads)
     for side in (256, 512, 1024, 2048, 4096):
         frames = {256: 101, 512: 51, 1024: 15}.get(side, 5)
         cmd = [a.texfilter, "bench", "--scene", "grazing-plane", "--size", f"{side}x{side}", "--color", "linear",
-               "--filters", "trilinear", "--frames", str(frames), "--warmup", "3", "--json"]
+               "--filters", "trilinear", "--frames", str(frames), "--warmup", "3",
+               "--warmup-ms", str(a.warmup_ms), "--json"]
         if a.threads:
             cmd += ["--threads", str(a.threads)]
-        per_pixel[side] = run_json(cmd)[0]["median_ms"] * 1e6 / (side * side)
-    return {"ns_per_pixel": per_pixel, "spread": max(per_pixel.values()) / min(per_pixel.values())}
+        row = run_json(cmd)[0]
+        per_pixel[side] = row["median_ms"] * 1e6 / (side * side)
+        texels[side] = row["texels_per_pixel"]
+        with tempfile.TemporaryDirectory() as tmp:
+            gl = run_json([a.glbench, "--mode", "linear_mipmap_linear", "--scene", "grazing-plane",
+                           "--size", f"{side}x{side}", "--frames", str(frames), "--warmup", "3",
+                           "--warmup-ms", str(a.warmup_ms), "--out", os.path.join(tmp, "frame.png")], env)
+        llvmpipe[side] = gl["median_ms"] * 1e6 / (side * side)
+    spread = lambda d: max(d.values()) / min(d.values())
+    return {"ns_per_pixel": per_pixel, "spread": spread(per_pixel), "texels_per_pixel": texels,
+            "llvmpipe_ns_per_pixel": llvmpipe, "llvmpipe_spread": spread(llvmpipe)}
 
 
 def targets(rows, reference, memory, peak=None, scaling=None):
@@ -273,7 +293,7 @@ def targets(rows, reference, memory, peak=None, scaling=None):
         ("feline16", "feline16: texfilter / llvmpipe aniso16", "llvmpipe", 0.5),
         ("aniso16", "aniso16: texfilter / llvmpipe aniso16 (issue 5)", "llvmpipe", 0.5),
     ]
-    checks = []
+    checks, notes = [], []
     for key, name, driver, goal in wanted:
         if key in by:
             name = name or f"real mesh ({by[key]['mesh']}), trilinear: texfilter / llvmpipe"
@@ -291,11 +311,16 @@ def targets(rows, reference, memory, peak=None, scaling=None):
         shown = ", ".join(f"{k}^2 {v:.1f}" for k, v in scaling["ns_per_pixel"].items())
         checks.append((f"trilinear ns per pixel, 256^2 to 4096^2 ({shown}): largest / smallest",
                        scaling["spread"], "<=", 1.2))
+        if "llvmpipe_spread" in scaling:
+            lp = ", ".join(f"{k}^2 {v:.1f}" for k, v in scaling["llvmpipe_ns_per_pixel"].items())
+            tx = ", ".join(f"{k}^2 {v:.2f}" for k, v in scaling["texels_per_pixel"].items())
+            notes.append(f"  (context, no target: llvmpipe's trilinear ns per pixel {lp}: largest / smallest "
+                         f"{scaling['llvmpipe_spread']:.2f}; texfilter's texels per pixel {tx})")
     out = []
     for name, value, op, goal in checks:
         ok = value <= goal if op == "<=" else value >= goal
         out.append(f"- {name} = {value:.2f} (target {op} {goal:g}): {'met' if ok else 'NOT met'}")
-    return "\n".join(out)
+    return "\n".join(out + notes)
 
 
 def main():
@@ -306,6 +331,9 @@ def main():
     p.add_argument("--size", default="1024x1024", help="image size WxH (default 1024x1024)")
     p.add_argument("--frames", type=int, default=15, help="timed frames, texfilter and llvmpipe")
     p.add_argument("--warmup", type=int, default=3, help="untimed frames first")
+    p.add_argument("--warmup-ms", type=int, default=200,
+                   help="and untimed frames until this many ms have passed, texfilter and llvmpipe alike "
+                        "(a fresh worker pool shares work unevenly at first; default 200)")
     p.add_argument("--softpipe-frames", type=int, default=3, help="timed frames on softpipe (slow)")
     p.add_argument("--rounds", type=int, default=3,
                    help="texfilter and llvmpipe runs per mode, alternating (default 3)")
@@ -324,9 +352,10 @@ def main():
     a.only = set(keys) if a.only is None else {k.strip() for k in a.only.split(",") if k.strip()}
     if not a.only or a.only - set(keys):
         fail(f"--only names {', '.join(sorted(a.only - set(keys))) or 'nothing'}; expected some of {', '.join(keys)}")
-    if (a.frames < 1 or a.softpipe_frames < 1 or a.rounds < 1 or a.warmup < 0 or a.threads < 0
-            or a.reference_frames < 0):
-        fail("--frames, --softpipe-frames and --rounds must be >= 1; --warmup, --threads, --reference-frames >= 0")
+    if (a.frames < 1 or a.softpipe_frames < 1 or a.rounds < 1 or a.warmup < 0 or a.warmup_ms < 0
+            or a.threads < 0 or a.reference_frames < 0):
+        fail("--frames, --softpipe-frames and --rounds must be >= 1; --warmup, --warmup-ms, --threads, "
+             "--reference-frames >= 0")
 
     started = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     rows = measure(a)
@@ -345,7 +374,7 @@ def main():
     lp = rows[0]["mesa"]["llvmpipe"] if rows else {"version": "-", "renderer": "not run"}
     header = (f"grazing-plane {a.size} unless the row names another scene, --color linear, median of "
               f"{a.frames} frames after {a.warmup} "
-              f"warm-up, {a.rounds} alternating rounds of texfilter and llvmpipe (the median of the "
+              f"warm-up (and at least {a.warmup_ms} ms of them), {a.rounds} alternating rounds of texfilter and llvmpipe (the median of the "
               f"rounds' medians; in brackets the fastest frame) (softpipe: {a.softpipe_frames} after 1, "
               f"one round); threads: "
               f"{a.threads or 'all cores'}\n"

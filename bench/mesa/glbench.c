@@ -5,7 +5,8 @@
  * EGL's surfaceless platform (EGL_MESA_platform_surfaceless) gives a context with no X
  * server and no window; the render target is a framebuffer object (RGBA8 colour + 24-bit
  * depth). Everything texfilter does once before timing happens here once too: the 512x512
- * checker upload, glGenerateMipmap, shader compilation; then `warmup` untimed and `frames`
+ * checker upload, glGenerateMipmap, shader compilation; then `warmup` untimed frames (more
+ * until `warmup_ms` have passed: texfilter bench's rule, so both warm alike) and `frames`
  * timed frames of clear + draw + glFinish. Prints one JSON object on stdout; with --out,
  * saves the last frame as PNG (rows flipped: GL's row 0 is the bottom, an image's the top).
  *
@@ -36,7 +37,7 @@
  *
  * Build: cc -O2 -o glbench glbench.c drawfile.c -lEGL -lOpenGL -lpng -lm
  * Usage: glbench --mode MODE [--scene NAME | --draw DIR] [--texture FILE.png] [--srgb]
- *                [--size WxH] [--frames N] [--warmup N] [--out FILE.png]
+ *                [--size WxH] [--frames N] [--warmup N] [--warmup-ms N] [--out FILE.png]
  *   MODE: nearest | linear | linear_mipmap_nearest | linear_mipmap_linear | anisoN (N = 2..16)
  * The driver is Mesa's choice: set GALLIUM_DRIVER=llvmpipe or softpipe; the JSON says which
  * renderer GL reports, so a wrong driver cannot go unnoticed.
@@ -76,7 +77,7 @@ static void die(const char *what) {
 
 struct options {
     const char *mode, *scene, *texture, *draw;
-    int width, height, frames, warmup;
+    int width, height, frames, warmup, warmup_ms;
     const char *out;
     int srgb, size_given, scene_given;
 };
@@ -113,7 +114,7 @@ static int tessellation(const char *scene) {
 }
 
 static struct options parse_args(int argc, char **argv) {
-    struct options o = {NULL, "grazing-plane", NULL, NULL, 1024, 1024, 10, 2, NULL, 0, 0, 0};
+    struct options o = {NULL, "grazing-plane", NULL, NULL, 1024, 1024, 10, 2, 0, NULL, 0, 0, 0};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "--srgb")) { o.srgb = 1; continue; }
@@ -126,8 +127,9 @@ static struct options parse_args(int argc, char **argv) {
         else if (!strcmp(a, "--size")) { if (parse_size(v, &o.width, &o.height)) die("--size must be WxH"); o.size_given = 1; }
         else if (!strcmp(a, "--frames")) { if (parse_count(v, 1, &o.frames)) die("--frames must be >= 1"); }
         else if (!strcmp(a, "--warmup")) { if (parse_count(v, 0, &o.warmup)) die("--warmup must be >= 0"); }
+        else if (!strcmp(a, "--warmup-ms")) { if (parse_count(v, 0, &o.warmup_ms)) die("--warmup-ms must be >= 0"); }
         else if (!strcmp(a, "--out")) o.out = v;
-        else die("unknown option (expected --mode, --scene, --draw, --texture, --srgb, --size, --frames, --warmup, --out)");
+        else die("unknown option (expected --mode, --scene, --draw, --texture, --srgb, --size, --frames, --warmup, --warmup-ms, --out)");
         i++;
     }
     if (!o.mode) die("--mode is required");
@@ -571,7 +573,9 @@ int main(int argc, char **argv) {
     }
     if (glGetError() != GL_NO_ERROR) die("GL error during setup");
 
-    for (int i = 0; i < o.warmup; i++) draw_frame(count, indexed);
+    int warmup_frames = 0;
+    for (double t0 = now_ms(); warmup_frames < o.warmup || now_ms() - t0 < o.warmup_ms; warmup_frames++)
+        draw_frame(count, indexed);
     double *times = malloc(sizeof(double) * o.frames);
     if (!times) die("out of memory");
     for (int i = 0; i < o.frames; i++) {
@@ -592,8 +596,9 @@ int main(int argc, char **argv) {
     if (glGetError() != GL_NO_ERROR) max_aniso = 0; /* not supported: report 0 */
     printf("{\"mode\": \"%s\", \"scene\": \"%s\", \"draw\": %s, \"triangles\": %d, \"renderer\": \"%s\", "
            "\"version\": \"%s\", \"width\": %d, \"height\": %d, \"frames\": %d, \"warmup\": %d, "
-           "\"median_ms\": %.4f, \"min_ms\": %.4f, \"max_anisotropy\": %.0f}\n",
+           "\"warmup_ms\": %d, \"warmup_frames\": %d, \"median_ms\": %.4f, \"min_ms\": %.4f, \"max_anisotropy\": %.0f}\n",
            o.mode, o.draw ? d.scene : o.scene, o.draw ? "true" : "false", count / 3, (const char *)glGetString(GL_RENDERER),
-           (const char *)glGetString(GL_VERSION), o.width, o.height, o.frames, o.warmup, med, min_ms, max_aniso);
+           (const char *)glGetString(GL_VERSION), o.width, o.height, o.frames, o.warmup, o.warmup_ms, warmup_frames, med, min_ms,
+           max_aniso);
     return 0;
 }

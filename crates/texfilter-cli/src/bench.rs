@@ -2,9 +2,10 @@
 //!
 //! A frame is clear + rasterize + shade + resolve: the scene is loaded, its texture decoded
 //! and its mip pyramid built once, before timing (as a GL driver's texture upload), then
-//! `frame.render()` runs `warmup` times untimed and `frames` times timed. The median is
-//! reported because a shared machine's outliers (another process, a page fault storm) only
-//! ever make frames slower; the median ignores them where the mean would not.
+//! `frame.render()` runs `warmup` times (or more, for at least `warmup_ms`) untimed and
+//! `frames` times timed. The median is reported because a shared machine's outliers
+//! (another process, a page fault storm) only ever make frames slower; the median ignores
+//! them where the mean would not.
 //!
 //! Threads come from a pool built for this run (`--threads`), never the global one, so the
 //! count is exactly what was asked for, and `--threads 1,2,4` benches several counts in one
@@ -36,6 +37,13 @@ pub struct BenchArgs {
     /// Untimed frames per filter before timing (caches, page faults, CPU clocks).
     #[arg(long, default_value_t = 2)]
     pub warmup: u32,
+    /// Keep rendering untimed frames until at least this many milliseconds of warm-up
+    /// have passed (and `--warmup` frames): a freshly started worker pool does not share
+    /// the work evenly at first (measured: a 256x256 trilinear frame on two threads took
+    /// 1.39 ms after 3 warm-up frames, 0.73 ms after 300), so short frames need more of
+    /// them than long ones. 0: count frames only.
+    #[arg(long, default_value_t = 200)]
+    pub warmup_ms: u64,
     /// Samples per pixel (512 with --filters bilinear and --pixel-filter gaussian times the
     /// supersampled reference of docs/design.md).
     #[arg(long, default_value_t = 1)]
@@ -95,6 +103,10 @@ pub struct BenchResult {
     pub min_ms: f64,
     pub max_ms: f64,
     pub warmup: u32,
+    /// The warm-up floor asked for (`--warmup-ms`).
+    pub warmup_ms: u64,
+    /// Untimed frames actually rendered: `warmup`, or more to fill `warmup_ms`.
+    pub warmup_frames: u32,
     pub spp: u32,
     /// The render target (rgba8 or float).
     pub target: Target,
@@ -152,9 +164,9 @@ pub fn run(a: BenchArgs) -> Result<()> {
     Ok(())
 }
 
-/// Builds the frame once, then renders it `warmup + frames` times, timing the last
-/// `frames`. Runs on the current rayon pool (the caller installs it); `threads` is that
-/// pool's size, for the record.
+/// Builds the frame once, renders it untimed (`warmup` frames and at least `warmup_ms`),
+/// then times `frames` renders. Runs on the current rayon pool (the caller installs it);
+/// `threads` is that pool's size, for the record.
 fn bench_filter(
     scene: &Scene,
     filter: Filter,
@@ -184,8 +196,12 @@ fn bench_filter(
             std::hint::black_box(&rgba8);
         }
     };
-    for _ in 0..a.warmup {
+    let warmup_start = Instant::now();
+    let warmup_floor = Duration::from_millis(a.warmup_ms);
+    let mut warmup_frames = 0;
+    while warmup_frames < a.warmup || warmup_start.elapsed() < warmup_floor {
         render();
+        warmup_frames += 1;
     }
     let mut times = Vec::with_capacity(a.frames as usize);
     for _ in 0..a.frames {
@@ -209,6 +225,8 @@ fn bench_filter(
         min_ms: ms(*times.iter().min().expect("frames >= 1")),
         max_ms: ms(*times.iter().max().expect("frames >= 1")),
         warmup: a.warmup,
+        warmup_ms: a.warmup_ms,
+        warmup_frames,
         spp: a.spp,
         target,
         width: w,
@@ -267,7 +285,7 @@ fn table(results: &[BenchResult]) -> String {
         first.target.name(),
         first.code,
         first.frames,
-        first.warmup
+        first.warmup_frames
     );
     let name_w = results
         .iter()

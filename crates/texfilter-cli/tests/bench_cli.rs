@@ -247,3 +247,37 @@ fn both_render_targets_count_the_same_texels() {
         assert!(rgba8.iter().all(|&t| t > 1.0), "{rgba8:?}");
     }
 }
+
+/// `--warmup` frames are a count; `--warmup-ms` a floor on the warm-up's length that adds
+/// frames when the count alone is shorter (a 16x16 frame takes microseconds, so 300 ms of
+/// warm-up is many of them), and the JSON says how many ran.
+#[test]
+fn warmup_renders_the_frames_asked_and_more_to_fill_the_time_floor() {
+    let run = |warmup: &str, warmup_ms: &str| {
+        let v = bench_json(&[
+            "bench",
+            "--size",
+            "16x16",
+            "--frames",
+            "1",
+            "--threads",
+            "1",
+            "--json",
+            "--filters",
+            "nearest",
+            "--warmup",
+            warmup,
+            "--warmup-ms",
+            warmup_ms,
+        ]);
+        let e = &v.as_array().expect("a JSON array")[0];
+        assert_eq!(e["warmup"], warmup.parse::<u64>().unwrap(), "{e}");
+        assert_eq!(e["warmup_ms"], warmup_ms.parse::<u64>().unwrap(), "{e}");
+        e["warmup_frames"]
+            .as_u64()
+            .expect("warmup_frames is a count")
+    };
+    assert_eq!(run("0", "0"), 0);
+    assert_eq!(run("3", "0"), 3);
+    assert!(run("2", "300") > 2);
+}
