@@ -8,7 +8,9 @@
 //! axes whatever the camera's roll: the shorter derivative overestimates the minor axis of
 //! a sheared footprint, which then blurs.
 
-use glam::Vec2;
+use glam::{BVec4A, Vec2, Vec4};
+
+use crate::lanes::per_lane;
 
 /// The axes of the footprint ellipse, in the units of the Jacobian it came from.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -128,9 +130,67 @@ pub fn footprint_ellipse(dx: Vec2, dy: Vec2) -> FootprintEllipse {
     }
 }
 
+/// [`footprint_ellipse`] of four Jacobians (lane k: `dx[k]`, `dy[k]`) side by side, the
+/// same operations lane by lane in SoA vectors: the same bits (tested). Why: one ellipse is
+/// a chain of divisions and square roots that its lookup waits on; a Feline quad needs four
+/// (a sixth of a feline16 frame's instructions, one at a time).
+#[inline(always)]
+pub(crate) fn footprint_ellipses4(dx: [Vec2; 4], dy: [Vec2; 4]) -> [FootprintEllipse; 4] {
+    let (xx, xy) = (Vec4::from(dx.map(|v| v.x)), Vec4::from(dx.map(|v| v.y)));
+    let (yx, yy) = (Vec4::from(dy.map(|v| v.x)), Vec4::from(dy.map(|v| v.y)));
+    let finite = |v: Vec4| v.abs().cmplt(Vec4::INFINITY);
+    let all_finite = finite(xx) & finite(xy) & finite(yx) & finite(yy);
+    // Finite lanes only matter below: maxps is f32::max there.
+    let scale = xx.abs().max(yx.abs()).max(xy.abs().max(yy.abs()));
+    let (xx, xy, yx, yy) = (xx / scale, xy / scale, yx / scale, yy / scale);
+    let a = xx * xx + yx * yx;
+    let b = xx * xy + yx * yy;
+    let c = xy * xy + yy * yy;
+    let half_diff = Vec4::splat(0.5) * (a - c);
+    let d = Vec4::from(per_lane!(|k| hypot(half_diff[k], b[k])));
+    let lambda_major = Vec4::splat(0.5) * (a + c) + d;
+    let sigma_major = lambda_major.sqrt();
+    let det = (xx * yy - xy * yx).abs();
+    let sigma_minor = Vec4::select(
+        sigma_major.cmpgt(Vec4::ZERO),
+        (det / sigma_major).min(sigma_major),
+        Vec4::ZERO,
+    );
+    let no_cancel = half_diff.cmpge(Vec4::ZERO);
+    let vx = Vec4::select(no_cancel, half_diff + d, b);
+    let vy = Vec4::select(no_cancel, b, d - half_diff);
+    let len = (vx * vx + vy * vy).sqrt();
+    let unit = len.cmpgt(Vec4::ZERO) & finite(len);
+    let major_x = Vec4::select(unit, vx / len, Vec4::ONE);
+    let major_y = Vec4::select(unit, vy / len, Vec4::ZERO);
+    let (sigma_major, sigma_minor) = (sigma_major * scale, sigma_minor * scale);
+    let zero: BVec4A = scale.cmpeq(Vec4::ZERO);
+    per_lane!(|k| {
+        if !all_finite.test(k) {
+            FootprintEllipse::NON_FINITE
+        } else if zero.test(k) {
+            FootprintEllipse {
+                sigma_major: 0.0,
+                sigma_minor: 0.0,
+                major: Vec2::X,
+                minor: Vec2::Y,
+            }
+        } else {
+            let major = Vec2::new(major_x[k], major_y[k]);
+            FootprintEllipse {
+                sigma_major: sigma_major[k],
+                sigma_minor: sigma_minor[k],
+                major,
+                minor: major.perp(),
+            }
+        }
+    })
+}
+
 #[cfg(test)]
 mod tests {
-    use super::hypot;
+    use super::{footprint_ellipse, footprint_ellipses4, hypot, FootprintEllipse};
+    use glam::Vec2;
 
     /// Finite f32 pairs of every magnitude, and of nearby magnitudes (where the sum of the
     /// squares rounds).
@@ -186,6 +246,93 @@ mod tests {
                 x.hypot(y).to_bits(),
                 "hypot({x:e}, {y:e})"
             );
+        }
+    }
+
+    /// Every field's bits (so that -0 and +0, and NaNs, count as different).
+    fn bits(e: &FootprintEllipse) -> [u32; 6] {
+        [
+            e.sigma_major.to_bits(),
+            e.sigma_minor.to_bits(),
+            e.major.x.to_bits(),
+            e.major.y.to_bits(),
+            e.minor.x.to_bits(),
+            e.minor.y.to_bits(),
+        ]
+    }
+
+    /// The four-lane ellipse is the one-lane ellipse, bit for bit, lane by lane: random
+    /// Jacobians of every magnitude and sign, mixed in one call with the cases the one-lane
+    /// path branches on (NaN or infinite entries, zero, rank one, isotropic, half_diff's sign,
+    /// signed zeros, subnormals), in every lane position.
+    #[test]
+    fn four_lane_ellipses_are_the_one_lane_ellipse_bit_for_bit() {
+        let special = [
+            (Vec2::ZERO, Vec2::ZERO),
+            (Vec2::new(-0.0, 0.0), Vec2::new(0.0, -0.0)),
+            (Vec2::new(f32::NAN, 1.0), Vec2::ONE),
+            (Vec2::ONE, Vec2::new(2.0, f32::INFINITY)),
+            (Vec2::new(f32::NEG_INFINITY, 0.0), Vec2::ZERO),
+            (Vec2::new(3.0, 4.0), Vec2::new(-6.0, -8.0)),
+            (Vec2::new(0.0, 2.0), Vec2::new(-2.0, 0.0)),
+            (Vec2::new(2.0, 0.0), Vec2::new(0.0, 2.0)),
+            (Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0)),
+            (Vec2::new(0.0, 1.0), Vec2::new(0.0, 3.0)),
+            (Vec2::new(1e-45, 0.0), Vec2::new(0.0, 3e-45)),
+            (Vec2::new(3e38, -3e38), Vec2::new(3e38, 3e38)),
+            (Vec2::new(1e-30, 1e30), Vec2::new(-1e30, 1e-30)),
+            (Vec2::new(0.25, 0.0), Vec2::new(0.0, 64.0)),
+            (Vec2::new(64.0, 0.0), Vec2::new(0.0, 0.25)),
+        ];
+        let mut random = pairs().collect::<Vec<_>>().into_iter();
+        let mut next = |scale: f32| {
+            let (a, b) = random.next().expect("enough pairs");
+            // Mostly footprints of plausible sizes, with every magnitude mixed in.
+            let squash = |x: f32| {
+                if x.abs() > 1e-3 && x.abs() < 1e3 {
+                    x
+                } else {
+                    x.signum() * (x.abs().log2().abs() + 1.0)
+                }
+            };
+            Vec2::new(squash(a), squash(b)) * scale
+        };
+        let mut jacobians: Vec<(Vec2, Vec2)> = Vec::new();
+        for &(dx, dy) in &special {
+            for k in 0..4 {
+                // The special case in lane k, random ones around it.
+                let mut four: Vec<(Vec2, Vec2)> = (0..4).map(|_| (next(1.0), next(1.0))).collect();
+                four[k] = (dx, dy);
+                jacobians.extend(four);
+            }
+        }
+        for i in 0..40_000 {
+            let scale = [1.0, 1e-3, 1e3, 1e-20, 1e20][i % 5];
+            jacobians.push((next(scale), next(scale)));
+        }
+        for (i, (a, b)) in pairs().take(40_000).enumerate() {
+            // Raw random bits: every magnitude, no squashing.
+            jacobians.push(if i % 2 == 0 {
+                (Vec2::new(a, b), Vec2::new(b, a))
+            } else {
+                (Vec2::new(a, -b), Vec2::new(a * 0.5, b))
+            });
+        }
+        for four in jacobians.chunks_exact(4) {
+            let dx = [four[0].0, four[1].0, four[2].0, four[3].0];
+            let dy = [four[0].1, four[1].1, four[2].1, four[3].1];
+            let lanes = footprint_ellipses4(dx, dy);
+            for k in 0..4 {
+                let one = footprint_ellipse(dx[k], dy[k]);
+                assert_eq!(
+                    bits(&lanes[k]),
+                    bits(&one),
+                    "lane {k}: dx {:?} dy {:?}: {:?} against {one:?}",
+                    dx[k],
+                    dy[k],
+                    lanes[k]
+                );
+            }
         }
     }
 }

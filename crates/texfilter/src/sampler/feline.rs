@@ -30,19 +30,22 @@
 //! 256x256, `--color linear`: +1 moves the astronaut photograph from 38.7 to 31.7 dB and
 //! the brick photograph from 45.1 to 33.6, the checker planes up by 7 to 8 dB).
 //!
-//! Lane by lane in a quad (the probes' count and weights differ lane by lane); within a
-//! lookup, where the levels are filtered bilinearly in a power-of-two texture under
-//! `Repeat`, the probes' coordinates eight at a time as the anisotropic filter's, tested
-//! bit for bit against the probe-by-probe loop ([`sample_feline_scalar`]).
+//! Lane by lane in a quad (the probes' count and weights differ lane by lane), after the
+//! four lanes' ellipses and levels of detail are worked out side by side
+//! ([`footprint_ellipses4`], `lod::log2_lanes`: the same bits). Within a lookup, where the
+//! levels are filtered bilinearly in a power-of-two texture under `Repeat`, the probes'
+//! coordinates eight at a time as the anisotropic filter's, tested bit for bit against the
+//! probe-by-probe loop ([`sample_feline_scalar`]).
 
 use glam::{Vec2, Vec4};
 use wide::{f32x8, CmpLt};
 
-use super::descriptor::{FilterMode, Footprint, Sample, SamplerDescriptor};
-use super::ellipse::footprint_ellipse;
+use super::descriptor::{FilterMode, Footprint, Sample, SamplerDescriptor, NO_SAMPLE};
+use super::ellipse::{footprint_ellipse, footprint_ellipses4, FootprintEllipse};
 use super::format::TexelRead;
 use super::isotropic::LevelChoice;
 use super::{lod, simd};
+use crate::lanes::lanes_in;
 use crate::pixel_filter::PixelFilter;
 use crate::texture::Texture;
 
@@ -60,16 +63,67 @@ pub(super) fn sample_feline<F: TexelRead>(
     sampler: &SamplerDescriptor,
     footprint: &Footprint,
 ) -> Sample {
-    let probes = feline_probes(texture, sampler, footprint);
+    sample_feline_probes(
+        texture,
+        f,
+        sampler,
+        &feline_probes(texture, sampler, footprint),
+    )
+}
+
+/// Feline lookups of a quad's lanes in `mask` (the others [`NO_SAMPLE`]), each exactly
+/// [`sample_feline`]: every lane's probes first, then every lane's texels. Why: a lane's
+/// setup (ellipse, probe count, weights) is one long chain of divisions, square roots and
+/// exponentials that its own texel loop waits on; four chains side by side, the core
+/// overlaps them instead of running one at a time between texel loops.
+#[inline(always)]
+pub(super) fn sample_quad_feline<F: TexelRead>(
+    texture: &Texture,
+    f: F,
+    sampler: &SamplerDescriptor,
+    footprints: &[Footprint; 4],
+    mask: u8,
+) -> [Sample; 4] {
+    let size = texel_size(texture);
+    let ellipses = footprint_ellipses4(
+        footprints.each_ref().map(|fp| fp.duv_dx * size),
+        footprints.each_ref().map(|fp| fp.duv_dy * size),
+    );
+    // The level of detail as `lod::level_of_detail`, the four logarithms at once.
+    let small = ellipses.each_ref().map(|e| clamped_minor(e, sampler));
+    let log2_small = lod::log2_lanes(small);
+    let mut probes = [None; 4];
+    for l in lanes_in(mask) {
+        let lambda = lod::bias_and_clamp(log2_small[l], sampler);
+        let (fp, e) = (&footprints[l], &ellipses[l]);
+        probes[l] = Some(probes_of_ellipse(texture, sampler, fp, e, small[l], lambda));
+    }
+    let mut out = [NO_SAMPLE; 4];
+    for (o, p) in out.iter_mut().zip(&probes) {
+        if let Some(p) = p {
+            *o = sample_feline_probes(texture, f, sampler, p);
+        }
+    }
+    out
+}
+
+/// The lookup at `probes` (see [`sample_feline`]).
+#[inline(always)]
+fn sample_feline_probes<F: TexelRead>(
+    texture: &Texture,
+    f: F,
+    sampler: &SamplerDescriptor,
+    probes: &FelineProbes,
+) -> Sample {
     let levels = LevelChoice::new(texture, sampler, probes.lambda);
     if probes.count == 1 {
         // Exactly the isotropic lookup at lambda.
         return levels.sample(texture, f, sampler, probes.position(0));
     }
     if levels.filter == FilterMode::Linear && simd::applies(texture, sampler) {
-        return sample_feline_eight(texture, f, &levels, &probes);
+        return sample_feline_eight(texture, f, &levels, probes);
     }
-    sample_feline_scalar(texture, f, sampler, &levels, &probes)
+    sample_feline_scalar(texture, f, sampler, &levels, probes)
 }
 
 /// The weighted probes with their coordinates eight at a time (bilinear levels, a
@@ -210,12 +264,42 @@ pub fn feline_probes(
     sampler: &SamplerDescriptor,
     footprint: &Footprint,
 ) -> FelineProbes {
-    let size = Vec2::new(texture.width() as f32, texture.height() as f32);
+    let size = texel_size(texture);
     let e = footprint_ellipse(footprint.duv_dx * size, footprint.duv_dy * size);
+    let small = clamped_minor(&e, sampler);
+    let lambda = lod::level_of_detail(small, sampler);
+    probes_of_ellipse(texture, sampler, footprint, &e, small, lambda)
+}
+
+/// The semi-minor axis m after the eccentricity clamp: M / m at most (N + 1) / 2 (NaN
+/// stays NaN: f32::max of two NaNs).
+#[inline(always)]
+fn clamped_minor(e: &FootprintEllipse, sampler: &SamplerDescriptor) -> f32 {
+    let max = sampler.anisotropy_clamp.clamp(1, MAX_PROBES as u16);
+    e.sigma_minor.max(2.0 * e.sigma_major / (max as f32 + 1.0))
+}
+
+/// Level 0's size in texels: the scale from uv to texels.
+#[inline(always)]
+fn texel_size(texture: &Texture) -> Vec2 {
+    Vec2::new(texture.width() as f32, texture.height() as f32)
+}
+
+/// [`feline_probes`] once the footprint's ellipse `e` (in level-0 texels), its clamped
+/// minor axis `small` ([`clamped_minor`]) and `lambda` (the level of detail of `small`)
+/// are known.
+#[inline(always)]
+fn probes_of_ellipse(
+    texture: &Texture,
+    sampler: &SamplerDescriptor,
+    footprint: &Footprint,
+    e: &FootprintEllipse,
+    small: f32,
+    lambda: f32,
+) -> FelineProbes {
+    let size = texel_size(texture);
     let max = sampler.anisotropy_clamp.clamp(1, MAX_PROBES as u16);
     let big = e.sigma_major;
-    // Clamp the eccentricity to (N + 1) / 2 (NaN stays NaN: f32::max of two NaNs).
-    let small = e.sigma_minor.max(2.0 * big / (max as f32 + 1.0));
     let mut probes = FelineProbes {
         center: footprint.uv,
         direction: e.major / size,
@@ -224,7 +308,7 @@ pub fn feline_probes(
         weights: [0.0; MAX_PROBES],
         sigma_major: big,
         sigma_minor: small,
-        lambda: lod::level_of_detail(small, sampler),
+        lambda,
     };
     probes.weights[0] = 1.0;
     if !(big.is_finite() && small > 0.0 && big > small) {

@@ -353,10 +353,8 @@ fn sample_quad_raw_long<F: TexelRead>(
             anisotropic::sample_quad_anisotropic(texture, f, sampler, footprints, mask)
         }
         Method::Ewa { .. } => ewa::sample_quad_ewa(texture, f, sampler, footprints, mask),
-        // No quad path: the probes' weights differ lane by lane.
-        Method::Feline { .. } => each_lane!(footprints, mask, |fp| feline::sample_feline(
-            texture, f, sampler, fp
-        )),
+        // Lane by lane (the probes' weights differ), every lane's setup first.
+        Method::Feline { .. } => feline::sample_quad_feline(texture, f, sampler, footprints, mask),
     }
 }
 

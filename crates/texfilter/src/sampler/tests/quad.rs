@@ -48,9 +48,11 @@ fn quad_lookups_equal_single_lookups_bit_for_bit() {
         Filter::Ewa(8),
         Filter::EwaPbrt(8),
         Filter::Feline(4),
+        // Feline's quad path works out the four lanes' ellipses together.
+        Filter::Feline(16),
     ];
     // [magnified, minified] lanes compared, per filter.
-    let mut seen = [[false; 2]; 10];
+    let mut seen = [[false; 2]; 11];
     for tex in &textures {
         for (i, filter) in filters.into_iter().enumerate() {
             for mode in [
