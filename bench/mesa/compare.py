@@ -268,10 +268,11 @@ def scaling_bench(a):
         row = run_json(cmd)[0]
         per_pixel[side] = row["median_ms"] * 1e6 / (side * side)
         texels[side] = row["texels_per_pixel"]
-        with tempfile.TemporaryDirectory() as tmp:
-            gl = run_json([a.glbench, "--mode", "linear_mipmap_linear", "--scene", "grazing-plane",
-                           "--size", f"{side}x{side}", "--frames", str(frames), "--warmup", "3",
-                           "--warmup-ms", str(a.warmup_ms), "--out", os.path.join(tmp, "frame.png")], env)
+        gl = run_json([a.glbench, "--mode", "linear_mipmap_linear", "--scene", "grazing-plane",
+                       "--size", f"{side}x{side}", "--frames", str(frames), "--warmup", "3",
+                       "--warmup-ms", str(a.warmup_ms)], env)
+        if "llvmpipe" not in gl["renderer"]:
+            fail(f"asked Mesa for llvmpipe but GL_RENDERER is '{gl['renderer']}'")
         llvmpipe[side] = gl["median_ms"] * 1e6 / (side * side)
     spread = lambda d: max(d.values()) / min(d.values())
     return {"ns_per_pixel": per_pixel, "spread": spread(per_pixel), "texels_per_pixel": texels,

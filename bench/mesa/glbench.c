@@ -6,7 +6,8 @@
  * server and no window; the render target is a framebuffer object (RGBA8 colour + 24-bit
  * depth). Everything texfilter does once before timing happens here once too: the 512x512
  * checker upload, glGenerateMipmap, shader compilation; then `warmup` untimed frames (more
- * until `warmup_ms` have passed: texfilter bench's rule, so both warm alike) and `frames`
+ * until `warmup_ms` have passed, default 0: texfilter bench's rule, whose default is 200;
+ * compare.py passes one value to both, so both warm alike) and `frames`
  * timed frames of clear + draw + glFinish. Prints one JSON object on stdout; with --out,
  * saves the last frame as PNG (rows flipped: GL's row 0 is the bottom, an image's the top).
  *
@@ -127,7 +128,7 @@ static struct options parse_args(int argc, char **argv) {
         else if (!strcmp(a, "--size")) { if (parse_size(v, &o.width, &o.height)) die("--size must be WxH"); o.size_given = 1; }
         else if (!strcmp(a, "--frames")) { if (parse_count(v, 1, &o.frames)) die("--frames must be >= 1"); }
         else if (!strcmp(a, "--warmup")) { if (parse_count(v, 0, &o.warmup)) die("--warmup must be >= 0"); }
-        else if (!strcmp(a, "--warmup-ms")) { if (parse_count(v, 0, &o.warmup_ms)) die("--warmup-ms must be >= 0"); }
+        else if (!strcmp(a, "--warmup-ms")) { if (parse_count(v, 0, &o.warmup_ms)) die("--warmup-ms must be 0 to 100000"); }
         else if (!strcmp(a, "--out")) o.out = v;
         else die("unknown option (expected --mode, --scene, --draw, --texture, --srgb, --size, --frames, --warmup, --warmup-ms, --out)");
         i++;

@@ -35,7 +35,7 @@ for i in "${!renders[@]}"; do
 done
 declare -A code=([Westmere]=portable [Haswell]=x86-64-v3)
 for cpu in Westmere Haswell; do
-  got="$(qemu-x86_64 -cpu "$cpu" "$bin" bench --size 16x16 --frames 1 --warmup 0 \
+  got="$(qemu-x86_64 -cpu "$cpu" "$bin" bench --size 16x16 --frames 1 --warmup 0 --warmup-ms 0 \
     --filters trilinear --json 2>&1 | grep -o '"code": "[^"]*"' || true)"
   if [[ "$got" == "\"code\": \"${code[$cpu]}\"" ]]; then
     ok "the command line on a $cpu runs the ${code[$cpu]} code"

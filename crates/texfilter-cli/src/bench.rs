@@ -276,7 +276,8 @@ fn table(results: &[BenchResult]) -> String {
         return String::new();
     };
     let mut out = format!(
-        "{} {}x{}, {} colour, {} spp, {} target, {} code, median of {} frames after {} warm-up\n",
+        "{} {}x{}, {} colour, {} spp, {} target, {} code, median of {} frames after at least {} \
+         warm-up frames and {} ms\n",
         first.scene,
         first.width,
         first.height,
@@ -285,7 +286,8 @@ fn table(results: &[BenchResult]) -> String {
         first.target.name(),
         first.code,
         first.frames,
-        first.warmup_frames
+        first.warmup,
+        first.warmup_ms
     );
     let name_w = results
         .iter()

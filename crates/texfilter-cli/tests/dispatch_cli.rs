@@ -141,6 +141,8 @@ fn bench_says_which_code_ran() {
                 "1",
                 "--warmup",
                 "0",
+                "--warmup-ms",
+                "0",
                 "--filters",
                 "trilinear",
                 "--json",

@@ -132,15 +132,16 @@ pub fn footprint_ellipse(dx: Vec2, dy: Vec2) -> FootprintEllipse {
 
 /// [`footprint_ellipse`] of four Jacobians (lane k: `dx[k]`, `dy[k]`) side by side, the
 /// same operations lane by lane in SoA vectors: the same bits (tested). Why: one ellipse is
-/// a chain of divisions and square roots that its lookup waits on; a Feline quad needs four
-/// (a sixth of a feline16 frame's instructions, one at a time).
+/// a chain of divisions and square roots that its lookup waits on; a Feline quad needs four,
+/// and one at a time they were a long serial stretch of each lookup (four side by side:
+/// feline16 5 % fewer instructions and about 15 % less time, README "Performance").
 #[inline(always)]
 pub(crate) fn footprint_ellipses4(dx: [Vec2; 4], dy: [Vec2; 4]) -> [FootprintEllipse; 4] {
     let (xx, xy) = (Vec4::from(dx.map(|v| v.x)), Vec4::from(dx.map(|v| v.y)));
     let (yx, yy) = (Vec4::from(dy.map(|v| v.x)), Vec4::from(dy.map(|v| v.y)));
     let finite = |v: Vec4| v.abs().cmplt(Vec4::INFINITY);
     let all_finite = finite(xx) & finite(xy) & finite(yx) & finite(yy);
-    // Finite lanes only matter below: maxps is f32::max there.
+    // maxps(a, b) is glam's scalar `max` (`if a > b { a } else { b }`) in every lane.
     let scale = xx.abs().max(yx.abs()).max(xy.abs().max(yy.abs()));
     let (xx, xy, yx, yy) = (xx / scale, xy / scale, yx / scale, yy / scale);
     let a = xx * xx + yx * yx;
@@ -271,7 +272,11 @@ mod tests {
             (Vec2::ZERO, Vec2::ZERO),
             (Vec2::new(-0.0, 0.0), Vec2::new(0.0, -0.0)),
             (Vec2::new(f32::NAN, 1.0), Vec2::ONE),
+            (Vec2::new(1.0, f32::NAN), Vec2::ONE),
+            (Vec2::ONE, Vec2::new(f32::NAN, 1.0)),
             (Vec2::ONE, Vec2::new(2.0, f32::INFINITY)),
+            (Vec2::new(0.5, -f32::INFINITY), Vec2::ONE),
+            (Vec2::ONE, Vec2::new(f32::INFINITY, 0.0)),
             (Vec2::new(f32::NEG_INFINITY, 0.0), Vec2::ZERO),
             (Vec2::new(3.0, 4.0), Vec2::new(-6.0, -8.0)),
             (Vec2::new(0.0, 2.0), Vec2::new(-2.0, 0.0)),
@@ -284,7 +289,7 @@ mod tests {
             (Vec2::new(0.25, 0.0), Vec2::new(0.0, 64.0)),
             (Vec2::new(64.0, 0.0), Vec2::new(0.0, 0.25)),
         ];
-        let mut random = pairs().collect::<Vec<_>>().into_iter();
+        let mut random = pairs();
         let mut next = |scale: f32| {
             let (a, b) = random.next().expect("enough pairs");
             // Mostly footprints of plausible sizes, with every magnitude mixed in.

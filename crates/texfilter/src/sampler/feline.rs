@@ -99,9 +99,9 @@ pub(super) fn sample_quad_feline<F: TexelRead>(
         probes[l] = Some(probes_of_ellipse(texture, sampler, fp, e, small[l], lambda));
     }
     let mut out = [NO_SAMPLE; 4];
-    for (o, p) in out.iter_mut().zip(&probes) {
-        if let Some(p) = p {
-            *o = sample_feline_probes(texture, f, sampler, p);
+    for l in lanes_in(mask) {
+        if let Some(p) = &probes[l] {
+            out[l] = sample_feline_probes(texture, f, sampler, p);
         }
     }
     out
