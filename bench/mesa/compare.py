@@ -334,7 +334,7 @@ def main():
     p.add_argument("--warmup", type=int, default=3, help="untimed frames first")
     p.add_argument("--warmup-ms", type=int, default=200,
                    help="and untimed frames until this many ms have passed, texfilter and llvmpipe alike "
-                        "(a fresh worker pool shares work unevenly at first; default 200)")
+                        "(on a busy host a fresh worker pool can share work unevenly at first; default 200)")
     p.add_argument("--softpipe-frames", type=int, default=3, help="timed frames on softpipe (slow)")
     p.add_argument("--rounds", type=int, default=3,
                    help="texfilter and llvmpipe runs per mode, alternating (default 3)")

@@ -38,10 +38,11 @@ pub struct BenchArgs {
     #[arg(long, default_value_t = 2)]
     pub warmup: u32,
     /// Keep rendering untimed frames until at least this many milliseconds of warm-up
-    /// have passed (and `--warmup` frames): a freshly started worker pool does not share
-    /// the work evenly at first (measured: a 256x256 trilinear frame on two threads took
-    /// 1.39 ms after 3 warm-up frames, 0.73 ms after 300), so short frames need more of
-    /// them than long ones. 0: count frames only.
+    /// have passed (and `--warmup` frames): on a busy shared host a freshly started worker
+    /// pool can take a while to share the work (measured at such a time: a 256x256
+    /// trilinear frame on two threads took 1.39 ms after 3 warm-up frames, 0.73 ms after
+    /// 300; on the same host when quieter, 0.7 to 0.8 ms either way), and short frames fill
+    /// little time per frame. 0: count frames only.
     #[arg(long, default_value_t = 200)]
     pub warmup_ms: u64,
     /// Samples per pixel (512 with --filters bilinear and --pixel-filter gaussian times the
