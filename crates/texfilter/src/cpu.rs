@@ -5,7 +5,7 @@
 //! wheel run on any x86-64 CPU. The hot paths (the rasterizer's per-triangle loop, the
 //! sampler's lookups, the resolve) exist twice in it: once compiled for x86-64-v3 (AVX2,
 //! FMA, BMI1/2, LZCNT, F16C: every x86 CPU since 2013 to 2015) and once for the
-//! baseline. [`dispatch!`] picks one per call from [`has_v3`], which asks CPUID once. Both
+//! baseline. `dispatch!` picks one per call from [`has_v3`], which asks CPUID once. Both
 //! compute the same bits on a machine: the filters use no fused multiply-adds and no
 //! approximate instructions, and the few explicit AVX2 kernels (gathers) have scalar twins
 //! that the tests hold equal. (Across machines, libm's `expf`, `exp2f` and `log2f`, which a
@@ -15,7 +15,7 @@
 //!
 //! How the v3 copy comes about: a function compiled with `#[target_feature]` may use those
 //! instructions, and so may every function inlined into it. The hot paths' functions are
-//! therefore `#[inline(always)]` below each [`dispatch!`] entry; a hot function left out
+//! therefore `#[inline(always)]` below each `dispatch!` entry; a hot function left out
 //! of line is compiled once, for the baseline, and shows up in a profile under its own
 //! name.
 //!
@@ -98,7 +98,7 @@ pub fn runs_this_build() -> bool {
 }
 
 /// Whether the hot paths run their x86-64-v3 code: this CPU has every feature of
-/// [`FEATURES`] (and the OS saves the AVX registers), and `TEXFILTER_DISPATCH` is not
+/// `FEATURES` (and the OS saves the AVX registers), and `TEXFILTER_DISPATCH` is not
 /// `portable`. Asked once; then one load per call.
 ///
 /// ```

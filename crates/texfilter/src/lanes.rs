@@ -55,7 +55,7 @@ impl Iterator for LanesIn {
 
 /// `[f(0), f(1), f(2), f(3)]`, written out: `std::array::from_fn` in the per-quad paths
 /// was left out of line (its closure call showed at 9 % of a trilinear frame). The hot
-/// paths use [`per_lane!`] instead, which has no closure at all.
+/// paths use `per_lane!` instead, which has no closure at all.
 ///
 /// ```
 /// use texfilter::lanes::lanes;

@@ -5,7 +5,7 @@
 //! and, for the tent and the Gaussian, those of the neighbours within the filter margin.
 //! Passes arrive one at a time (see [`crate::pipeline`]); each pixel adds them in the same
 //! order on every thread, so the result is bit-identical for any thread count.
-//! The reference ([`crate::reference`], feature `metrics`) resolves with these filters too.
+//! The reference (`crate::reference`, feature `metrics`) resolves with these filters too.
 
 use glam::Vec4;
 

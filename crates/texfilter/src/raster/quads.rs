@@ -1,7 +1,7 @@
 //! The per-quad raster loop: one triangle into one sample pass of a tile.
 //!
-//! A [`PassBuffer`] is a one-sample colour and depth buffer over a tile's region (the tile
-//! plus the pixel filter's margin). [`rasterize_into`] walks a triangle's bounding box in
+//! A `PassBuffer` is a one-sample colour and depth buffer over a tile's region (the tile
+//! plus the pixel filter's margin). `rasterize_into` walks a triangle's bounding box in
 //! 2x2 quads, decides coverage with the exact integer edge functions, runs the depth test,
 //! interpolates the varyings perspective-correctly with their derivatives (quad
 //! differences or the analytic Jacobian), hands the quad to the program's fragment stage

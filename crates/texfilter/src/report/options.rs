@@ -81,7 +81,7 @@ impl CompareOptions {
     }
 
     /// The filters that stand for their family in verdicts and curves
-    /// ([`representatives`]).
+    /// (`representatives`).
     pub fn representative_filters(&self) -> Vec<Filter> {
         representatives(&self.filters)
             .into_iter()

@@ -6,7 +6,8 @@ use super::pyramid::{reduce_rows, sizes_below, DownsampleFilter};
 use crate::color::{rgba8_to_linear, ColorSpace};
 use crate::{Error, Result};
 
-/// Largest texture side accepted by default (configurable through [`TextureLimits`]).
+/// Largest texture side accepted by default (configurable through
+/// [`TextureLimits`](super::TextureLimits)).
 pub const DEFAULT_MAX_TEXTURE_SIDE: u32 = 16384;
 
 /// How a level stores its texels (the names of wgpu's `TextureFormat`).
