@@ -83,21 +83,27 @@ def texfilter_bench(a, filt, scene):
     return run_json(cmd)[0]
 
 
-def mesa_bench(a, mode, driver, out_png, scene, draw=None):
-    """glbench on `driver`: the built-in `scene`, or with `draw` the directory `texfilter
-    export` wrote (glbench checks that --size is the draw's)."""
+def glbench(a, driver, args):
+    """glbench with `args` on Mesa's `driver` (--threads as LP_NUM_THREADS), checking that
+    GL_RENDERER is that driver."""
     env = dict(os.environ, GALLIUM_DRIVER=driver)
     if a.threads:
         env["LP_NUM_THREADS"] = str(a.threads)
+    r = run_json([a.glbench, *args], env)
+    if driver not in r["renderer"]:
+        fail(f"asked Mesa for {driver} but GL_RENDERER is '{r['renderer']}'")
+    return r
+
+
+def mesa_bench(a, mode, driver, out_png, scene, draw=None):
+    """glbench on `driver`: the built-in `scene`, or with `draw` the directory `texfilter
+    export` wrote (glbench checks that --size is the draw's)."""
     # softpipe's frames take seconds: one untimed frame warms it.
     frames, warmup, warmup_ms = ((a.frames, a.warmup, a.warmup_ms) if driver == "llvmpipe"
                                  else (a.softpipe_frames, 1, 0))
     what = ["--draw", draw] if draw else ["--scene", scene]
-    r = run_json([a.glbench, "--mode", mode, *what, "--size", a.size, "--frames", str(frames),
-                  "--warmup", str(warmup), "--warmup-ms", str(warmup_ms), "--out", out_png], env)
-    if driver not in r["renderer"]:
-        fail(f"asked Mesa for {driver} but GL_RENDERER is '{r['renderer']}'")
-    return r
+    return glbench(a, driver, ["--mode", mode, *what, "--size", a.size, "--frames", str(frames),
+                               "--warmup", str(warmup), "--warmup-ms", str(warmup_ms), "--out", out_png])
 
 
 def texfilter_render(a, filt, out_png, scene):
@@ -255,9 +261,6 @@ def scaling_bench(a):
     is the scene's: the larger the image, the more of the plane is magnified, where trilinear
     reads one level's 4 texels instead of two levels' 8."""
     per_pixel, llvmpipe, texels = {}, {}, {}
-    env = dict(os.environ, GALLIUM_DRIVER="llvmpipe")
-    if a.threads:
-        env["LP_NUM_THREADS"] = str(a.threads)
     for side in (256, 512, 1024, 2048, 4096):
         frames = {256: 101, 512: 51, 1024: 15}.get(side, 5)
         cmd = [a.texfilter, "bench", "--scene", "grazing-plane", "--size", f"{side}x{side}", "--color", "linear",
@@ -268,11 +271,9 @@ def scaling_bench(a):
         row = run_json(cmd)[0]
         per_pixel[side] = row["median_ms"] * 1e6 / (side * side)
         texels[side] = row["texels_per_pixel"]
-        gl = run_json([a.glbench, "--mode", "linear_mipmap_linear", "--scene", "grazing-plane",
-                       "--size", f"{side}x{side}", "--frames", str(frames), "--warmup", "3",
-                       "--warmup-ms", str(a.warmup_ms)], env)
-        if "llvmpipe" not in gl["renderer"]:
-            fail(f"asked Mesa for llvmpipe but GL_RENDERER is '{gl['renderer']}'")
+        gl = glbench(a, "llvmpipe", ["--mode", "linear_mipmap_linear", "--scene", "grazing-plane",
+                                     "--size", f"{side}x{side}", "--frames", str(frames), "--warmup", "3",
+                                     "--warmup-ms", str(a.warmup_ms)])
         llvmpipe[side] = gl["median_ms"] * 1e6 / (side * side)
     spread = lambda d: max(d.values()) / min(d.values())
     return {"ns_per_pixel": per_pixel, "spread": spread(per_pixel), "texels_per_pixel": texels,
