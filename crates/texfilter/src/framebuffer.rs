@@ -188,6 +188,18 @@ pub(crate) struct TileRow<'a> {
     pub coverage: Coverage<'a>,
 }
 
+impl<'a> TileRow<'a> {
+    /// A row of colours only, for a writer that does not read texels and coverage per
+    /// pixel ([`TileWriter::READS_PIXEL_STATS`]).
+    pub fn colors_only(pixels: &'a [Vec4]) -> Self {
+        TileRow {
+            pixels,
+            texels: &[],
+            coverage: Coverage::Hits(&[]),
+        }
+    }
+}
+
 /// Coverage of a [`TileRow`].
 pub(crate) enum Coverage<'a> {
     /// One sample per pixel: whether it was hit.
@@ -199,14 +211,30 @@ pub(crate) enum Coverage<'a> {
 /// Where the renderer's tiles go: the float [`RenderedImage`] ([`ImageWriter`]) or the
 /// 8-bit [`Rgba8Frame`] ([`Rgba8Writer`]).
 pub(crate) trait TileWriter: Sync {
+    /// Whether [`TileWriter::write_row`] reads each pixel's texels and coverage. When not,
+    /// a one-sample pass with the box filter counts only its tile's texels, hands rows of
+    /// colours only ([`TileRow::colors_only`]) and the total to
+    /// [`TileWriter::add_texels`], and clears and writes no per-pixel counts or hits.
+    const READS_PIXEL_STATS: bool;
+
     /// Writes `row` at column `x0` of row `y`.
     ///
     /// # Safety
     /// No other task writes the same pixels at the same time (each tile writes its own).
     unsafe fn write_row(&self, x0: i32, y: i32, row: TileRow<'_>);
+
+    /// Adds `texels` fetched by rows written without per-pixel counts. Called only where
+    /// [`TileWriter::READS_PIXEL_STATS`] is false.
+    fn add_texels(&self, texels: u64);
 }
 
 impl TileWriter for ImageWriter {
+    const READS_PIXEL_STATS: bool = true;
+
+    fn add_texels(&self, _: u64) {
+        unreachable!("add_texels on a writer that reads per-pixel texel counts")
+    }
+
     #[inline(always)]
     unsafe fn write_row(&self, x0: i32, y: i32, row: TileRow<'_>) {
         // SAFETY: the caller's contract.
@@ -257,6 +285,14 @@ impl Rgba8Writer {
 }
 
 impl TileWriter for Rgba8Writer {
+    const READS_PIXEL_STATS: bool = false;
+
+    #[inline(always)]
+    fn add_texels(&self, texels: u64) {
+        self.texels
+            .fetch_add(texels, std::sync::atomic::Ordering::Relaxed);
+    }
+
     #[inline(always)]
     unsafe fn write_row(&self, x0: i32, y: i32, row: TileRow<'_>) {
         let n = row.pixels.len();
@@ -273,9 +309,10 @@ impl TileWriter for Rgba8Writer {
                 }
             }
         }
-        let texels: u64 = row.texels.iter().map(|&t| t as u64).sum();
-        self.texels
-            .fetch_add(texels, std::sync::atomic::Ordering::Relaxed);
+        // Rows from a resolve of several samples or a wider filter carry their counts.
+        if !row.texels.is_empty() {
+            self.add_texels(row.texels.iter().map(|&t| t as u64).sum());
+        }
     }
 }
 

@@ -458,14 +458,14 @@ impl Frame {
 
     /// [`Frame::render_tile`]'s work, compiled into each of its copies.
     #[inline(always)]
-    fn render_tile_body(
+    fn render_tile_body<W: TileWriter>(
         &self,
         pass: &mut PassBuffer,
         rect: &TileRect,
         triangles: &TriangleList,
         bin: &[u32],
         weights: &FilterTable,
-        out: &impl TileWriter,
+        out: &W,
     ) {
         let s = &self.settings;
         let pattern = SamplePattern::new(s.samples_per_pixel, s.seed);
@@ -476,23 +476,31 @@ impl Frame {
         }
         if pattern.samples() == 1 && s.pixel_filter == PixelFilter::Box {
             // One sample, box resolve: the pass is the tile (the region has no margin).
-            pass.reset(self.clear_color, &pattern, 0);
+            let per_pixel = W::READS_PIXEL_STATS;
+            pass.reset(self.clear_color, &pattern, 0, per_pixel);
             self.render_pass(pass, triangles, bin);
             for (row, y) in (rect.y0..rect.y1).enumerate() {
                 let src = row * pass.width..(row + 1) * pass.width;
-                let row = TileRow {
-                    pixels: &pass.color[src.clone()],
-                    texels: &pass.texels[src.clone()],
-                    coverage: Coverage::Hits(&pass.hit[src]),
+                let row = if per_pixel {
+                    TileRow {
+                        pixels: &pass.color[src.clone()],
+                        texels: &pass.texels[src.clone()],
+                        coverage: Coverage::Hits(&pass.hit[src]),
+                    }
+                } else {
+                    TileRow::colors_only(&pass.color[src])
                 };
                 // SAFETY: this tile's own pixels; tiles are disjoint.
                 unsafe { out.write_row(rect.x0, y, row) };
+            }
+            if !per_pixel {
+                out.add_texels(pass.texel_total);
             }
             return;
         }
         let mut acc = TileAccumulator::new(rect, s.pixel_filter, weights);
         for sample in 0..pattern.samples() {
-            pass.reset(self.clear_color, &pattern, sample);
+            pass.reset(self.clear_color, &pattern, sample, true);
             self.render_pass(pass, triangles, bin);
             acc.gather(pass);
         }

@@ -69,8 +69,16 @@ pub(crate) struct PassBuffer {
     pub width: usize,
     pub color: Vec<Vec4>,
     pub depth: Vec<f32>,
+    /// Per pixel: whether a fragment was written (only when `per_pixel_stats`).
     pub hit: Vec<bool>,
+    /// Per pixel: texels fetched by its fragments (only when `per_pixel_stats`).
     pub texels: Vec<u32>,
+    /// Whether this pass keeps `hit` and `texels` per pixel, or only `texel_total`: the
+    /// 8-bit frame reads neither per pixel, and clearing and writing them was about a
+    /// sixth of a nearest frame's instructions ([`PassBuffer::reset`]).
+    pub per_pixel_stats: bool,
+    /// Texels fetched by every fragment of the pass, when not `per_pixel_stats`.
+    pub texel_total: u64,
     /// This pass's sample offset of every quad of the region (hashing once per quad, not
     /// once per use).
     pub offsets: Vec<(i64, i64)>,
@@ -98,13 +106,25 @@ impl PassBuffer {
         self.texels.resize(n, 0);
     }
 
-    /// Clears the buffers and computes the sample offsets of pass `sample`.
+    /// Clears the buffers and computes the sample offsets of pass `sample`; with
+    /// `per_pixel_stats` false, the pass counts its texels in `texel_total` and leaves
+    /// `hit` and `texels` as they are.
     #[inline(always)]
-    pub fn reset(&mut self, clear: Vec4, pattern: &SamplePattern, sample: u32) {
+    pub fn reset(
+        &mut self,
+        clear: Vec4,
+        pattern: &SamplePattern,
+        sample: u32,
+        per_pixel_stats: bool,
+    ) {
         self.color.fill(clear);
         self.depth.fill(1.0);
-        self.hit.fill(false);
-        self.texels.fill(0);
+        self.per_pixel_stats = per_pixel_stats;
+        self.texel_total = 0;
+        if per_pixel_stats {
+            self.hit.fill(false);
+            self.texels.fill(0);
+        }
         self.quads_x = self.width.div_ceil(2);
         let quads_y = ((self.ry1 - self.ry0) as usize).div_ceil(2);
         self.offsets.clear();
@@ -142,25 +162,60 @@ impl PassBuffer {
         }
     }
 
-    /// Writes two shaded pixels side by side from buffer index `at`: colour, hit, texels
-    /// added, and depth when the test is on.
+    /// Writes a whole shaded quad whose top-left pixel is buffer index `base`: colour,
+    /// depth when the test is on, and its texels (added to the pixels' counts and hits, or
+    /// to the pass's total).
+    ///
+    /// Each buffer is sliced once, from the quad's top row to the end of its bottom row,
+    /// so each row's write needs no bounds check of its own (the checks of eight
+    /// separate row slices were a tenth of a nearest frame's instructions).
     #[inline(always)]
-    fn write_quad_row(
+    fn write_quad(
         &mut self,
-        at: usize,
-        color: [Vec4; 2],
-        texels: [u32; 2],
-        depth: Option<[f32; 2]>,
+        base: usize,
+        color: [Vec4; 4],
+        texels: [u32; 4],
+        depth: Option<[f32; 4]>,
     ) {
-        let pair = at..at + 2;
-        self.color[pair.clone()].copy_from_slice(&color);
-        self.hit[pair.clone()].fill(true);
-        for (t, n) in self.texels[pair.clone()].iter_mut().zip(texels) {
-            *t = t.saturating_add(n);
+        let w = self.width;
+        let span = base..base + w + 2;
+        let rows = |q: [Vec4; 4]| ([q[0], q[1]], [q[2], q[3]]);
+        let (top, bottom) = rows(color);
+        let c = &mut self.color[span.clone()];
+        c[..2].copy_from_slice(&top);
+        c[w..].copy_from_slice(&bottom);
+        if let Some(z) = depth {
+            let d = &mut self.depth[span.clone()];
+            d[..2].copy_from_slice(&z[..2]);
+            d[w..].copy_from_slice(&z[2..]);
         }
-        if let Some(depth) = depth {
-            self.depth[pair].copy_from_slice(&depth);
+        if !self.per_pixel_stats {
+            self.texel_total += texels.iter().map(|&t| t as u64).sum::<u64>();
+            return;
         }
+        let h = &mut self.hit[span.clone()];
+        h[..2].fill(true);
+        h[w..].fill(true);
+        let t = &mut self.texels[span];
+        for (i, n) in [0, 1, w, w + 1].into_iter().zip(texels) {
+            t[i] = t[i].saturating_add(n);
+        }
+    }
+
+    /// Writes lane `l`'s shaded pixel at buffer index `at`, as [`PassBuffer::write_quad`]
+    /// writes a whole quad's.
+    #[inline(always)]
+    fn write_pixel(&mut self, at: usize, color: Vec4, texels: u32, depth: Option<f32>) {
+        self.color[at] = color;
+        if let Some(z) = depth {
+            self.depth[at] = z;
+        }
+        if !self.per_pixel_stats {
+            self.texel_total += texels as u64;
+            return;
+        }
+        self.hit[at] = true;
+        self.texels[at] = self.texels[at].saturating_add(texels);
     }
 
     /// The sample offset of the quad holding pixel (x, y) (inside the region).
@@ -336,12 +391,11 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
             let index = [base, base + 1, base + pass.width, base + pass.width + 1];
             if let Some(func) = depth_test {
                 if mask == 0b1111 {
-                    // The whole quad: both rows' stored depths, one compare.
-                    let (top, bottom) = (
-                        &pass.depth[base..base + 2],
-                        &pass.depth[index[2]..index[2] + 2],
-                    );
-                    let stored = Vec4::new(top[0], top[1], bottom[0], bottom[1]);
+                    // The whole quad: both rows' stored depths (one slice, one bounds
+                    // check), one compare.
+                    let d = &pass.depth[base..index[3] + 1];
+                    let w = pass.width;
+                    let stored = Vec4::new(d[0], d[1], d[w], d[w + 1]);
                     mask = func.passes4(Vec4::from_array(z), stored);
                 } else {
                     for l in 0..4 {
@@ -394,33 +448,14 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
                 let colors = program.shade(&mut quad);
                 (colors, quad.texels())
             };
+            let z = depth_test.is_some().then_some(z);
             if mask == 0b1111 {
-                // The whole quad: its two rows as slices, one bounds check each.
-                let z = (depth_test.is_some()).then_some(z);
-                pass.write_quad_row(
-                    base,
-                    [colors[0], colors[1]],
-                    [texels[0], texels[1]],
-                    z.map(|z| [z[0], z[1]]),
-                );
-                pass.write_quad_row(
-                    base + pass.width,
-                    [colors[2], colors[3]],
-                    [texels[2], texels[3]],
-                    z.map(|z| [z[2], z[3]]),
-                );
+                pass.write_quad(base, colors, texels, z);
                 continue;
             }
             for l in 0..4 {
-                if mask & (1 << l) == 0 {
-                    continue;
-                }
-                let idx = index[l];
-                pass.color[idx] = colors[l];
-                pass.hit[idx] = true;
-                pass.texels[idx] = pass.texels[idx].saturating_add(texels[l]);
-                if depth_test.is_some() {
-                    pass.depth[idx] = z[l];
+                if mask & (1 << l) != 0 {
+                    pass.write_pixel(index[l], colors[l], texels[l], z.map(|z| z[l]));
                 }
             }
         }
