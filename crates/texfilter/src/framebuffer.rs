@@ -316,30 +316,70 @@ impl TileWriter for Rgba8Writer {
     }
 }
 
-/// `pixels` encoded into `out` with [`ColorSpace::Linear`]: the SSE4.1 kernel where the CPU
+/// `pixels` encoded into `out` with [`ColorSpace::Linear`]: the AVX2 kernel where the CPU
 /// has it (asked once per row), [`linear_to_rgba8`] otherwise; the same bytes either way.
 #[inline(always)]
 fn encode_linear_row(out: &mut [[u8; 4]], pixels: &[Vec4]) {
     #[cfg(target_arch = "x86_64")]
     if crate::cpu::has_v3() {
-        // Four pixels per 16-byte store (one at a time, the stores were a tenth of a
-        // nearest frame's cycles), the row's last one to three pixels one by one.
-        let mut outs = out.chunks_exact_mut(4);
-        let mut ins = pixels.chunks_exact(4);
-        for (o, c) in (&mut outs).zip(&mut ins) {
-            // SAFETY: the CPU has SSE4.1 (has_v3).
-            let four = unsafe { encode_linear_rgba8x4_sse41([c[0], c[1], c[2], c[3]]) };
-            o.copy_from_slice(&four);
-        }
-        for (o, &c) in outs.into_remainder().iter_mut().zip(ins.remainder()) {
-            // SAFETY: the CPU has SSE4.1 (has_v3).
-            *o = unsafe { encode_linear_rgba8_sse41(c) };
-        }
+        // SAFETY: the CPU has AVX2 (has_v3).
+        unsafe { encode_linear_row_avx2(out, pixels) };
         return;
     }
     for (o, &c) in out.iter_mut().zip(pixels) {
         *o = linear_to_rgba8(c, ColorSpace::Linear);
     }
+}
+
+/// [`encode_linear_row`] in AVX2: eight pixels per 32-byte store, each lane the
+/// arithmetic of [`linear_to_i32_sse41`] (so the same bytes); the row's last one to seven
+/// pixels four at a time and one by one. Four pixels a 16-byte store had been 28
+/// instructions, 7 % of a nearest frame's.
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn encode_linear_row_avx2(out: &mut [[u8; 4]], pixels: &[Vec4]) {
+    use std::arch::x86_64::*;
+    let mut outs = out.chunks_exact_mut(8);
+    let mut ins = pixels.chunks_exact(8);
+    // `packus` works within each 128-bit half, leaving pixels 0 2 4 6 | 1 3 5 7: this
+    // puts them back in order.
+    let order = _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7);
+    for (o, c) in (&mut outs).zip(&mut ins) {
+        let at = c.as_ptr().cast::<f32>();
+        // SAFETY: pixels i and i + 1 of the eight, 8 floats; unaligned loads.
+        let two = |i: usize| unsafe { linear_to_i32_avx2(_mm256_loadu_ps(at.add(4 * i))) };
+        let (p01, p23, p45, p67) = (two(0), two(2), two(4), two(6));
+        // Negative values (NaN's i32::MIN) saturate to 0, as `as u8` does.
+        let words = (_mm256_packus_epi32(p01, p23), _mm256_packus_epi32(p45, p67));
+        let bytes = _mm256_permutevar8x32_epi32(_mm256_packus_epi16(words.0, words.1), order);
+        // SAFETY: `o` is eight [u8; 4], 32 bytes.
+        unsafe { _mm256_storeu_si256(o.as_mut_ptr().cast(), bytes) };
+    }
+    let mut outs = outs.into_remainder().chunks_exact_mut(4);
+    let mut ins = ins.remainder().chunks_exact(4);
+    for (o, c) in (&mut outs).zip(&mut ins) {
+        // SAFETY: the CPU has SSE4.1 (it has AVX2).
+        let four = unsafe { encode_linear_rgba8x4_sse41([c[0], c[1], c[2], c[3]]) };
+        o.copy_from_slice(&four);
+    }
+    for (o, &c) in outs.into_remainder().iter_mut().zip(ins.remainder()) {
+        // SAFETY: the CPU has SSE4.1 (it has AVX2).
+        *o = unsafe { encode_linear_rgba8_sse41(c) };
+    }
+}
+
+/// [`linear_to_i32_sse41`] for two pixels' channels in one vector.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn linear_to_i32_avx2(c: std::arch::x86_64::__m256) -> std::arch::x86_64::__m256i {
+    use std::arch::x86_64::*;
+    let e = _mm256_max_ps(_mm256_setzero_ps(), _mm256_min_ps(_mm256_set1_ps(1.0), c));
+    let scaled = _mm256_add_ps(_mm256_mul_ps(e, _mm256_set1_ps(255.0)), _mm256_set1_ps(0.5));
+    _mm256_cvttps_epi32(scaled)
 }
 
 /// [`linear_to_rgba8`] with [`ColorSpace::Linear`], in a few SSE4.1 instructions (the
@@ -457,10 +497,9 @@ impl ImageWriter {
 mod tests {
     use super::*;
 
-    #[test]
-    fn the_vector_linear_encoding_equals_the_scalar_one() {
-        // Every class of float: in range, out of range both ways, halfway points, signed
-        // zeros, subnormals, infinities and NaN, in every channel.
+    /// Every class of float: in range, out of range both ways, halfway points, signed
+    /// zeros, subnormals, infinities and NaN.
+    fn float_classes() -> Vec<f32> {
         let mut values = vec![
             0.0,
             -0.0,
@@ -480,6 +519,13 @@ mod tests {
         values.extend((0..5000).map(|i| i as f32 / 4000.0 - 0.1));
         values.extend((0..=255).map(|b| b as f32 / 255.0));
         values.extend((0..=255).map(|b| (b as f32 + 0.5) / 255.0));
+        values
+    }
+
+    #[test]
+    fn the_vector_linear_encoding_equals_the_scalar_one() {
+        // Every class of float in every channel.
+        let values = float_classes();
         // (Every x86-64 CPU since 2008 has SSE4.1; the test runs the kernel whatever the
         // dispatch chose.)
         assert!(std::is_x86_feature_detected!("sse4.1"));
@@ -511,18 +557,35 @@ mod tests {
 
     #[test]
     fn a_row_encodes_as_its_pixels_one_by_one() {
-        // Every row length from 0 to 13: the four-pixel body and each remainder length.
-        for n in 0..14 {
-            let pixels: Vec<Vec4> = (0..n)
-                .map(|i| Vec4::new(i as f32 / 9.0, 1.0 - i as f32 / 7.0, f32::NAN, 0.3))
-                .collect();
+        // Every row length from 0 to 29 (the eight-pixel body, the four-pixel step and
+        // each remainder length), then rows of every float class in every channel and
+        // lane position.
+        let values = float_classes();
+        let pixel = |k: usize| {
+            let at = |i: usize| values[(k * 5 + i * 11) % values.len()];
+            Vec4::new(at(0), at(1), at(2), at(3))
+        };
+        let mut rows: Vec<Vec<Vec4>> = (0..30)
+            .map(|n| {
+                (0..n)
+                    .map(|i| Vec4::new(i as f32 / 9.0, 1.0 - i as f32 / 7.0, f32::NAN, 0.3))
+                    .collect()
+            })
+            .collect();
+        rows.extend(
+            (0..values.len())
+                .step_by(61)
+                .map(|k| (k..k + 61).map(pixel).collect()),
+        );
+        for pixels in rows {
+            let n = pixels.len();
             let mut out = vec![[7u8; 4]; n];
             encode_linear_row(&mut out, &pixels);
             let want: Vec<[u8; 4]> = pixels
                 .iter()
                 .map(|&c| linear_to_rgba8(c, ColorSpace::Linear))
                 .collect();
-            assert_eq!(out, want, "row of {n}");
+            assert_eq!(out, want, "row of {n}: {pixels:?}");
         }
     }
 }
