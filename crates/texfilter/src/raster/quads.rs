@@ -165,10 +165,6 @@ impl PassBuffer {
     /// Writes a whole shaded quad whose top-left pixel is buffer index `base`: colour,
     /// depth when the test is on, and its texels (added to the pixels' counts and hits, or
     /// to the pass's total).
-    ///
-    /// Each buffer is sliced once, from the quad's top row to the end of its bottom row,
-    /// so each row's write needs no bounds check of its own (the checks of eight
-    /// separate row slices were a tenth of a nearest frame's instructions).
     #[inline(always)]
     fn write_quad(
         &mut self,
@@ -178,27 +174,35 @@ impl PassBuffer {
         depth: Option<[f32; 4]>,
     ) {
         let w = self.width;
-        let span = base..base + w + 2;
-        let rows = |q: [Vec4; 4]| ([q[0], q[1]], [q[2], q[3]]);
-        let (top, bottom) = rows(color);
-        let c = &mut self.color[span.clone()];
-        c[..2].copy_from_slice(&top);
-        c[w..].copy_from_slice(&bottom);
+        let (top, bottom) = quad_rows_mut(&mut self.color, base, w);
+        *top = [color[0], color[1]];
+        *bottom = [color[2], color[3]];
         if let Some(z) = depth {
-            let d = &mut self.depth[span.clone()];
-            d[..2].copy_from_slice(&z[..2]);
-            d[w..].copy_from_slice(&z[2..]);
+            let (top, bottom) = quad_rows_mut(&mut self.depth, base, w);
+            *top = [z[0], z[1]];
+            *bottom = [z[2], z[3]];
         }
         if !self.per_pixel_stats {
             self.texel_total += texels.iter().map(|&t| t as u64).sum::<u64>();
             return;
         }
-        let h = &mut self.hit[span.clone()];
-        h[..2].fill(true);
-        h[w..].fill(true);
-        let t = &mut self.texels[span];
-        for (i, n) in [0, 1, w, w + 1].into_iter().zip(texels) {
-            t[i] = t[i].saturating_add(n);
+        let (top, bottom) = quad_rows_mut(&mut self.hit, base, w);
+        *top = [true; 2];
+        *bottom = [true; 2];
+        let (top, bottom) = quad_rows_mut(&mut self.texels, base, w);
+        for (t, n) in top.iter_mut().chain(bottom.iter_mut()).zip(texels) {
+            *t = t.saturating_add(n);
+        }
+    }
+
+    /// The stored depths of the whole quad whose top-left pixel is buffer index `base`, in
+    /// lane order.
+    #[inline(always)]
+    fn quad_depths(&self, base: usize) -> Vec4 {
+        let span = &self.depth[base..base + self.width + 2];
+        match (span.first_chunk::<2>(), span.last_chunk::<2>()) {
+            (Some(&[a, b]), Some(&[c, d])) => Vec4::new(a, b, c, d),
+            _ => unreachable!("a whole quad's rows lie in the buffer"),
         }
     }
 
@@ -391,12 +395,8 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
             let index = [base, base + 1, base + pass.width, base + pass.width + 1];
             if let Some(func) = depth_test {
                 if mask == 0b1111 {
-                    // The whole quad: both rows' stored depths (one slice, one bounds
-                    // check), one compare.
-                    let d = &pass.depth[base..index[3] + 1];
-                    let w = pass.width;
-                    let stored = Vec4::new(d[0], d[1], d[w], d[w + 1]);
-                    mask = func.passes4(Vec4::from_array(z), stored);
+                    // The whole quad: one compare.
+                    mask = func.passes4(Vec4::from_array(z), pass.quad_depths(base));
                 } else {
                     for l in 0..4 {
                         if mask & (1 << l) != 0 && !func.passes(z[l], pass.depth[index[l]]) {
@@ -461,6 +461,21 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
         }
         qy += 2;
     }
+}
+
+/// A whole quad's two rows of two pixels in `buf`, from its top-left `base`, rows `w`
+/// apart. One bounds check for the quad, where slicing each row had two and copying into
+/// it another (those checks were a tenth of a nearest frame's instructions).
+#[inline(always)]
+fn quad_rows_mut<T>(buf: &mut [T], base: usize, w: usize) -> (&mut [T; 2], &mut [T; 2]) {
+    let span = &mut buf[base..base + w + 2];
+    let Some((top, rest)) = span.split_first_chunk_mut::<2>() else {
+        unreachable!("a whole quad's rows lie in the buffer")
+    };
+    let Some(bottom) = rest.last_chunk_mut::<2>() else {
+        unreachable!("a whole quad's rows are two pixels wide")
+    };
+    (top, bottom)
 }
 
 /// Rows with more quads than this have their span computed ([`quad_span`]); shorter rows

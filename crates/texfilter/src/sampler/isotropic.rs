@@ -325,23 +325,15 @@ impl QuadLevels {
         let floor = l.floor();
         let delta = l - floor;
         let blending_lanes = below & delta.cmpne(Vec4::ZERO);
-        // (One cvttps2dq: `f32 as usize` is a saturating conversion, about a dozen
-        // instructions a lane.)
-        let floor = simd::to_i32x4(floor);
         // Each lane's level: floor(lambda) below the top, the top level at or past it, 0
         // when magnifying (selected with masks: branches here were a fifth of the lookup's
-        // cost).
-        let (below_bits, top_bits) = (below.bitmask(), top.bitmask());
-        macro_rules! all_ones {
-            ($bits:expr, $k:expr) => {
-                -((($bits >> $k) & 1) as i32)
-            };
-        }
-        let level: [i32; 4] = per_lane!(|k| {
-            // An integer in [0, top_level) where below (as `linear_levels` converts it), so
-            // the truncating conversion is exact.
-            (floor[k] & all_ones!(below_bits, k)) | (top_level as i32 & all_ones!(top_bits, k))
-        });
+        // cost; per-lane integer masks, 28 instructions a quad). Integers in
+        // [0, top_level], exactly as `linear_levels` converts them.
+        let level = Vec4::select(
+            below,
+            floor,
+            Vec4::select(top, Vec4::splat(top_level as f32), Vec4::ZERO),
+        );
         let hi = uniform_level(level, mask)?;
         Some(QuadLevels {
             hi,
@@ -364,7 +356,7 @@ impl QuadLevels {
         // `as usize` of `nearest_level` does), so the conversion below is exact.
         let d = ((l + Vec4::splat(0.5)).ceil() - Vec4::ONE).max(Vec4::ZERO);
         let level = Vec4::select(valid, d.min(Vec4::splat(last)), Vec4::ZERO);
-        let hi = uniform_level(simd::to_i32x4(level), mask)?;
+        let hi = uniform_level(level, mask)?;
         Some(QuadLevels {
             hi,
             blending: 0,
@@ -403,7 +395,7 @@ impl QuadLevels {
         QuadSamples {
             colors: simd::colors(&soa),
             // 8 where blending, 4 otherwise.
-            texels: per_lane!(|k| 4 << ((blending >> k) & 1)),
+            texels: BILINEAR_TEXELS[(blending & 15) as usize],
             lods: self.lods.to_array(),
         }
     }
@@ -431,20 +423,42 @@ impl QuadLevels {
         QuadSamples {
             colors,
             // 2 where blending, 1 otherwise.
-            texels: per_lane!(|k| 1 << ((blending >> k) & 1)),
+            texels: NEAREST_TEXELS[(blending & 15) as usize],
             lods: self.lods.to_array(),
         }
     }
 }
 
-/// The level every lane of `mask` reads (the first such lane's), or `None` when they differ.
+/// The level every lane of `mask` reads (the first such lane's), or `None` when they
+/// differ; `level` holds each lane's level, a whole number (one vector compare).
 #[inline(always)]
-fn uniform_level(level: [i32; 4], mask: u8) -> Option<usize> {
+fn uniform_level(level: Vec4, mask: u8) -> Option<usize> {
     let first = (mask.trailing_zeros() & 3) as usize;
-    let hi = level[first];
-    let same = per_lane!(|k| ((level[k] == hi) as u8) << k);
-    ((same[0] | same[1] | same[2] | same[3]) & mask == mask).then_some(hi as usize)
+    let hi = level.to_array()[first];
+    let same = level.cmpeq(Vec4::splat(hi)).bitmask() as u8;
+    (same & mask == mask).then_some(hi as usize)
 }
+
+/// Texels each lane reads for every set of blending lanes (bit l: lane l blends two
+/// levels): `per_level` where a lane reads one level, twice that where it blends. One
+/// load, where shifting lane by lane was 14 instructions a quad.
+const fn texels_by_blend(per_level: u32) -> [[u32; 4]; 16] {
+    let mut table = [[0; 4]; 16];
+    let mut bits = 0;
+    while bits < 16 {
+        let mut l = 0;
+        while l < 4 {
+            table[bits][l] = per_level << ((bits >> l) & 1);
+            l += 1;
+        }
+        bits += 1;
+    }
+    table
+}
+
+/// [`texels_by_blend`] for bilinear lookups (4 texels a level) and nearest ones (1).
+const BILINEAR_TEXELS: [[u32; 4]; 16] = texels_by_blend(4);
+const NEAREST_TEXELS: [[u32; 4]; 16] = texels_by_blend(1);
 
 /// The lanes of a quad at their chosen levels: four lookups side by side ([`simd`]) where
 /// every lane filters bilinearly from the same finer level (nearly every quad), lane by
