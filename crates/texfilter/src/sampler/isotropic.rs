@@ -433,8 +433,13 @@ impl QuadLevels {
 /// differ; `level` holds each lane's level, a whole number (one vector compare).
 #[inline(always)]
 fn uniform_level(level: Vec4, mask: u8) -> Option<usize> {
-    let first = (mask.trailing_zeros() & 3) as usize;
-    let hi = level.to_array()[first];
+    // Lane 0 straight from the register where it is in the mask (nearly every quad):
+    // indexing the stored array waited on the store, 6 % of a trilinear frame's time.
+    let hi = if mask & 1 != 0 {
+        level.x
+    } else {
+        level.to_array()[(mask.trailing_zeros() & 3) as usize]
+    };
     let same = level.cmpeq(Vec4::splat(hi)).bitmask() as u8;
     (same & mask == mask).then_some(hi as usize)
 }

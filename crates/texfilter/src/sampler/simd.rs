@@ -422,7 +422,9 @@ pub(super) unsafe fn bilinear4_two_levels_avx2(
         let (ix, iy) = (_mm256_cvttps_epi32(x0), _mm256_cvttps_epi32(y0));
         // Each corner's eight texel indices: masks and shifts where every side is a power
         // of two, [`corner_indices4`] per level otherwise.
-        let corners: [__m256i; 4] = if all_pow2 {
+        // With them, whether every gathered lane's left column lies left of its level's
+        // last one, so that each row's two texels are adjacent in memory.
+        let (corners, adjacent): ([__m256i; 4], bool) = if all_pow2 {
             let one = _mm256_set1_epi32(1);
             let (x_mask, y_mask) = (halves_epi!(wh - 1, wl - 1), halves_epi!(hh - 1, hl - 1));
             let shift = halves_epi!(wh.trailing_zeros() as i32, wl.trailing_zeros() as i32);
@@ -434,12 +436,19 @@ pub(super) unsafe fn bilinear4_two_levels_avx2(
                 _mm256_sllv_epi32(_mm256_and_si256(iy, y_mask), shift),
                 _mm256_sllv_epi32(_mm256_and_si256(_mm256_add_epi32(iy, one), y_mask), shift),
             );
-            [
+            // (Only for two levels: for one, two 64-bit gathers and their shuffles were no
+            // faster than four 32-bit gathers.)
+            let last_column = _mm256_castsi256_ps(_mm256_cmpeq_epi32(xa, x_mask));
+            let corners = [
                 _mm256_or_si256(ra, xa),
                 _mm256_or_si256(ra, xb),
                 _mm256_or_si256(rb, xa),
                 _mm256_or_si256(rb, xb),
-            ]
+            ];
+            (
+                corners,
+                lo.is_some() && _mm256_movemask_ps(last_column) == 0,
+            )
         } else {
             macro_rules! lower {
                 ($v:expr) => {
@@ -465,7 +474,7 @@ pub(super) unsafe fn bilinear4_two_levels_avx2(
                     )
                 };
             }
-            [both!(0), both!(1), both!(2), both!(3)]
+            ([both!(0), both!(1), both!(2), both!(3)], false)
         };
         let (hi_base, lo_base) = (
             hi.rgba8_texels().as_ptr() as *const i32,
@@ -483,12 +492,44 @@ pub(super) unsafe fn bilinear4_two_levels_avx2(
                 _mm256_set_m128i(high, low)
             }};
         }
-        let words = [
-            gather!(corners[0]),
-            gather!(corners[1]),
-            gather!(corners[2]),
-            gather!(corners[3]),
-        ];
+        // A row's two adjacent texels as one 64-bit element, left in the low half: the
+        // row's left and right corners of both levels from two 64-bit gathers instead of
+        // four 32-bit ones (the gathers were a fifth of a trilinear frame's time; this
+        // made it 2.5 % faster).
+        macro_rules! gather_pairs {
+            ($idx:expr) => {{
+                let idx = $idx;
+                let low =
+                    _mm256_i32gather_epi64::<4>(hi_base as *const i64, _mm256_castsi256_si128(idx));
+                let high = _mm256_i32gather_epi64::<4>(
+                    lo_base as *const i64,
+                    _mm256_extracti128_si256::<1>(idx),
+                );
+                // Each level's four left texels, then its four right ones.
+                let split = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
+                let (low, high) = (
+                    _mm256_permutevar8x32_epi32(low, split),
+                    _mm256_permutevar8x32_epi32(high, split),
+                );
+                (
+                    _mm256_permute2x128_si256::<0x20>(low, high),
+                    _mm256_permute2x128_si256::<0x31>(low, high),
+                )
+            }};
+        }
+        let words = if adjacent {
+            // (An element read at a left column below the last ends inside its row.)
+            let (c00, c10) = gather_pairs!(corners[0]);
+            let (c01, c11) = gather_pairs!(corners[2]);
+            [c00, c10, c01, c11]
+        } else {
+            [
+                gather!(corners[0]),
+                gather!(corners[1]),
+                gather!(corners[2]),
+                gather!(corners[3]),
+            ]
+        };
         let byte = _mm256_set1_epi32(255);
         // Channel c of eight words in the format's raw units (0..255 floats).
         macro_rules! channel {

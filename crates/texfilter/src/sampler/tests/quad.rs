@@ -331,6 +331,10 @@ fn two_level_gathers_equal_the_scalar_bilinear_bit_for_bit() {
     // level, for linear 8-bit textures, square and oblong, every pair of adjacent levels
     // and the one-level form (whose coarser half is unused); coordinates far outside [0, 1],
     // NaN and infinite ones included. Float and sRGB textures are not served (`None`).
+    // Two levels take 64-bit gathers of adjacent texel pairs unless a lane's left column is
+    // its level's last: the large levels take them for most quads, levels 1 to 4 wide for
+    // few (swapping two corners of the pair path, or taking it at the last column, fails
+    // here).
     let textures = [
         rgba8_texture(
             64,
