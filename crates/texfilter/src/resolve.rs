@@ -60,8 +60,12 @@ pub(crate) struct TileAccumulator<'a> {
     weight_sum: Vec<f32>,
     texels: Vec<u32>,
     coverage: Vec<u32>,
-    /// Per-pass scratch: each region quad's 1D weights in x and y.
-    quad_weights: Vec<[[f32; 2 * MAX_MARGIN + 1]; 2]>,
+    /// Per-pass scratch: each region quad's 1D weights in x and y, as planes of one
+    /// weight each ([`TileAccumulator::weight_x`], [`TileAccumulator::weight_y`]): eight
+    /// neighbouring quads' weights in one load ([`TileAccumulator::splat_eight_3x3`]).
+    quad_planes: Vec<f32>,
+    /// Each plane's length: the region's quads plus a padding of eight.
+    planes_stride: usize,
 }
 
 impl<'a> TileAccumulator<'a> {
@@ -80,7 +84,8 @@ impl<'a> TileAccumulator<'a> {
             weight_sum: vec![0.0; width * height],
             texels: vec![0; width * height],
             coverage: vec![0; width * height],
-            quad_weights: Vec::new(),
+            quad_planes: Vec::new(),
+            planes_stride: 0,
         }
     }
 
@@ -128,17 +133,7 @@ impl<'a> TileAccumulator<'a> {
     fn splat(&mut self, pass: &PassBuffer) {
         let m = self.margin;
         debug_assert!(m as usize <= MAX_MARGIN);
-        // Weights of each region quad's sample towards targets at offset t = -m..=m
-        // (target = sample pixel + t): the sample lies at -t + offset - 1/2 from it.
-        // (Written in place: pushing each quad's table copied it, 6 % of the reference.)
-        let unused = [[0.0f32; 2 * MAX_MARGIN + 1]; 2];
-        self.quad_weights.resize(pass.offsets.len(), unused);
-        for (w, &(ox, oy)) in self.quad_weights.iter_mut().zip(&pass.offsets) {
-            for t in -m..=m {
-                w[0][(t + m) as usize] = self.weights.weight(-(t as i64) * ONE + ox - ONE / 2);
-                w[1][(t + m) as usize] = self.weights.weight(-(t as i64) * ONE + oy - ONE / 2);
-            }
-        }
+        self.fill_quad_planes(pass);
         for ty in 0..self.height {
             let y = self.y0 + ty as i32;
             let (ny0, ny1) = ((y - m).max(pass.ry0), (y + m + 1).min(pass.ry1));
@@ -160,6 +155,43 @@ impl<'a> TileAccumulator<'a> {
                 self.splat_border_pixel(pass, ty, tx, (ny0, ny1));
             }
         }
+    }
+
+    /// The weights of each region quad's sample towards targets at offset t = -m..=m
+    /// (target = sample pixel + t; the sample lies at -t + offset - 1/2 from it): plane j
+    /// (x weights) and plane 2m + 1 + j (y weights) hold t = j - m, each plane padded by
+    /// eight so that an eight-quad load from any quad of the region stays inside it.
+    /// (Plane by plane: a table of both axes' weights per quad, written quad by quad, was
+    /// a seventh of the 512-sample reference.)
+    #[inline(always)]
+    fn fill_quad_planes(&mut self, pass: &PassBuffer) {
+        let (m, n) = (self.margin, pass.offsets.len());
+        let taps = (2 * m + 1) as usize;
+        self.planes_stride = n + 8;
+        self.quad_planes.resize(2 * taps * self.planes_stride, 0.0);
+        let stride = self.planes_stride;
+        for j in 0..taps {
+            let d = -((j as i64) - m as i64) * ONE - ONE / 2;
+            let (x_plane, rest) = self.quad_planes[j * stride..].split_at_mut(stride);
+            let y_plane = &mut rest[(taps - 1) * stride..][..stride];
+            for ((x, y), &(ox, oy)) in x_plane.iter_mut().zip(y_plane).zip(&pass.offsets) {
+                *x = self.weights.weight(d + ox);
+                *y = self.weights.weight(d + oy);
+            }
+        }
+    }
+
+    /// Quad `q`'s x weight of plane `j` (see [`TileAccumulator::fill_quad_planes`]).
+    #[inline(always)]
+    fn weight_x(&self, j: usize, q: usize) -> f32 {
+        self.quad_planes[j * self.planes_stride + q]
+    }
+
+    /// Quad `q`'s y weight of plane `j`.
+    #[inline(always)]
+    fn weight_y(&self, j: usize, q: usize) -> f32 {
+        let taps = (2 * self.margin + 1) as usize;
+        self.quad_planes[(taps + j) * self.planes_stride + q]
     }
 
     /// [`TileAccumulator::splat`] for pixel `tx` of tile row `ty`, whose neighbourhood rows
@@ -187,8 +219,8 @@ impl<'a> TileAccumulator<'a> {
             let jy = (y - ny + m) as usize;
             for nx in nx0..nx1 {
                 let col = (nx - pass.rx0) as usize;
-                let qw = &self.quad_weights[qrow + (col >> 1)];
-                let w = qw[0][(x - nx + m) as usize] * qw[1][jy];
+                let q = qrow + (col >> 1);
+                let w = self.weight_x((x - nx + m) as usize, q) * self.weight_y(jy, q);
                 c += pass.color[row * pass.width + col] * w;
                 wsum += w;
             }
@@ -210,8 +242,8 @@ impl<'a> TileAccumulator<'a> {
             let jy = (2 - dy) as usize;
             for dx in 0..3 {
                 let col = (x - 1 + dx - pass.rx0) as usize;
-                let qw = &self.quad_weights[qrow + (col >> 1)];
-                let w = qw[0][(2 - dx) as usize] * qw[1][jy];
+                let q = qrow + (col >> 1);
+                let w = self.weight_x((2 - dx) as usize, q) * self.weight_y(jy, q);
                 c += pass.color[row * pass.width + col] * w;
                 wsum += w;
             }
@@ -232,24 +264,38 @@ impl<'a> TileAccumulator<'a> {
         }
         let y = self.y0 + ty as i32;
         let rows: [usize; 3] = std::array::from_fn(|dy| (y - 1 + dy as i32 - pass.ry0) as usize);
-        let col0 = |tx: usize| (self.x0 + tx as i32 - 1 - pass.rx0) as usize;
+        let (x0, rx0) = (self.x0, pass.rx0);
+        let col0 = move |tx: usize| (x0 + tx as i32 - 1 - rx0) as usize;
         // Every read below: rows[dy] * width + col0(tx) + dx for tx < to, dx < 3, and its
         // quad's weights.
         let last_col = col0(to - 1) + 2;
         assert!(y > pass.ry0 && self.x0 + from as i32 > pass.rx0);
         assert!(last_col < pass.width && (rows[2] + 1) * pass.width <= pass.color.len());
-        assert!((rows[2] >> 1) * pass.quads_x + (last_col >> 1) < self.quad_weights.len());
-        let (color, weights) = (pass.color.as_ptr(), self.quad_weights.as_ptr());
+        let stride = self.planes_stride;
+        assert!((rows[2] >> 1) * pass.quads_x + (last_col >> 1) < stride);
+        assert!(self.margin == 1 && self.quad_planes.len() == 6 * stride);
+        let (color, planes) = (pass.color.as_ptr(), self.quad_planes.as_ptr());
         let (width, quads_x) = (pass.width, pass.quads_x);
+        // Tap (dy, col)'s colour and weight.
         // SAFETY: in range by the asserts above.
-        let tap = |dy: usize, col: usize| unsafe {
+        let tap = |dy: usize, dx: usize, col: usize| unsafe {
             let row = rows[dy];
-            let qw = &*weights.add((row >> 1) * quads_x + (col >> 1));
-            (color.add(row * width + col), qw)
+            let q = (row >> 1) * quads_x + (col >> 1);
+            let w = *planes.add((2 - dx) * stride + q) * *planes.add((5 - dy) * stride + q);
+            (color.add(row * width + col), w)
         };
         let mut tx = from;
         #[cfg(target_arch = "x86_64")]
         let pairs = crate::cpu::has_v3();
+        #[cfg(target_arch = "x86_64")]
+        if pairs {
+            // SAFETY: the CPU has AVX2 (has_v3); the reads are in range by the asserts
+            // above (see `splat_eight_3x3`).
+            while tx + 8 <= to {
+                unsafe { self.splat_eight_3x3(pass, ty, tx, rows) };
+                tx += 8;
+            }
+        }
         #[cfg(target_arch = "x86_64")]
         while pairs && tx + 2 <= to {
             use std::arch::x86_64::*;
@@ -261,10 +307,8 @@ impl<'a> TileAccumulator<'a> {
                 for dy in 0..3 {
                     for dx in 0..3 {
                         let col = col0(tx) + dx;
-                        let (p, qa) = tap(dy, col);
-                        let (_, qb) = tap(dy, col + 1);
-                        let wa = qa[0][2 - dx] * qa[1][2 - dy];
-                        let wb = qb[0][2 - dx] * qb[1][2 - dy];
+                        let (p, wa) = tap(dy, dx, col);
+                        let (_, wb) = tap(dy, dx, col + 1);
                         let w = _mm256_set_m128(_mm_set1_ps(wb), _mm_set1_ps(wa));
                         c = _mm256_add_ps(c, _mm256_mul_ps(_mm256_loadu_ps(p as *const f32), w));
                         wsum[0] += wa;
@@ -284,8 +328,7 @@ impl<'a> TileAccumulator<'a> {
             let mut wsum = 0.0;
             for dy in 0..3 {
                 for dx in 0..3 {
-                    let (p, qw) = tap(dy, col0(tx) + dx);
-                    let w = qw[0][2 - dx] * qw[1][2 - dy];
+                    let (p, w) = tap(dy, dx, col0(tx) + dx);
                     // SAFETY: in range (asserted above).
                     c += unsafe { *p } * w;
                     wsum += w;
@@ -295,6 +338,82 @@ impl<'a> TileAccumulator<'a> {
             self.color[i] += c;
             self.weight_sum[i] += wsum;
             tx += 1;
+        }
+    }
+
+    /// [`TileAccumulator::splat_row_3x3`] for the eight pixels `tx..tx + 8` of tile row
+    /// `ty`, whose neighbourhoods lie in source rows `rows` of the pass, in AVX2: per tap,
+    /// the eight pixels' weights from two plane loads ([`TileAccumulator::quad_planes`])
+    /// multiplied as `gather_3x3` multiplies them, the eight weighted colours in four
+    /// registers of two. Each pixel adds the same products in the same order as
+    /// [`TileAccumulator::gather_3x3`], so the same bits. (Two pixels at a time, weights
+    /// read and multiplied one by one, the resolve was half of the 512-sample reference.)
+    ///
+    /// # Safety
+    /// The CPU must have AVX2; the tap reads of pixels `tx..tx + 8` must be in range, as
+    /// `splat_row_3x3` asserts for its row, and `quad_planes` filled for this pass.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn splat_eight_3x3(
+        &mut self,
+        pass: &PassBuffer,
+        ty: usize,
+        tx: usize,
+        rows: [usize; 3],
+    ) {
+        use std::arch::x86_64::*;
+        let col0 = (self.x0 + tx as i32 - 1 - pass.rx0) as usize;
+        let (color, planes) = (pass.color.as_ptr() as *const f32, self.quad_planes.as_ptr());
+        let stride = self.planes_stride;
+        // SAFETY: the caller's contract: every source pixel read is inside the pass
+        // (columns col0..col0 + 10 of rows `rows`), every quad read inside the region's
+        // quads plus the planes' padding of eight.
+        unsafe {
+            // Eight consecutive pixels from quad q: each quad's weight twice, starting
+            // with its second pixel where the first pixel's column is odd.
+            let from_even = _mm256_setr_epi32(0, 0, 1, 1, 2, 2, 3, 3);
+            let from_odd = _mm256_setr_epi32(0, 1, 1, 2, 2, 3, 3, 4);
+            // Pixel pair k's two weights, each in four lanes.
+            let expand = [
+                _mm256_setr_epi32(0, 0, 0, 0, 1, 1, 1, 1),
+                _mm256_setr_epi32(2, 2, 2, 2, 3, 3, 3, 3),
+                _mm256_setr_epi32(4, 4, 4, 4, 5, 5, 5, 5),
+                _mm256_setr_epi32(6, 6, 6, 6, 7, 7, 7, 7),
+            ];
+            let mut c = [_mm256_setzero_ps(); 4];
+            let mut wsum = _mm256_setzero_ps();
+            for (dy, &row) in rows.iter().enumerate() {
+                let qrow = (row >> 1) * pass.quads_x;
+                for dx in 0..3 {
+                    let col = col0 + dx;
+                    let q = qrow + (col >> 1);
+                    let spread = if col & 1 == 0 { from_even } else { from_odd };
+                    let plane = |p: usize| {
+                        _mm256_permutevar8x32_ps(
+                            _mm256_loadu_ps(planes.add(p * stride + q)),
+                            spread,
+                        )
+                    };
+                    let w = _mm256_mul_ps(plane(2 - dx), plane(3 + 2 - dy));
+                    wsum = _mm256_add_ps(wsum, w);
+                    let p = color.add(4 * (row * pass.width + col));
+                    for (k, ck) in c.iter_mut().enumerate() {
+                        let wk = _mm256_permutevar8x32_ps(w, expand[k]);
+                        *ck = _mm256_add_ps(*ck, _mm256_mul_ps(_mm256_loadu_ps(p.add(8 * k)), wk));
+                    }
+                }
+            }
+            let i = ty * self.width + tx;
+            let out = &mut self.color[i..i + 8];
+            for (k, ck) in c.iter().enumerate() {
+                out[2 * k] += Vec4::from(_mm256_castps256_ps128(*ck));
+                out[2 * k + 1] += Vec4::from(_mm256_extractf128_ps::<1>(*ck));
+            }
+            let mut sums = [0.0f32; 8];
+            _mm256_storeu_ps(sums.as_mut_ptr(), wsum);
+            for (s, w) in self.weight_sum[i..i + 8].iter_mut().zip(sums) {
+                *s += w;
+            }
         }
     }
 
@@ -313,6 +432,102 @@ impl<'a> TileAccumulator<'a> {
                 &self.texels[src.clone()],
                 &self.coverage[src],
             );
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::raster::SamplePattern;
+    use crate::tiling::{TileGrid, TileRect};
+
+    /// Splatting by the definition, pixel by pixel: each tile pixel adds the samples of
+    /// the pass pixels within the margin, rows then columns ascending, each weighted by
+    /// w(dx) w(dy) of its quad's offset, summed apart and then added to the pixel.
+    fn splat_by_definition(
+        (color, weight_sum): (&mut [Vec4], &mut [f32]),
+        r: &TileRect,
+        m: i32,
+        table: &FilterTable,
+        pass: &PassBuffer,
+    ) {
+        let width = (r.x1 - r.x0) as usize;
+        for y in r.y0..r.y1 {
+            for x in r.x0..r.x1 {
+                let (mut c, mut wsum) = (Vec4::ZERO, 0.0f32);
+                for ny in (y - m).max(pass.ry0)..(y + m + 1).min(pass.ry1) {
+                    for nx in (x - m).max(pass.rx0)..(x + m + 1).min(pass.rx1) {
+                        let (row, col) = ((ny - pass.ry0) as usize, (nx - pass.rx0) as usize);
+                        let (ox, oy) = pass.offsets[(row >> 1) * pass.quads_x + (col >> 1)];
+                        let wx = table.weight(-((x - nx) as i64) * ONE + ox - ONE / 2);
+                        let wy = table.weight(-((y - ny) as i64) * ONE + oy - ONE / 2);
+                        let w = wx * wy;
+                        c += pass.color[row * pass.width + col] * w;
+                        wsum += w;
+                    }
+                }
+                let i = (y - r.y0) as usize * width + (x - r.x0) as usize;
+                color[i] += c;
+                weight_sum[i] += wsum;
+            }
+        }
+    }
+
+    #[test]
+    fn wide_filters_splat_as_the_definition_bit_for_bit() {
+        // The resolve's fast paths (eight pixels and two pixels at a time in AVX2, the
+        // unrolled 3x3, the image border) against the definition, over three jittered
+        // passes of every tile of a frame whose tiles are whole, cut by the image's edge,
+        // and narrower than eight pixels' interior; colours of every magnitude and sign,
+        // with infinities and NaN.
+        let mut state = 12345u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 33) as u32
+        };
+        let same = |a: f32, b: f32| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+        for (w, h) in [(77, 53), (70, 9), (8, 40)] {
+            for filter in [PixelFilter::Tent, PixelFilter::Gaussian] {
+                let m = filter.margin();
+                let table = FilterTable::new(filter);
+                let pattern = SamplePattern::new(16, 99);
+                let grid = TileGrid::new(w, h, m);
+                for t in 0..grid.count() {
+                    let r = TileRect::new(&grid, t, w, h, m);
+                    let mut acc = TileAccumulator::new(&r, filter, &table);
+                    let n = acc.color.len();
+                    let (mut color, mut weight_sum) = (vec![Vec4::ZERO; n], vec![0.0f32; n]);
+                    let mut pass = PassBuffer::default();
+                    pass.resize_for(r.region());
+                    for sample in 0..3 {
+                        pass.reset(Vec4::ZERO, &pattern, sample, true);
+                        for c in &mut pass.color {
+                            *c = Vec4::from_array(std::array::from_fn(|_| match next() % 97 {
+                                0 => f32::INFINITY,
+                                1 => f32::NAN,
+                                2 => -0.0,
+                                k => (k as f32 - 48.0) * (next() % 1000) as f32 / 997.0,
+                            }));
+                        }
+                        acc.gather(&pass);
+                        splat_by_definition((&mut color, &mut weight_sum), &r, m, &table, &pass);
+                    }
+                    for i in 0..n {
+                        let (got, want) = (acc.color[i].to_array(), color[i].to_array());
+                        assert!(
+                            (0..4).all(|c| same(got[c], want[c])),
+                            "{w}x{h} {filter:?} tile {t} pixel {i}: {got:?} != {want:?}"
+                        );
+                        assert!(
+                            same(acc.weight_sum[i], weight_sum[i]),
+                            "{w}x{h} {filter:?} tile {t} pixel {i}"
+                        );
+                    }
+                }
+            }
         }
     }
 }
