@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
-# The library's API documentation builds without a warning: every intra-doc link resolves
-# (a link to a private item, or to one that a feature leaves out, is a warning), with
-# every feature on, so the docs.rs-style build a user reads is the one checked. The doc
-# tests themselves run in `cargo test --workspace`; this checks what they do not.
+# The library's documentation builds without a warning, with every feature on: once as a
+# user reads it (public items only, where a link from a public item to a private one is an
+# error), once with the private items (rustdoc drops private items before it resolves
+# links, so only this run checks the links in the crate-private code most of the pipeline's
+# docs live in). The doc tests themselves run in `cargo test --workspace`.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 cd "$root"
-RUSTDOCFLAGS="-D warnings" cargo doc -p texfilter --no-deps --all-features
+export RUSTDOCFLAGS="-D warnings"
+cargo doc -p texfilter --no-deps --all-features
+cargo doc -p texfilter --no-deps --all-features --document-private-items

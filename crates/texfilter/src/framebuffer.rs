@@ -309,7 +309,8 @@ impl TileWriter for Rgba8Writer {
                 }
             }
         }
-        // Rows from a resolve of several samples or a wider filter carry their counts.
+        // Rows of a resolve of several samples or a wider filter carry their counts
+        // (`colors_only` rows none).
         if !row.texels.is_empty() {
             self.add_texels(row.texels.iter().map(|&t| t as u64).sum());
         }
@@ -349,9 +350,16 @@ unsafe fn encode_linear_row_avx2(out: &mut [[u8; 4]], pixels: &[Vec4]) {
     let order = _mm256_setr_epi32(0, 4, 1, 5, 2, 6, 3, 7);
     for (o, c) in (&mut outs).zip(&mut ins) {
         let at = c.as_ptr().cast::<f32>();
-        // SAFETY: pixels i and i + 1 of the eight, 8 floats; unaligned loads.
-        let two = |i: usize| unsafe { linear_to_i32_avx2(_mm256_loadu_ps(at.add(4 * i))) };
-        let (p01, p23, p45, p67) = (two(0), two(2), two(4), two(6));
+        // (A macro, not a closure: a closure is a function of its own, which need not
+        // carry this function's AVX2 and may call every intrinsic out of line.)
+        macro_rules! two {
+            // SAFETY: pixels i and i + 1 of the eight, 8 floats; unaligned loads; the CPU
+            // has AVX2 (this function's contract).
+            ($i:expr) => {
+                unsafe { linear_to_i32_avx2(_mm256_loadu_ps(at.add(4 * $i))) }
+            };
+        }
+        let (p01, p23, p45, p67) = (two!(0), two!(2), two!(4), two!(6));
         // Negative values (NaN's i32::MIN) saturate to 0, as `as u8` does.
         let words = (_mm256_packus_epi32(p01, p23), _mm256_packus_epi32(p45, p67));
         let bytes = _mm256_permutevar8x32_epi32(_mm256_packus_epi16(words.0, words.1), order);
@@ -371,11 +379,15 @@ unsafe fn encode_linear_row_avx2(out: &mut [[u8; 4]], pixels: &[Vec4]) {
     }
 }
 
-/// [`linear_to_i32_sse41`] for two pixels' channels in one vector.
+/// [`linear_to_i32_sse41`] for two pixels' channels in one vector, without its `max`
+/// (the caller's unsigned saturating pack turns NaN's i32::MIN into 0 as that `max` did).
+///
+/// # Safety
+/// The CPU must have AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline]
-fn linear_to_i32_avx2(c: std::arch::x86_64::__m256) -> std::arch::x86_64::__m256i {
+unsafe fn linear_to_i32_avx2(c: std::arch::x86_64::__m256) -> std::arch::x86_64::__m256i {
     use std::arch::x86_64::*;
     let e = _mm256_max_ps(_mm256_setzero_ps(), _mm256_min_ps(_mm256_set1_ps(1.0), c));
     let scaled = _mm256_add_ps(_mm256_mul_ps(e, _mm256_set1_ps(255.0)), _mm256_set1_ps(0.5));
@@ -558,8 +570,7 @@ mod tests {
     #[test]
     fn a_row_encodes_as_its_pixels_one_by_one() {
         // Every row length from 0 to 29 (the eight-pixel body, the four-pixel step and
-        // each remainder length), then rows of every float class in every channel and
-        // lane position.
+        // each remainder length), then rows of every float class in every channel.
         let values = float_classes();
         let pixel = |k: usize| {
             let at = |i: usize| values[(k * 5 + i * 11) % values.len()];

@@ -520,17 +520,21 @@ impl Frame {
     /// no texels fetched, and no pass is run. (The 512-sample reference ran every pass over
     /// the grazing plane's sky.)
     #[inline(always)]
-    fn write_clear_tile(&self, pass: &mut PassBuffer, rect: &TileRect, out: &impl TileWriter) {
+    fn write_clear_tile<W: TileWriter>(&self, pass: &mut PassBuffer, rect: &TileRect, out: &W) {
         // One row of the (resized) pass buffer, written to each of the tile's rows.
         let width = (rect.x1 - rect.x0) as usize;
         pass.color[..width].fill(self.clear_color);
         pass.texels[..width].fill(0);
         pass.hit[..width].fill(false);
         for y in rect.y0..rect.y1 {
-            let row = TileRow {
-                pixels: &pass.color[..width],
-                texels: &pass.texels[..width],
-                coverage: Coverage::Hits(&pass.hit[..width]),
+            let row = if W::READS_PIXEL_STATS {
+                TileRow {
+                    pixels: &pass.color[..width],
+                    texels: &pass.texels[..width],
+                    coverage: Coverage::Hits(&pass.hit[..width]),
+                }
+            } else {
+                TileRow::colors_only(&pass.color[..width])
             };
             // SAFETY: this tile's own pixels; tiles are disjoint.
             unsafe { out.write_row(rect.x0, y, row) };

@@ -190,8 +190,9 @@ impl<'a> TileAccumulator<'a> {
     /// Quad `q`'s y weight of plane `j`.
     #[inline(always)]
     fn weight_y(&self, j: usize, q: usize) -> f32 {
-        let taps = (2 * self.margin + 1) as usize;
-        self.quad_planes[(taps + j) * self.planes_stride + q]
+        // (The y planes follow the 2m + 1 x planes.)
+        let first = (2 * self.margin as usize + 1) * self.planes_stride;
+        self.quad_planes[first + j * self.planes_stride + q]
     }
 
     /// [`TileAccumulator::splat`] for pixel `tx` of tile row `ty`, whose neighbourhood rows
@@ -271,9 +272,12 @@ impl<'a> TileAccumulator<'a> {
         let last_col = col0(to - 1) + 2;
         assert!(y > pass.ry0 && self.x0 + from as i32 > pass.rx0);
         assert!(last_col < pass.width && (rows[2] + 1) * pass.width <= pass.color.len());
+        // (Every quad read is a region quad; the eight-quad loads of `splat_eight_3x3`
+        // reach at most seven past one, into the planes' padding of eight.)
         let stride = self.planes_stride;
-        assert!((rows[2] >> 1) * pass.quads_x + (last_col >> 1) < stride);
-        assert!(self.margin == 1 && self.quad_planes.len() == 6 * stride);
+        assert!((rows[2] >> 1) * pass.quads_x + (last_col >> 1) < pass.offsets.len());
+        assert!(self.margin == 1 && stride == pass.offsets.len() + 8);
+        assert!(self.quad_planes.len() == 6 * stride);
         let (color, planes) = (pass.color.as_ptr(), self.quad_planes.as_ptr());
         let (width, quads_x) = (pass.width, pass.quads_x);
         // Tap (dy, col)'s colour and weight.
@@ -388,13 +392,16 @@ impl<'a> TileAccumulator<'a> {
                     let col = col0 + dx;
                     let q = qrow + (col >> 1);
                     let spread = if col & 1 == 0 { from_even } else { from_odd };
-                    let plane = |p: usize| {
-                        _mm256_permutevar8x32_ps(
-                            _mm256_loadu_ps(planes.add(p * stride + q)),
-                            spread,
-                        )
-                    };
-                    let w = _mm256_mul_ps(plane(2 - dx), plane(3 + 2 - dy));
+                    // (A macro, not a closure: see `sampler::simd`'s AVX2 kernels.)
+                    macro_rules! plane {
+                        ($p:expr) => {
+                            _mm256_permutevar8x32_ps(
+                                _mm256_loadu_ps(planes.add($p * stride + q)),
+                                spread,
+                            )
+                        };
+                    }
+                    let w = _mm256_mul_ps(plane!(2 - dx), plane!(3 + 2 - dy));
                     wsum = _mm256_add_ps(wsum, w);
                     let p = color.add(4 * (row * pass.width + col));
                     for (k, ck) in c.iter_mut().enumerate() {
@@ -480,7 +487,8 @@ mod tests {
         // unrolled 3x3, the image border) against the definition, over three jittered
         // passes of every tile of a frame whose tiles are whole, cut by the image's edge,
         // and narrower than eight pixels' interior; colours of every magnitude and sign,
-        // with infinities and NaN.
+        // with infinities and NaN rare enough that nearly every sum stays finite, where a
+        // wrong tap shows. (Under TEXFILTER_DISPATCH=portable, the scalar paths alone.)
         let mut state = 12345u64;
         let mut next = move || {
             state = state
@@ -505,11 +513,11 @@ mod tests {
                     for sample in 0..3 {
                         pass.reset(Vec4::ZERO, &pattern, sample, true);
                         for c in &mut pass.color {
-                            *c = Vec4::from_array(std::array::from_fn(|_| match next() % 97 {
+                            *c = Vec4::from_array(std::array::from_fn(|_| match next() % 1999 {
                                 0 => f32::INFINITY,
                                 1 => f32::NAN,
                                 2 => -0.0,
-                                k => (k as f32 - 48.0) * (next() % 1000) as f32 / 997.0,
+                                k => (k as f32 - 999.0) * (next() % 1000) as f32 / 99_700.0,
                             }));
                         }
                         acc.gather(&pass);

@@ -77,7 +77,10 @@ pub(crate) struct PassBuffer {
     /// 8-bit frame reads neither per pixel, and clearing and writing them was about a
     /// sixth of a nearest frame's instructions ([`PassBuffer::reset`]).
     pub per_pixel_stats: bool,
-    /// Texels fetched by every fragment of the pass, when not `per_pixel_stats`.
+    /// Texels fetched by every fragment of the pass, when not `per_pixel_stats`. A plain
+    /// sum: the per-pixel counts saturate at u32::MAX, which no pixel reaches in practice
+    /// (it takes fragments of about 10^9 texels each on one pixel), so the 8-bit frame's
+    /// total equals the float image's summed counts.
     pub texel_total: u64,
     /// This pass's sample offset of every quad of the region (hashing once per quad, not
     /// once per use).
@@ -206,8 +209,8 @@ impl PassBuffer {
         }
     }
 
-    /// Writes lane `l`'s shaded pixel at buffer index `at`, as [`PassBuffer::write_quad`]
-    /// writes a whole quad's.
+    /// Writes one shaded pixel at buffer index `at` (a lane of a partly covered quad), as
+    /// [`PassBuffer::write_quad`] writes a whole quad's.
     #[inline(always)]
     fn write_pixel(&mut self, at: usize, color: Vec4, texels: u32, depth: Option<f32>) {
         self.color[at] = color;

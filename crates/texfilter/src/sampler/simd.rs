@@ -124,7 +124,7 @@ pub(super) struct Corners8 {
 }
 
 impl RepeatLevel<'_> {
-    /// [`Corners8`] at (u[k], v[k]): the scalar path's coordinate arithmetic
+    /// [`Corners8`] at (`u[k]`, `v[k]`): the scalar path's coordinate arithmetic
     /// (`level::filter` with `FilterMode::Linear`), lane by lane: the same texels and
     /// weights.
     #[inline(always)]
@@ -311,7 +311,7 @@ fn corner_indices4(x0: Vec4, y0: Vec4, w: i32, h: i32) -> [[u32; 4]; 4] {
     ]
 }
 
-/// Bilinear lookups at (u[i], v[i]), i = 0..4, in level `l` (`Repeat`, any size); raw
+/// Bilinear lookups at (`u[i]`, `v[i]`), i = 0..4, in level `l` (`Repeat`, any size); raw
 /// units, SoA.
 #[inline(always)]
 pub(super) fn bilinear4<F: TexelRead>(l: &Level, f: F, u: Vec4, v: Vec4) -> Soa {
@@ -397,8 +397,9 @@ pub(super) unsafe fn bilinear4_two_levels_avx2(
     let all_pow2 = (wh & (wh - 1)) | (hh & (hh - 1)) | (wl & (wl - 1)) | (hl & (hl - 1)) == 0;
     // SAFETY: the CPU has AVX2 (the caller's contract). Every gathered index is a
     // masked coordinate pair of its own level (`(y & (h - 1)) << log2 w | (x & (w - 1))`),
-    // below that level's texel count; the glam, array and arch vector types have the same
-    // size.
+    // below that level's texel count, and a 64-bit pair read starts at a column below the
+    // level's last, so it ends inside the row; the glam, array and arch vector types have
+    // the same size.
     unsafe {
         // Per-half constants: the low 128 bits for `hi`, the high for `lo`.
         macro_rules! halves_ps {
@@ -562,7 +563,7 @@ pub(super) unsafe fn bilinear4_two_levels_avx2(
     }
 }
 
-/// The texel indices of nearest lookups at (u[i], v[i]), i = 0..4, in level `l` (`Repeat`,
+/// The texel indices of nearest lookups at (`u[i]`, `v[i]`), i = 0..4, in level `l` (`Repeat`,
 /// any size): `level::filter`'s nearest arithmetic for four lanes at once (x = u * width,
 /// floor, clamped to +-2^30 with NaN kept, truncated with NaN to i32::MIN, wrapped:
 /// [`wrap4`]), so the same texels as the scalar path.

@@ -45,7 +45,7 @@ impl std::str::FromStr for DownsampleFilter {
 /// power-of-two box), so building the pyramid of an 8192x8192 texture holds no full-size
 /// float copy of any level (level 0 at 16 bytes a texel was 1 GiB, and the horizontal pass
 /// another half of that). The values are exactly those of reducing whole levels one after
-/// the other (the same taps, applied in the same order: tested against [`next_level`]).
+/// the other (the same taps, applied in the same order: tested against the tests' `next_level`).
 pub(super) fn reduce_rows(
     width: u32,
     height: u32,
