@@ -492,7 +492,7 @@ const SPAN_MIN_QUADS: i64 = 4;
 /// changes no pixel; it saves walking the empty part of the bounding box, most of it for
 /// long thin triangles.
 #[inline(always)]
-fn quad_span(
+pub(super) fn quad_span(
     row_w: &[i64; 3],
     step: &[i64; 3],
     jitter_max: &[i64; 3],
@@ -552,54 +552,5 @@ fn interpolate_analytic(
         let dady = tri.dbdy[0] * f[0] + tri.dbdy[1] * f[1] + tri.dbdy[2] * f[2];
         ddx[k] = (dadx - out[k] * dcdx) * inv;
         ddy[k] = (dady - out[k] * dcdy) * inv;
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A small deterministic generator (the crate has no random-number dependency).
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self, range: i64) -> i64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((self.0 >> 33) as i64).rem_euclid(2 * range + 1) - range
-        }
-    }
-
-    #[test]
-    fn quad_span_keeps_every_quad_not_wholly_outside() {
-        // Against the definition, quad by quad: a quad outside the span must be outside one
-        // edge at its largest lane value, for every sample offset in [0, ONE).
-        let mut rng = Lcg(7);
-        let mut trimmed = 0;
-        for case in 0..20_000 {
-            let scale = [ONE, 40 * ONE, 1 << 28][case % 3];
-            let a: [i64; 3] = std::array::from_fn(|_| rng.next(scale));
-            let b: [i64; 3] = std::array::from_fn(|_| rng.next(scale));
-            let row_w: [i64; 3] = std::array::from_fn(|_| rng.next(scale * 64 * ONE));
-            let highest: [i64; 3] = std::array::from_fn(|i| a[i].max(0) * ONE + b[i].max(0) * ONE);
-            let jitter_max: [i64; 3] =
-                std::array::from_fn(|i| (a[i].max(0) + b[i].max(0)) * (ONE - 1));
-            let step = a.map(|a| 2 * ONE * a);
-            let quads = 1 + rng.next(40).abs();
-            let (first, end) = quad_span(&row_w, &step, &jitter_max, &highest, quads);
-            assert!(0 <= first && first <= end && end <= quads.max(first));
-            for k in 0..quads {
-                let could_be_inside =
-                    (0..3).all(|i| row_w[i] + k * step[i] + jitter_max[i] + highest[i] >= 0);
-                if could_be_inside {
-                    assert!((first..end).contains(&k), "case {case}: quad {k} dropped");
-                } else if !(first..end).contains(&k) {
-                    trimmed += 1;
-                }
-            }
-        }
-        // The span must also do its job: most wholly-outside quads of long rows are skipped.
-        assert!(trimmed > 100_000, "only {trimmed} quads trimmed");
     }
 }
