@@ -18,6 +18,9 @@ pub struct SceneArgs {
     /// Built-in scene (grazing-plane, rotated-plane, tunnel, homework, tessellated-plane[:N]:
     /// the grazing plane as N x N quads, default 1000) or a .toml, .obj,
     /// .gltf or .glb file.
+    // (This doc comment is the flag's `--help` text, where `[:N]` must read as written, not
+    // as an escaped intra-doc link.)
+    #[allow(rustdoc::broken_intra_doc_links)]
     #[arg(long, default_value = "grazing-plane")]
     pub scene: String,
     /// Replace the scene's texture with this image file (PNG, JPEG, ...).

@@ -5,9 +5,9 @@
 //!
 //! Two rules hold for every function here:
 //! - Errors are Python exceptions with the library's message (the CLI's): bad input is a
-//!   `ValueError`, a missing file a `FileNotFoundError` ([`errors`]).
+//!   `ValueError`, a missing file a `FileNotFoundError` (module `errors`).
 //! - No panic crosses into Python: every call into the library runs under
-//!   [`errors::guard`], which turns a panic into a `RuntimeError`.
+//!   `errors::guard`, which turns a panic into a `RuntimeError`.
 //!
 //! Long work (lookups, renders, metrics) releases the GIL and runs on rayon's pool.
 

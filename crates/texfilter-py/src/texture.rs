@@ -186,7 +186,7 @@ impl PyTexture {
 
     /// Filters at explicit levels of detail (GLSL `textureLod`): `uv` (N, 2), `lod` a
     /// number or an (N,) array (before the sampler's bias and clamps). Returns like
-    /// [`sample`].
+    /// `sample`.
     #[pyo3(signature = (sampler, uv, lod, *, texels = false, return_lod = false))]
     fn sample_level<'py>(
         &self,
