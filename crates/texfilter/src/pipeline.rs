@@ -480,16 +480,7 @@ impl Frame {
             pass.reset(self.clear_color, &pattern, 0, per_pixel);
             self.render_pass(pass, triangles, bin);
             for (row, y) in (rect.y0..rect.y1).enumerate() {
-                let src = row * pass.width..(row + 1) * pass.width;
-                let row = if per_pixel {
-                    TileRow {
-                        pixels: &pass.color[src.clone()],
-                        texels: &pass.texels[src.clone()],
-                        coverage: Coverage::Hits(&pass.hit[src]),
-                    }
-                } else {
-                    TileRow::colors_only(&pass.color[src])
-                };
+                let row = pass_row(pass, row * pass.width..(row + 1) * pass.width, per_pixel);
                 // SAFETY: this tile's own pixels; tiles are disjoint.
                 unsafe { out.write_row(rect.x0, y, row) };
             }
@@ -527,18 +518,24 @@ impl Frame {
         pass.texels[..width].fill(0);
         pass.hit[..width].fill(false);
         for y in rect.y0..rect.y1 {
-            let row = if W::READS_PIXEL_STATS {
-                TileRow {
-                    pixels: &pass.color[..width],
-                    texels: &pass.texels[..width],
-                    coverage: Coverage::Hits(&pass.hit[..width]),
-                }
-            } else {
-                TileRow::colors_only(&pass.color[..width])
-            };
+            let row = pass_row(pass, 0..width, W::READS_PIXEL_STATS);
             // SAFETY: this tile's own pixels; tiles are disjoint.
             unsafe { out.write_row(rect.x0, y, row) };
         }
+    }
+}
+
+/// Pixels `src` of a one-sample pass as a tile row: with their texel counts and hits, or
+/// colours only for a writer that reads neither ([`TileWriter::READS_PIXEL_STATS`]).
+#[inline(always)]
+fn pass_row(pass: &PassBuffer, src: std::ops::Range<usize>, per_pixel: bool) -> TileRow<'_> {
+    if !per_pixel {
+        return TileRow::colors_only(&pass.color[src]);
+    }
+    TileRow {
+        pixels: &pass.color[src.clone()],
+        texels: &pass.texels[src.clone()],
+        coverage: Coverage::Hits(&pass.hit[src]),
     }
 }
 

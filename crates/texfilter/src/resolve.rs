@@ -285,7 +285,7 @@ impl<'a> TileAccumulator<'a> {
         let tap = |dy: usize, dx: usize, col: usize| unsafe {
             let row = rows[dy];
             let q = (row >> 1) * quads_x + (col >> 1);
-            let w = *planes.add((2 - dx) * stride + q) * *planes.add((5 - dy) * stride + q);
+            let w = *planes.add((2 - dx) * stride + q) * *planes.add((3 + 2 - dy) * stride + q);
             (color.add(row * width + col), w)
         };
         let mut tx = from;
