@@ -441,8 +441,7 @@ impl Frame {
             let depth_test = draw.state.depth_test.then_some(draw.state.depth_func);
             #[cfg(feature = "scene")]
             if let Some(program) = &draw.textured {
-                let derivatives = self.settings.derivatives;
-                rasterize_into(pass, tri, qf, &**program, depth_test, derivatives);
+                program.rasterize_into(pass, tri, qf, depth_test, self.settings.derivatives);
                 continue;
             }
             rasterize_into(

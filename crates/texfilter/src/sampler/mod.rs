@@ -43,7 +43,7 @@ mod simd;
 use glam::Vec2;
 
 use crate::cpu::dispatch;
-use crate::texture::Texture;
+use crate::texture::{TexelFormat, Texture};
 use format::{with_format, TexelRead};
 
 pub(crate) use crate::lanes::lanes_in;
@@ -258,6 +258,83 @@ pub(crate) fn sample_quad_short_inline(
         }),
         None => QuadSamples::from_samples(&sample_quad_long(texture, sampler, &quad.lanes(), mask)),
     }
+}
+
+/// The short lookups drawn most, each of which the tile loop compiles a raster loop of its
+/// own for, with the method and the texel format fixed at compile time
+/// ([`sample_quad_hot`]): GL_NEAREST, GL_LINEAR and the isotropic mip modes on an
+/// [`TexelFormat::Rgba8Unorm`] texture whose four-lane lookups serve the sampler.
+///
+/// Why: [`sample_quad_short_inline`] matches the method, the format and the mip mode
+/// again for every quad, and in a loop that large those loop-invariant branches stayed in
+/// it, with the sampler's fields reloaded from the stack: about 50 of a nearest quad's 370
+/// instructions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum HotLookup {
+    /// GL_NEAREST: [`HotLookup::NEAREST`].
+    Nearest,
+    /// GL_LINEAR: [`HotLookup::BILINEAR`].
+    Bilinear,
+    /// The `Length` formula's mip modes (trilinear among them): [`HotLookup::ISOTROPIC`].
+    Isotropic,
+}
+
+impl HotLookup {
+    /// [`HotLookup::Nearest`] as [`sample_quad_hot`]'s parameter (a `u8`: an enum cannot
+    /// be a const parameter on stable Rust).
+    pub(crate) const NEAREST: u8 = 0;
+    /// [`HotLookup::Bilinear`] as [`sample_quad_hot`]'s parameter.
+    pub(crate) const BILINEAR: u8 = 1;
+    /// [`HotLookup::Isotropic`] as [`sample_quad_hot`]'s parameter.
+    pub(crate) const ISOTROPIC: u8 = 2;
+
+    /// The hot lookup that serves `method` (the draw's [`ShortMethod::of`]) on `texture`,
+    /// if one does.
+    pub(crate) fn of(texture: &Texture, method: Option<ShortMethod>) -> Option<Self> {
+        let method = method?;
+        if !method.four_lane || texture.format() != TexelFormat::Rgba8Unorm {
+            return None;
+        }
+        match method.family {
+            ShortFamily::Level0 {
+                filter: FilterMode::Nearest,
+            } => Some(HotLookup::Nearest),
+            ShortFamily::Level0 {
+                filter: FilterMode::Linear,
+            } => Some(HotLookup::Bilinear),
+            ShortFamily::Isotropic {
+                formula: LodFormula::Length,
+            } => Some(HotLookup::Isotropic),
+            ShortFamily::Isotropic { .. } => None,
+        }
+    }
+}
+
+/// [`sample_quad_short_inline`] for the draws that [`HotLookup::of`] gives `LOOKUP` for
+/// ([`HotLookup::NEAREST`], [`HotLookup::BILINEAR`] or [`HotLookup::ISOTROPIC`]): the same
+/// calls with the same arguments, so the same results, with the method and format chosen
+/// when the caller is compiled.
+#[inline(always)]
+pub(crate) fn sample_quad_hot<const LOOKUP: u8>(
+    texture: &Texture,
+    sampler: &SamplerDescriptor,
+    quad: &QuadFootprints,
+    mask: u8,
+) -> QuadSamples {
+    debug_assert_eq!(texture.format(), TexelFormat::Rgba8Unorm);
+    let f = format::Unorm8;
+    let mut out = match LOOKUP {
+        HotLookup::NEAREST => isotropic::sample_quad_level0_nearest(texture, f, quad),
+        HotLookup::BILINEAR => {
+            isotropic::sample_quad_level0_linear(texture, f, sampler, quad, mask)
+        }
+        _ => isotropic::sample_quad(texture, f, sampler, quad, mask, true),
+    };
+    // (A loop, not `map`: as in `sample_quad_short_inline`.)
+    for c in &mut out.colors {
+        *c = f.finish(*c);
+    }
+    out
 }
 
 /// The methods of [`sample_quad_short_inline`] (those whose lookups read a few texels),

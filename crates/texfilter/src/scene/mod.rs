@@ -8,6 +8,7 @@ mod gltf_file;
 mod mesh_file;
 mod obj;
 mod render;
+mod stages;
 
 pub use camera::{look_at, perspective, Camera};
 pub(crate) use render::TexturedProgram;

@@ -13,8 +13,8 @@ use crate::pipeline::{
     Derivatives, DrawState, Fragment, Frame, Program, QuadFragment, RenderSettings, VertexInput,
 };
 use crate::sampler::nearest_level;
-use crate::sampler::{self, AddressMode, Footprint, QuadFootprints, Sample, SamplerDescriptor};
-use crate::sampler::{QuadSamples, ShortMethod};
+use crate::sampler::{self, AddressMode, Footprint, Sample, SamplerDescriptor};
+use crate::sampler::{HotLookup, QuadSamples, ShortMethod};
 use crate::texture::Texture;
 use crate::viz::{level_color, level_color_continuous};
 use crate::{Error, Result};
@@ -83,18 +83,21 @@ impl std::str::FromStr for View {
 }
 
 /// The colour of [`View::Flat`] (linear RGBA).
-const FLAT_COLOR: Vec4 = Vec4::new(0.0, 0.3, 1.0, 1.0);
+pub(super) const FLAT_COLOR: Vec4 = Vec4::new(0.0, 0.3, 1.0, 1.0);
 
 /// The scenes' program: `vs_texture_transform` and `fs_texture` (or a mip-level view) of
 /// the starter API, with the uniforms resolved once instead of looked up by name per
 /// fragment.
 pub(crate) struct TexturedProgram {
     transform: Mat4,
-    texture: Arc<Texture>,
-    sampler: SamplerDescriptor,
+    pub(super) texture: Arc<Texture>,
+    pub(super) sampler: SamplerDescriptor,
     /// The sampler's method if its lookups are short, chosen once for every quad.
-    short_method: Option<ShortMethod>,
-    view: View,
+    pub(super) short_method: Option<ShortMethod>,
+    /// The tile loop's copy for this draw, when one of them serves it (the colour and cost
+    /// views only: the others map the lookups' results).
+    pub(super) hot: Option<HotLookup>,
+    pub(super) view: View,
 }
 
 impl Program for TexturedProgram {
@@ -143,34 +146,11 @@ impl Program for TexturedProgram {
     }
 }
 
-/// The tile loop calls the quad stage directly, compiled into its own copies
-/// ([`Frame::draw_textured`]).
-impl crate::raster::quads::QuadStage for TexturedProgram {
-    /// Not called: the program reads uv alone (`FOOTPRINTS_ONLY`). Out of line, through
-    /// [`Program::fragment_quad`], so that the tile loop holds one copy of the lookups.
-    fn shade(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4] {
-        self.fragment_quad(quad)
-    }
-
-    /// The program reads varyings 0 and 1 (uv) and nothing else of the quad.
-    const FOOTPRINTS_ONLY: bool = true;
-
-    #[inline(always)]
-    fn shade_footprints(&self, mask: u8, quad: &QuadFootprints) -> ([Vec4; 4], [u32; 4]) {
-        if self.view == View::Flat {
-            return ([FLAT_COLOR; 4], [0; 4]);
-        }
-        let (texture, sampler, method) = (&self.texture, &self.sampler, self.short_method);
-        let samples = sampler::sample_quad_short_inline(texture, sampler, method, quad, mask);
-        self.view_colors(mask, &samples)
-    }
-}
-
 impl TexturedProgram {
     /// What the view shows for the lanes in `mask` of a quad's lookups, and their texel
     /// counts (the other lanes' are unspecified: the renderer does not read them).
     #[inline(always)]
-    fn view_colors(&self, mask: u8, samples: &QuadSamples) -> ([Vec4; 4], [u32; 4]) {
+    pub(super) fn view_colors(&self, mask: u8, samples: &QuadSamples) -> ([Vec4; 4], [u32; 4]) {
         if matches!(self.view, View::Color | View::Cost) {
             return (samples.colors, samples.texels);
         }
@@ -281,6 +261,10 @@ impl Scene {
             texture: self.texture.clone(),
             sampler,
             short_method: ShortMethod::of(&sampler),
+            hot: match opts.view {
+                View::Color | View::Cost => HotLookup::of(&self.texture, ShortMethod::of(&sampler)),
+                _ => None,
+            },
             view: opts.view,
         };
         frame.clear(self.clear_color_linear());
@@ -428,7 +412,8 @@ mod tests {
     #[test]
     fn the_direct_quad_stage_renders_what_the_dyn_program_renders() {
         // `Scene::frame` hands the tile loop the textured program itself (its quad stage
-        // compiled into the loop); drawn through `dyn Program` instead, as any program is,
+        // compiled into the loop, or a `HotStage` for nearest, bilinear and trilinear on
+        // this linear texture); drawn through `dyn Program` instead, as any program is,
         // the image, texel counts and coverage must be the same bits. Every filter family,
         // both derivative modes, a multi-sample resolve and the views.
         let scene = super::super::builtin("tunnel", ColorSpace::Linear).unwrap();
@@ -472,6 +457,43 @@ mod tests {
             }
         }
         assert_eq!(compared, 48);
+    }
+
+    #[test]
+    fn the_hot_stages_serve_the_plain_filters_on_linear_8_bit_textures() {
+        // Which draws the tile loop's own copies take (`HotStage`); the test above holds
+        // their images to the generic stage's, through `dyn Program`.
+        let hot = |space: ColorSpace, filter: Filter, view: View| {
+            let scene = super::super::builtin("tunnel", space).unwrap();
+            let opts = RenderOptions {
+                view,
+                ..RenderOptions::new(8, 8, filter.sampler())
+            };
+            scene.frame_parts(&opts).unwrap().1.hot
+        };
+        let linear = ColorSpace::Linear;
+        assert_eq!(
+            hot(linear, Filter::Nearest, View::Color),
+            Some(HotLookup::Nearest)
+        );
+        assert_eq!(
+            hot(linear, Filter::Bilinear, View::Cost),
+            Some(HotLookup::Bilinear)
+        );
+        for filter in [
+            Filter::Trilinear,
+            Filter::BilinearMipNearest,
+            Filter::NearestMipLinear,
+        ] {
+            assert_eq!(hot(linear, filter, View::Color), Some(HotLookup::Isotropic));
+        }
+        // Long lookups, sRGB texels and the views that map the lookups take the generic
+        // stage.
+        assert_eq!(hot(linear, Filter::Anisotropic(16), View::Color), None);
+        assert_eq!(hot(linear, Filter::Ewa(16), View::Color), None);
+        assert_eq!(hot(ColorSpace::Srgb, Filter::Trilinear, View::Color), None);
+        assert_eq!(hot(linear, Filter::Trilinear, View::MipLevel), None);
+        assert_eq!(hot(linear, Filter::Nearest, View::Flat), None);
     }
 
     #[test]

@@ -1,0 +1,94 @@
+//! The scenes' program as the tile loop's quad stage ([`QuadStage`]): compiled into the
+//! loop itself, through the program's own lookups, or through a [`HotStage`] whose
+//! lookup is fixed at compile time (nearest, bilinear and the isotropic mip modes on a
+//! linear 8-bit texture: [`HotLookup`]).
+
+use glam::Vec4;
+
+use super::render::{TexturedProgram, FLAT_COLOR};
+use super::View;
+use crate::pipeline::{Derivatives, Program, QuadFragment};
+use crate::raster::quads::{rasterize_into, PassBuffer, QuadStage};
+use crate::raster::{DepthFunc, SetupTriangle};
+use crate::sampler::{self, HotLookup, QuadFootprints};
+
+/// The tile loop calls the quad stage directly, compiled into its own copies
+/// ([`crate::pipeline::Frame::draw_textured`]).
+impl QuadStage for TexturedProgram {
+    /// Not called: the program reads uv alone (`FOOTPRINTS_ONLY`). Out of line, through
+    /// [`Program::fragment_quad`], so that the tile loop holds one copy of the lookups.
+    fn shade(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4] {
+        self.fragment_quad(quad)
+    }
+
+    /// The program reads varyings 0 and 1 (uv) and nothing else of the quad.
+    const FOOTPRINTS_ONLY: bool = true;
+
+    #[inline(always)]
+    fn shade_footprints(&self, mask: u8, quad: &QuadFootprints) -> ([Vec4; 4], [u32; 4]) {
+        if self.view == View::Flat {
+            return ([FLAT_COLOR; 4], [0; 4]);
+        }
+        let (texture, sampler, method) = (&self.texture, &self.sampler, self.short_method);
+        let samples = sampler::sample_quad_short_inline(texture, sampler, method, quad, mask);
+        self.view_colors(mask, &samples)
+    }
+}
+
+/// The textured program with its lookup fixed at compile time, `LOOKUP` one of the
+/// [`HotLookup`] constants (what [`TexturedProgram::rasterize_into`] picks for a draw whose
+/// [`TexturedProgram::hot`] is set): the tile loop's own copy of the raster loop, with no
+/// branch per quad on the method, the format or the view.
+struct HotStage<'a, const LOOKUP: u8>(&'a TexturedProgram);
+
+impl<const LOOKUP: u8> QuadStage for HotStage<'_, LOOKUP> {
+    /// Not called (`FOOTPRINTS_ONLY`), as for [`TexturedProgram`].
+    fn shade(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4] {
+        self.0.fragment_quad(quad)
+    }
+
+    const FOOTPRINTS_ONLY: bool = true;
+
+    #[inline(always)]
+    fn shade_footprints(&self, mask: u8, quad: &QuadFootprints) -> ([Vec4; 4], [u32; 4]) {
+        let program = self.0;
+        let samples =
+            sampler::sample_quad_hot::<LOOKUP>(&program.texture, &program.sampler, quad, mask);
+        // The colour and cost views show the lookups as they are.
+        (samples.colors, samples.texels)
+    }
+}
+
+impl TexturedProgram {
+    /// Rasterizes one of this program's triangles into `pass` (the tile loop's call,
+    /// compiled into its code levels): through a [`HotStage`] when one serves the draw,
+    /// else through the program's own quad stage.
+    #[inline(always)]
+    pub(crate) fn rasterize_into(
+        &self,
+        pass: &mut PassBuffer,
+        tri: &SetupTriangle,
+        qf: &[[f32; 3]],
+        depth_test: Option<DepthFunc>,
+        derivatives: Derivatives,
+    ) {
+        macro_rules! hot {
+            ($lookup:expr) => {
+                rasterize_into(
+                    pass,
+                    tri,
+                    qf,
+                    &HotStage::<{ $lookup }>(self),
+                    depth_test,
+                    derivatives,
+                )
+            };
+        }
+        match self.hot {
+            Some(HotLookup::Nearest) => hot!(HotLookup::NEAREST),
+            Some(HotLookup::Bilinear) => hot!(HotLookup::BILINEAR),
+            Some(HotLookup::Isotropic) => hot!(HotLookup::ISOTROPIC),
+            None => rasterize_into(pass, tri, qf, self, depth_test, derivatives),
+        }
+    }
+}
