@@ -318,6 +318,15 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
         // With one offset for every quad, its part of the edge values once per row
         // (`jitter_max` is that part then).
         let row_w_uniform: [i64; 3] = std::array::from_fn(|i| row_w[i] + jitter_max[i]);
+        // The quads of the row whose every lane is inside every edge and the bounds (with
+        // one offset for every quad; none otherwise): their mask is whole without a test.
+        let (run_first, run_end) = match uniform {
+            Some(_) if rows == 0b101 && row_quads > SPAN_MIN_QUADS => {
+                let bounds = ((x0 < bx0) as i64, ((x1 - x0).max(0) / 2) as i64);
+                interior_run(&row_w_uniform, &quad_step, &lowest, bounds)
+            }
+            _ => (0, 0),
+        };
         for k in first..end {
             let qx = x0 + 2 * k as i32;
             let (ox, oy, w00) = match uniform {
@@ -334,27 +343,32 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
                     (ox, oy, w00)
                 }
             };
-            // (Written out, not `any`/`all`: see `lanes::LanesIn`.)
-            let outside = |i: usize| w00[i] + highest[i] < 0;
-            if outside(0) || outside(1) || outside(2) {
-                continue; // every lane outside one edge
-            }
-            let cols = (qx >= bx0) as u8 | (((qx + 1 < x1) as u8) << 1);
-            let bounds = row_mask & (cols | (cols << 2));
-            let inside = |i: usize| w00[i] + lowest[i] >= 0;
-            let mut mask = if inside(0) && inside(1) && inside(2) {
+            let mut mask = if run_first <= k && k < run_end {
                 0b1111
             } else {
-                let mut m = 0u8;
-                for (l, o) in lane_offsets.iter().enumerate() {
-                    let w: [i64; 3] = std::array::from_fn(|i| w00[i] + o[i]);
-                    m |= (tri.inside(&w) as u8) << l;
+                // (Written out, not `any`/`all`: see `lanes::LanesIn`.)
+                let outside = |i: usize| w00[i] + highest[i] < 0;
+                if outside(0) || outside(1) || outside(2) {
+                    continue; // every lane outside one edge
                 }
-                m
-            } & bounds;
-            if mask == 0 {
-                continue;
-            }
+                let cols = (qx >= bx0) as u8 | (((qx + 1 < x1) as u8) << 1);
+                let bounds = row_mask & (cols | (cols << 2));
+                let inside = |i: usize| w00[i] + lowest[i] >= 0;
+                let mask = if inside(0) && inside(1) && inside(2) {
+                    0b1111
+                } else {
+                    let mut m = 0u8;
+                    for (l, o) in lane_offsets.iter().enumerate() {
+                        let w: [i64; 3] = std::array::from_fn(|i| w00[i] + o[i]);
+                        m |= (tri.inside(&w) as u8) << l;
+                    }
+                    m
+                } & bounds;
+                if mask == 0 {
+                    continue;
+                }
+                mask
+            };
             // Barycentrics of the four lanes: lane 0 exactly, the others by whole-pixel
             // steps; b[i] holds edge i's barycentric for lanes 0..4.
             let b0 = tri.barycentrics(&w00);
@@ -481,8 +495,9 @@ fn quad_rows_mut<T>(buf: &mut [T], base: usize, w: usize) -> (&mut [T; 2], &mut 
     (top, bottom)
 }
 
-/// Rows with more quads than this have their span computed ([`quad_span`]); shorter rows
-/// are walked whole (three divisions cost more than testing a few quads).
+/// Rows with more quads than this have their span and interior run computed
+/// ([`quad_span`], [`interior_run`]); shorter rows are walked whole and tested quad by quad
+/// (three divisions cost more than testing a few quads).
 const SPAN_MIN_QUADS: i64 = 4;
 
 /// The quads `first..end` of a row of `quads` that can have a lane inside every edge: quad
@@ -515,6 +530,39 @@ pub(super) fn quad_span(
             -1 => end = end.min(top / -step[i] + 1),
             // Constant along the row.
             _ if top < 0 => end = 0,
+            _ => {}
+        }
+    }
+    (first, end.max(first))
+}
+
+/// The quads `first..end` of a row, within `bounds` (the quads whose two columns lie in
+/// the bounding box and the region), whose every lane is inside every edge: quad k is
+/// when even its smallest lane value, `row_w[i] + k * step[i] + lowest[i]`, is not
+/// negative, for each edge i (`row_w` with the sample offset's part, one for every quad).
+/// Exact: these are the quads whose lane-by-lane test gives all four lanes, so the raster
+/// loop skips the test for them (the test and the bounds' masks were a tenth of a nearest
+/// quad's instructions).
+#[inline(always)]
+pub(super) fn interior_run(
+    row_w: &[i64; 3],
+    step: &[i64; 3],
+    lowest: &[i64; 3],
+    bounds: (i64, i64),
+) -> (i64, i64) {
+    let (mut first, mut end) = bounds;
+    for i in 0..3 {
+        // The smallest lane value at quad k is low + k * step[i].
+        let low = row_w[i] + lowest[i];
+        match step[i].signum() {
+            // Rising: inside from the first k with low + k * step >= 0.
+            1 if low < 0 => first = first.max((-low + step[i] - 1) / step[i]),
+            1 => {}
+            // Falling: inside up to the last k with low + k * step >= 0.
+            -1 if low < 0 => end = 0,
+            -1 => end = end.min(low / -step[i] + 1),
+            // Constant along the row.
+            _ if low < 0 => end = 0,
             _ => {}
         }
     }

@@ -2,7 +2,7 @@
 //! computations, the four-lane depth test against the scalar one, and the raster loop's
 //! row spans against their definition.
 
-use super::quads::quad_span;
+use super::quads::{interior_run, quad_span};
 use super::*;
 
 fn hash4(a: u64, b: u64, c: u64, d: u64) -> u64 {
@@ -220,4 +220,54 @@ fn quad_span_keeps_every_quad_not_wholly_outside() {
     }
     // The span must also do its job: most wholly-outside quads of long rows are skipped.
     assert!(trimmed > 100_000, "only {trimmed} quads trimmed");
+}
+
+#[test]
+fn interior_run_is_exactly_the_wholly_inside_quads() {
+    // Against the definition, quad by quad, for one offset shared by every quad: a quad is
+    // in the run iff it lies within the bounds and all four lanes are inside every edge,
+    // each lane tested as the raster loop tests it (`SetupTriangle::inside`).
+    let mut rng = Lcg(11);
+    let (mut inside, mut outside) = (0, 0);
+    for case in 0..20_000 {
+        let scale = [ONE, 40 * ONE, 1 << 28][case % 3];
+        let a: [i64; 3] = std::array::from_fn(|_| rng.next(scale));
+        let b: [i64; 3] = std::array::from_fn(|_| rng.next(scale));
+        let bias: [i64; 3] = std::array::from_fn(|_| rng.next(2).abs().min(1));
+        let row_w: [i64; 3] = std::array::from_fn(|_| rng.next(scale * 64 * ONE));
+        let lane_offsets: [[i64; 3]; 4] = [
+            [0; 3],
+            a.map(|a| a * ONE),
+            b.map(|b| b * ONE),
+            std::array::from_fn(|i| (a[i] + b[i]) * ONE),
+        ];
+        let lowest: [i64; 3] =
+            std::array::from_fn(|i| lane_offsets.iter().map(|o| o[i]).min().unwrap_or(0) - bias[i]);
+        let step = a.map(|a| 2 * ONE * a);
+        let quads = 1 + rng.next(40).abs();
+        let bounds = (rng.next(2).abs().min(1), quads - rng.next(2).abs().min(1));
+        let (first, end) = interior_run(&row_w, &step, &lowest, bounds);
+        assert!(first <= end, "case {case}: run {first}..{end}");
+        for k in 0..quads {
+            let lanes_inside = lane_offsets
+                .iter()
+                .all(|o| (0..3).all(|i| row_w[i] + k * step[i] + o[i] - bias[i] >= 0));
+            let expected = lanes_inside && bounds.0 <= k && k < bounds.1;
+            assert_eq!(
+                (first..end).contains(&k),
+                expected,
+                "case {case}: quad {k}, run {first}..{end}, bounds {bounds:?}"
+            );
+            if expected {
+                inside += 1;
+            } else {
+                outside += 1;
+            }
+        }
+    }
+    // Both kinds occur often enough to mean something.
+    assert!(
+        inside > 10_000 && outside > 10_000,
+        "{inside} inside, {outside} outside"
+    );
 }
