@@ -9,6 +9,7 @@
 //! every sample exactly on it to one of them: no gaps, no double coverage.
 
 pub mod quads;
+mod spans;
 
 /// Bits of sub-pixel precision of vertex and sample positions.
 pub const SUBPIXEL_BITS: u32 = 12;

@@ -2,7 +2,7 @@
 //! computations, the four-lane depth test against the scalar one, and the raster loop's
 //! row spans against their definition.
 
-use super::quads::{interior_run, quad_span};
+use super::spans::{interior_run, quad_span};
 use super::*;
 
 fn hash4(a: u64, b: u64, c: u64, d: u64) -> u64 {
