@@ -151,7 +151,44 @@ fn detect_v3() -> bool {
 /// The v3 copy is a closure called from a `#[target_feature]` function: the closure is
 /// inlined into it (one call site), and its callees after it. So `$body` must not `return`,
 /// `break` or use `?`: in the v3 copy they would act on the closure.
+///
+/// `dispatch!(const V3 => $body)` also names a `const V3: bool` in `$body`, true in the v3
+/// copy and false in the other, for code that passes it on as a const parameter: code
+/// given `V3 = true` may use the v3 instructions without asking [`has_v3`] (one load and
+/// branch per call, which the hot loops cannot hoist), and only the v3 copy instantiates
+/// it.
 macro_rules! dispatch {
+    (const $v3:ident => $body:expr) => {{
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(
+                enable = "avx,avx2,fma,bmi1,bmi2,lzcnt,popcnt,f16c,sse3,ssse3,sse4.1,sse4.2"
+            )]
+            unsafe fn v3<R>(body: impl FnOnce() -> R) -> R {
+                body()
+            }
+            if $crate::cpu::has_v3() {
+                // SAFETY: as below.
+                unsafe {
+                    v3(
+                        #[inline(always)]
+                        || {
+                            const $v3: bool = true;
+                            $body
+                        },
+                    )
+                }
+            } else {
+                const $v3: bool = false;
+                $body
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            const $v3: bool = false;
+            $body
+        }
+    }};
     ($body:expr) => {{
         #[cfg(target_arch = "x86_64")]
         {

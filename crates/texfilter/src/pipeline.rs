@@ -426,22 +426,28 @@ impl Frame {
     /// check cost nothing next to a pass over a tile.
     #[inline(never)]
     fn render_pass(&self, pass: &mut PassBuffer, triangles: &TriangleList, bin: &[u32]) {
-        dispatch!(self.render_pass_body(pass, triangles, bin))
+        dispatch!(const V3 => self.render_pass_body::<V3>(pass, triangles, bin))
     }
 
-    /// [`Frame::render_pass`]'s work, compiled into each of its copies.
+    /// [`Frame::render_pass`]'s work, compiled into each of its copies (`V3`: whether this
+    /// is the x86-64-v3 copy, see [`dispatch!`]).
     ///
     /// (A method, not a closure: a closure is a function of its own, and one called twice
     /// may stay out of line, compiled for the baseline only, without its caller's v3
     /// features; closures cannot be marked `#[inline(always)]` on stable Rust.)
     #[inline(always)]
-    fn render_pass_body(&self, pass: &mut PassBuffer, triangles: &TriangleList, bin: &[u32]) {
+    fn render_pass_body<const V3: bool>(
+        &self,
+        pass: &mut PassBuffer,
+        triangles: &TriangleList,
+        bin: &[u32],
+    ) {
         for (tri, qf) in triangles.in_bin(bin) {
             let draw = &self.draws[tri.draw as usize];
             let depth_test = draw.state.depth_test.then_some(draw.state.depth_func);
             #[cfg(feature = "scene")]
             if let Some(program) = &draw.textured {
-                program.rasterize_into(pass, tri, qf, depth_test, self.settings.derivatives);
+                program.rasterize_into::<V3>(pass, tri, qf, depth_test, self.settings.derivatives);
                 continue;
             }
             rasterize_into(

@@ -189,17 +189,35 @@ pub(super) fn sample_quad_level0_linear<F: TexelRead>(
     sample_quad_levels(texture, f, sampler, quad, mask, [fixed; 4])
 }
 
+/// [`sample_quad_level0_linear`] for [`crate::sampler::sample_quad_hot`]: the same
+/// lookups without [`sample_quad_levels`]' lane-by-lane level checks, which its fixed
+/// choices always pass (every lane reads level 0 bilinearly and blends nothing), so the
+/// same results. Requires [`simd::repeats`].
+#[inline(always)]
+pub(super) fn sample_quad_level0_bilinear<F: TexelRead, const V3: bool>(
+    texture: &Texture,
+    f: F,
+    quad: &QuadFootprints,
+) -> QuadSamples {
+    let (c_hi, _) = two_levels::<F, V3>(texture, f, 0, None, quad.u, quad.v);
+    QuadSamples {
+        colors: simd::colors(&c_hi),
+        texels: [4; 4],
+        lods: [0.0; 4],
+    }
+}
+
 /// [`sample_level0`] with nearest filtering for the lanes of a quad: the four lanes'
 /// coordinates, floors and wraps as vectors ([`simd::nearest4`]), then each lane's texel.
-/// Requires [`simd::repeats`].
+/// Requires [`simd::repeats`]. `V3`: the caller is x86-64-v3 code ([`simd::floor4`]).
 #[inline(always)]
-pub(super) fn sample_quad_level0_nearest<F: TexelRead>(
+pub(super) fn sample_quad_level0_nearest<F: TexelRead, const V3: bool>(
     texture: &Texture,
     f: F,
     quad: &QuadFootprints,
 ) -> QuadSamples {
     let level = texture.level(0);
-    let index = simd::nearest4(level, quad.u, quad.v);
+    let index = simd::nearest4::<V3>(level, quad.u, quad.v);
     // Every lane, masked or not: a masked coordinate lies in the level whatever the lane.
     // SAFETY: masked coordinates lie in the level.
     let colors = per_lane!(|l| unsafe { f.load(level, index[l] as usize) });
@@ -239,7 +257,7 @@ fn quad_lambdas(
 /// levels of detail computed together ([`quad_lambdas`]), then the lookups side by side
 /// where they can be (`four_lane`: [`simd::repeats`], worked out by the caller).
 #[inline(always)]
-pub(super) fn sample_quad<F: TexelRead>(
+pub(super) fn sample_quad<F: TexelRead, const V3: bool>(
     texture: &Texture,
     f: F,
     sampler: &SamplerDescriptor,
@@ -258,21 +276,21 @@ pub(super) fn sample_quad<F: TexelRead>(
         // Trilinear, the filter drawn most, on its own (folded into the branch below it
         // took 0.5 % more instructions): its level choices as vectors and bilinear in both
         // levels, when the lanes share their finer level.
-        if let Some(levels) = QuadLevels::mip_linear(texture, mask, lambdas) {
-            return levels.bilinear(texture, f, quad);
+        if let Some(levels) = QuadLevels::mip_linear::<V3>(texture, mask, lambdas) {
+            return levels.bilinear::<F, V3>(texture, f, quad);
         }
     } else if four_lane && sampler.min_filter == sampler.mag_filter {
         // The other mip modes (each with one filter both ways, as all of the filter list's
         // are): the level choices as vectors, when the lanes share their finer level.
         let levels = match sampler.mipmap_filter {
-            MipmapFilter::Linear => QuadLevels::mip_linear(texture, mask, lambdas),
+            MipmapFilter::Linear => QuadLevels::mip_linear::<V3>(texture, mask, lambdas),
             MipmapFilter::Nearest => QuadLevels::mip_nearest(texture, mask, lambdas),
             MipmapFilter::None => None,
         };
         if let Some(levels) = levels {
             return match sampler.min_filter {
-                FilterMode::Linear => levels.bilinear(texture, f, quad),
-                FilterMode::Nearest => levels.nearest(texture, f, quad),
+                FilterMode::Linear => levels.bilinear::<F, V3>(texture, f, quad),
+                FilterMode::Nearest => levels.nearest::<F, V3>(texture, f, quad),
             };
         }
     }
@@ -315,14 +333,14 @@ impl QuadLevels {
     /// last alone; otherwise levels floor(lambda) and the next, blended by lambda -
     /// floor(lambda), the lod lambda itself (`lod::linear_levels`).
     #[inline(always)]
-    fn mip_linear(texture: &Texture, mask: u8, l: Vec4) -> Option<Self> {
+    fn mip_linear<const V3: bool>(texture: &Texture, mask: u8, l: Vec4) -> Option<Self> {
         let last = texture.level_count() - 1;
         // `lod::linear_levels` caps the last level at 64 (a pyramid has at most 32).
         let top_level = last.min(64);
         let valid = l.cmpgt(Vec4::ZERO); // NaN compares false
         let top = l.cmpge(Vec4::splat(top_level as f32)) & valid;
         let below = valid & !top;
-        let floor = l.floor();
+        let floor = simd::floor4::<V3>(l);
         let delta = l - floor;
         let blending_lanes = below & delta.cmpne(Vec4::ZERO);
         // Each lane's level: floor(lambda) below the top, the top level at or past it, 0
@@ -369,14 +387,14 @@ impl QuadLevels {
     /// Bilinear lookups in the chosen levels, side by side ([`two_levels`]), then the
     /// blend where the lanes blend.
     #[inline(always)]
-    fn bilinear<F: TexelRead>(
+    fn bilinear<F: TexelRead, const V3: bool>(
         &self,
         texture: &Texture,
         f: F,
         quad: &QuadFootprints,
     ) -> QuadSamples {
         let (hi, blending) = (self.hi, self.blending);
-        let (c_hi, c_lo) = two_levels(
+        let (c_hi, c_lo) = two_levels::<F, V3>(
             texture,
             f,
             hi,
@@ -404,11 +422,16 @@ impl QuadLevels {
     /// ([`simd::nearest4`]), then the blend where the lanes blend (as
     /// [`LevelChoice::sample`] blends).
     #[inline(always)]
-    fn nearest<F: TexelRead>(&self, texture: &Texture, f: F, quad: &QuadFootprints) -> QuadSamples {
+    fn nearest<F: TexelRead, const V3: bool>(
+        &self,
+        texture: &Texture,
+        f: F,
+        quad: &QuadFootprints,
+    ) -> QuadSamples {
         let (hi, blending) = (self.hi, self.blending);
         let texels_of = |level: usize| {
             let level = texture.level(level);
-            let index = simd::nearest4(level, quad.u, quad.v);
+            let index = simd::nearest4::<V3>(level, quad.u, quad.v);
             // Every lane, masked or not: a masked coordinate lies in the level whatever
             // the lane. SAFETY: `nearest4` wraps every lane into the level.
             per_lane!(|l| unsafe { f.load(level, index[l] as usize) })
@@ -500,7 +523,7 @@ fn sample_quad_levels<F: TexelRead>(
             lo = Some(choices[l].lo);
         }
     }
-    let (c_hi, c_lo) = two_levels(texture, f, hi, lo, u, v);
+    let (c_hi, c_lo) = two_levels::<F, false>(texture, f, hi, lo, u, v);
     let colors = if let Some(c_lo) = c_lo {
         let delta = Vec4::from_array(per_lane!(|l| choices[l].delta));
         let (hi_colors, mixed) = (
@@ -523,7 +546,7 @@ fn sample_quad_levels<F: TexelRead>(
 /// ([`simd::bilinear4_two_levels`]), [`simd::bilinear4`] per level otherwise; the same
 /// results either way.
 #[inline(always)]
-fn two_levels<F: TexelRead>(
+fn two_levels<F: TexelRead, const V3: bool>(
     texture: &Texture,
     f: F,
     hi: usize,
@@ -533,7 +556,7 @@ fn two_levels<F: TexelRead>(
 ) -> (simd::Soa, Option<simd::Soa>) {
     #[cfg(target_arch = "x86_64")]
     if let Some((c_hi, c_lo)) =
-        simd::bilinear4_two_levels(texture.level(hi), lo.map(|l| texture.level(l)), u, v)
+        simd::bilinear4_two_levels::<V3>(texture.level(hi), lo.map(|l| texture.level(l)), u, v)
     {
         return (c_hi, lo.map(|_| c_lo));
     }

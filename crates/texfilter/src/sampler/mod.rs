@@ -313,22 +313,22 @@ impl HotLookup {
 /// [`sample_quad_short_inline`] for the draws that [`HotLookup::of`] gives `LOOKUP` for
 /// ([`HotLookup::NEAREST`], [`HotLookup::BILINEAR`] or [`HotLookup::ISOTROPIC`]): the same
 /// calls with the same arguments, so the same results, with the method and format chosen
-/// when the caller is compiled.
+/// when the caller is compiled. `V3`: the caller is x86-64-v3 code (`dispatch!`), so the
+/// lookups use those instructions without asking the CPU each time.
 #[inline(always)]
-pub(crate) fn sample_quad_hot<const LOOKUP: u8>(
+pub(crate) fn sample_quad_hot<const LOOKUP: u8, const V3: bool>(
     texture: &Texture,
     sampler: &SamplerDescriptor,
     quad: &QuadFootprints,
     mask: u8,
 ) -> QuadSamples {
     debug_assert_eq!(texture.format(), TexelFormat::Rgba8Unorm);
+    type F0 = format::Unorm8;
     let f = format::Unorm8;
     let mut out = match LOOKUP {
-        HotLookup::NEAREST => isotropic::sample_quad_level0_nearest(texture, f, quad),
-        HotLookup::BILINEAR => {
-            isotropic::sample_quad_level0_linear(texture, f, sampler, quad, mask)
-        }
-        _ => isotropic::sample_quad(texture, f, sampler, quad, mask, true),
+        HotLookup::NEAREST => isotropic::sample_quad_level0_nearest::<F0, V3>(texture, f, quad),
+        HotLookup::BILINEAR => isotropic::sample_quad_level0_bilinear::<F0, V3>(texture, f, quad),
+        _ => isotropic::sample_quad::<F0, V3>(texture, f, sampler, quad, mask, true),
     };
     // (A loop, not `map`: as in `sample_quad_short_inline`.)
     for c in &mut out.colors {
@@ -454,7 +454,7 @@ fn sample_quad_raw_short<F: TexelRead>(
         // GL_NEAREST: four lanes' coordinates and wraps together.
         ShortFamily::Level0 {
             filter: FilterMode::Nearest,
-        } if four_lane => isotropic::sample_quad_level0_nearest(texture, f, quad),
+        } if four_lane => isotropic::sample_quad_level0_nearest::<F, false>(texture, f, quad),
         // A texture the four-lane lookups do not serve.
         ShortFamily::Level0 { filter } => QuadSamples::from_samples(&each_lane!(
             quad quad,
@@ -463,7 +463,7 @@ fn sample_quad_raw_short<F: TexelRead>(
         )),
         ShortFamily::Isotropic {
             formula: LodFormula::Length,
-        } => isotropic::sample_quad(texture, f, sampler, quad, mask, four_lane),
+        } => isotropic::sample_quad::<F, false>(texture, f, sampler, quad, mask, four_lane),
         // The max-abs, min and mean formulas have no four-lane form.
         ShortFamily::Isotropic { formula } => QuadSamples::from_samples(&each_lane!(
             quad quad,

@@ -343,7 +343,8 @@ pub(super) fn bilinear4<F: TexelRead>(l: &Level, f: F, u: Vec4, v: Vec4) -> Soa 
 /// lanes 0..4 of AVX2's eight read `hi`, lanes 4..8 read `lo` (a trilinear quad's two
 /// levels); with `lo` `None` the upper lanes read nothing and their half of the result is
 /// unspecified. `None` for float and sRGB textures, and where the CPU lacks AVX2
-/// ([`crate::cpu::has_v3`]): the caller uses [`bilinear4`].
+/// ([`crate::cpu::has_v3`], which `V3`, the caller being x86-64-v3 code, answers without
+/// asking): the caller uses [`bilinear4`].
 ///
 /// Why not sRGB: decoding its colour bytes here takes twelve table gathers of eight lanes,
 /// and gathers are slow on AMD's cores: on the development machine's EPYC a 1024x1024 sRGB
@@ -359,17 +360,17 @@ pub(super) fn bilinear4<F: TexelRead>(l: &Level, f: F, u: Vec4, v: Vec4) -> Soa 
 /// (tested against the scalar path in `sampler::tests`).
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-pub(super) fn bilinear4_two_levels(
+pub(super) fn bilinear4_two_levels<const V3: bool>(
     hi: &Level,
     lo: Option<&Level>,
     u: Vec4,
     v: Vec4,
 ) -> Option<(Soa, Soa)> {
     use crate::texture::TexelFormat;
-    if hi.format() != TexelFormat::Rgba8Unorm || !crate::cpu::has_v3() {
+    if hi.format() != TexelFormat::Rgba8Unorm || !(V3 || crate::cpu::has_v3()) {
         return None;
     }
-    // SAFETY: the CPU has AVX2 (has_v3).
+    // SAFETY: the CPU has AVX2 (has_v3, or V3: the caller is v3 code).
     Some(unsafe { bilinear4_two_levels_avx2(hi, lo, u, v) })
 }
 
@@ -566,15 +567,36 @@ pub(super) unsafe fn bilinear4_two_levels_avx2(
 /// The texel indices of nearest lookups at (`u[i]`, `v[i]`), i = 0..4, in level `l` (`Repeat`,
 /// any size): `level::filter`'s nearest arithmetic for four lanes at once (x = u * width,
 /// floor, clamped to +-2^30 with NaN kept, truncated with NaN to i32::MIN, wrapped:
-/// [`wrap4`]), so the same texels as the scalar path.
+/// [`wrap4`]), so the same texels as the scalar path. `V3`: the caller is x86-64-v3 code
+/// ([`floor4`]).
 #[inline(always)]
-pub(super) fn nearest4(l: &Level, u: Vec4, v: Vec4) -> [u32; 4] {
+pub(super) fn nearest4<const V3: bool>(l: &Level, u: Vec4, v: Vec4) -> [u32; 4] {
     let (w, h) = (l.width() as i32, l.height() as i32);
-    let ix = to_i32x4(clamp_coordinates((u * w as f32).floor()));
-    let iy = to_i32x4(clamp_coordinates((v * h as f32).floor()));
+    let ix = to_i32x4(clamp_coordinates(floor4::<V3>(u * w as f32)));
+    let iy = to_i32x4(clamp_coordinates(floor4::<V3>(v * h as f32)));
     let (x, y) = (wrap4(ix, w), wrap4(iy, h));
     // Below 2^31 (levels hold fewer texels: `texture::check_texel_count`).
     per_lane!(|i| y[i] as u32 * w as u32 + x[i] as u32)
+}
+
+/// `v.floor()`, lane by lane, as glam computes it in this baseline build (where -0.0
+/// floors to +0.0); in two instructions where `V3` says the caller is x86-64-v3 code
+/// (`crate::cpu`'s `dispatch!`). glam is compiled for the baseline, where its floor is nine
+/// instructions of SSE2 emulation, and v3 code that inlines it keeps them. `roundps`
+/// floors every other value as that emulation does (whole numbers, magnitudes of 2^23 and
+/// beyond, infinities and NaN pass through), and adding +0.0 turns its -0.0 into +0.0 and
+/// changes nothing else. (Asking [`crate::cpu::has_v3`] here instead cost as much as it
+/// saved: a load and two branches a call.)
+#[inline(always)]
+pub(super) fn floor4<const V3: bool>(v: Vec4) -> Vec4 {
+    #[cfg(target_arch = "x86_64")]
+    if V3 {
+        use std::arch::x86_64::{__m128, _mm_add_ps, _mm_floor_ps, _mm_setzero_ps};
+        // SAFETY: V3 is true only in the v3 copy of the code, which runs where the CPU
+        // has SSE4.1.
+        return unsafe { Vec4::from(_mm_add_ps(_mm_floor_ps(__m128::from(v)), _mm_setzero_ps())) };
+    }
+    v.floor()
 }
 
 /// lerp(a, b, d) per lane and channel, as `Vec4::lerp` computes it.

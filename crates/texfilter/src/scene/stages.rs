@@ -36,12 +36,13 @@ impl QuadStage for TexturedProgram {
 }
 
 /// The textured program with its lookup fixed at compile time, `LOOKUP` one of the
-/// [`HotLookup`] constants (what [`TexturedProgram::rasterize_into`] picks for a draw whose
+/// [`HotLookup`] constants, in the tile loop's x86-64-v3 copy or not (`V3`, from
+/// `dispatch!`) (what [`TexturedProgram::rasterize_into`] picks for a draw whose
 /// [`TexturedProgram::hot`] is set): the tile loop's own copy of the raster loop, with no
 /// branch per quad on the method, the format or the view.
-struct HotStage<'a, const LOOKUP: u8>(&'a TexturedProgram);
+struct HotStage<'a, const LOOKUP: u8, const V3: bool>(&'a TexturedProgram);
 
-impl<const LOOKUP: u8> QuadStage for HotStage<'_, LOOKUP> {
+impl<const LOOKUP: u8, const V3: bool> QuadStage for HotStage<'_, LOOKUP, V3> {
     /// Not called (`FOOTPRINTS_ONLY`), as for [`TexturedProgram`].
     fn shade(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4] {
         self.0.fragment_quad(quad)
@@ -53,7 +54,7 @@ impl<const LOOKUP: u8> QuadStage for HotStage<'_, LOOKUP> {
     fn shade_footprints(&self, mask: u8, quad: &QuadFootprints) -> ([Vec4; 4], [u32; 4]) {
         let program = self.0;
         let samples =
-            sampler::sample_quad_hot::<LOOKUP>(&program.texture, &program.sampler, quad, mask);
+            sampler::sample_quad_hot::<LOOKUP, V3>(&program.texture, &program.sampler, quad, mask);
         // The colour and cost views show the lookups as they are.
         (samples.colors, samples.texels)
     }
@@ -64,7 +65,7 @@ impl TexturedProgram {
     /// compiled into its code levels): through a [`HotStage`] when one serves the draw,
     /// else through the program's own quad stage.
     #[inline(always)]
-    pub(crate) fn rasterize_into(
+    pub(crate) fn rasterize_into<const V3: bool>(
         &self,
         pass: &mut PassBuffer,
         tri: &SetupTriangle,
@@ -78,7 +79,7 @@ impl TexturedProgram {
                     pass,
                     tri,
                     qf,
-                    &HotStage::<{ $lookup }>(self),
+                    &HotStage::<{ $lookup }, V3>(self),
                     depth_test,
                     derivatives,
                 )

@@ -2,7 +2,7 @@
 //! bit for bit: `sample_quad` lane by lane, the `Repeat` fast paths against the general
 //! ones, and `simd`'s bilinear lookups and lane sums against their scalar forms.
 //!
-//! Why this file is long (~700 lines): every test here holds a fast path to the scalar
+//! Why this file is long (~750 lines): every test here holds a fast path to the scalar
 //! path bit for bit over the same classes of input (NaN, infinities, huge coordinates,
 //! every level); together they are the one place that says which fast path exists and what
 //! it must equal.
@@ -377,7 +377,7 @@ fn two_level_gathers_equal_the_scalar_bilinear_bit_for_bit() {
                 let v: [f32; 4] = std::array::from_fn(|k| coordinate(4 * q + k as u32 + 17));
                 let (u4, v4) = (Vec4::from_array(u), Vec4::from_array(v));
                 for second in [lo, None] {
-                    let served = simd::bilinear4_two_levels(
+                    let served = simd::bilinear4_two_levels::<false>(
                         tex.level(hi),
                         second.map(|l| tex.level(l)),
                         u4,
@@ -417,9 +417,13 @@ fn two_level_gathers_equal_the_scalar_bilinear_bit_for_bit() {
         }
     }
     let float = texture_from_fn(16, 16, |x, y| (x + y) as f32 / 32.0);
-    assert!(simd::bilinear4_two_levels(float.level(0), None, Vec4::ZERO, Vec4::ZERO).is_none());
+    assert!(
+        simd::bilinear4_two_levels::<false>(float.level(0), None, Vec4::ZERO, Vec4::ZERO).is_none()
+    );
     let srgb = rgba8_texture(8, 8, hashed_pixels(64, 7), ColorSpace::Srgb);
-    assert!(simd::bilinear4_two_levels(srgb.level(0), None, Vec4::ZERO, Vec4::ZERO).is_none());
+    assert!(
+        simd::bilinear4_two_levels::<false>(srgb.level(0), None, Vec4::ZERO, Vec4::ZERO).is_none()
+    );
 }
 
 /// Values of every float class (NaN of both signs, infinities, zeros of both signs,
@@ -661,7 +665,11 @@ fn four_lane_lookups_on_sides_that_are_not_powers_of_two_equal_the_scalar_ones()
                 let (u4, v4) = (Vec4::from_array(u), Vec4::from_array(v));
                 with_format!(tex, f => {
                     let four = simd::colors(&simd::bilinear4(l, f, u4, v4));
-                    let nearest = simd::nearest4(l, u4, v4);
+                    let nearest = simd::nearest4::<false>(l, u4, v4);
+                    // The v3 code's form (its `roundps` floor) where the CPU runs it.
+                    if crate::cpu::has_v3() {
+                        assert_eq!(simd::nearest4::<true>(l, u4, v4), nearest, "nearest4 v3");
+                    }
                     for k in 0..4 {
                         let (uv, at) = (Vec2::new(u[k], v[k]), (level, u[k], v[k]));
                         let want = level::filter(l, f, &s, FilterMode::Linear, uv).0;
@@ -697,4 +705,50 @@ fn four_lane_lookups_on_sides_that_are_not_powers_of_two_equal_the_scalar_ones()
         }
     }
     assert!(levels_seen > 20);
+}
+
+#[test]
+fn the_v3_floor_is_glams_floor_bit_for_bit() {
+    // `simd::floor4::<true>` (one `roundps` and +0.0) must give glam's baseline floor
+    // exactly: signed zeros, halves, whole numbers on both sides, the 2^23 boundary,
+    // infinities, NaN and random values of every magnitude.
+    if !crate::cpu::has_v3() {
+        return; // only the baseline form runs on this CPU, and it is glam's own
+    }
+    let mut values = vec![0.0f32, -0.0, 0.5, -0.5, 1.0, -1.0, 2.5, -2.5, f32::INFINITY];
+    values.extend([
+        f32::NEG_INFINITY,
+        f32::NAN,
+        f32::MIN_POSITIVE,
+        -f32::MIN_POSITIVE,
+    ]);
+    for p in [8_388_607.0f32, 8_388_608.0, 8_388_609.0, 16_777_216.0, 3e9] {
+        for v in [
+            p,
+            -p,
+            f32::from_bits(p.to_bits() - 1),
+            -f32::from_bits(p.to_bits() + 1),
+        ] {
+            values.push(v);
+            values.push(v + 0.5);
+        }
+    }
+    let mut seed = 7u32;
+    for _ in 0..100_000 {
+        seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+        values.push(f32::from_bits(seed));
+    }
+    for chunk in values.chunks_exact(4) {
+        let v = Vec4::from_slice(chunk);
+        let (got, want) = (simd::floor4::<true>(v), v.floor());
+        for k in 0..4 {
+            let (g, w) = (got[k], want[k]);
+            assert!(
+                g.to_bits() == w.to_bits() || (g.is_nan() && w.is_nan()),
+                "floor of {} ({:#x}): {g} against glam's {w}",
+                chunk[k],
+                chunk[k].to_bits()
+            );
+        }
+    }
 }
