@@ -169,8 +169,12 @@ impl PassBuffer {
     /// Writes a whole shaded quad whose top-left pixel is buffer index `base`: colour,
     /// depth when the test is on, and its texels (added to the pixels' counts and hits, or
     /// to the pass's total).
+    ///
+    /// # Safety
+    /// The whole quad lies in the region: `base + width + 2` is at most the buffers'
+    /// length (as for every quad whose four lanes the raster loop's bounds let through).
     #[inline(always)]
-    fn write_quad(
+    unsafe fn write_quad(
         &mut self,
         base: usize,
         color: [Vec4; 4],
@@ -178,11 +182,12 @@ impl PassBuffer {
         depth: Option<[f32; 4]>,
     ) {
         let w = self.width;
-        let (top, bottom) = quad_rows_mut(&mut self.color, base, w);
+        // SAFETY (each call): the caller's contract; the four buffers have one length.
+        let (top, bottom) = unsafe { quad_rows_mut(&mut self.color, base, w) };
         *top = [color[0], color[1]];
         *bottom = [color[2], color[3]];
         if let Some(z) = depth {
-            let (top, bottom) = quad_rows_mut(&mut self.depth, base, w);
+            let (top, bottom) = unsafe { quad_rows_mut(&mut self.depth, base, w) };
             *top = [z[0], z[1]];
             *bottom = [z[2], z[3]];
         }
@@ -190,10 +195,10 @@ impl PassBuffer {
             self.texel_total += texels.iter().map(|&t| t as u64).sum::<u64>();
             return;
         }
-        let (top, bottom) = quad_rows_mut(&mut self.hit, base, w);
+        let (top, bottom) = unsafe { quad_rows_mut(&mut self.hit, base, w) };
         *top = [true; 2];
         *bottom = [true; 2];
-        let (top, bottom) = quad_rows_mut(&mut self.texels, base, w);
+        let (top, bottom) = unsafe { quad_rows_mut(&mut self.texels, base, w) };
         for (t, n) in top.iter_mut().chain(bottom.iter_mut()).zip(texels) {
             *t = t.saturating_add(n);
         }
@@ -201,12 +206,17 @@ impl PassBuffer {
 
     /// The stored depths of the whole quad whose top-left pixel is buffer index `base`, in
     /// lane order.
+    ///
+    /// # Safety
+    /// As [`PassBuffer::write_quad`]: the whole quad lies in the region.
     #[inline(always)]
-    fn quad_depths(&self, base: usize) -> Vec4 {
-        let span = &self.depth[base..base + self.width + 2];
-        match (span.first_chunk::<2>(), span.last_chunk::<2>()) {
-            (Some(&[a, b]), Some(&[c, d])) => Vec4::new(a, b, c, d),
-            _ => unreachable!("a whole quad's rows lie in the buffer"),
+    unsafe fn quad_depths(&self, base: usize) -> Vec4 {
+        let w = self.width;
+        debug_assert!(w >= 2 && base + w + 2 <= self.depth.len());
+        // SAFETY: the caller's contract.
+        unsafe {
+            let p = self.depth.as_ptr().add(base);
+            Vec4::new(*p, *p.add(1), *p.add(w), *p.add(w + 1))
         }
     }
 
@@ -319,6 +329,8 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
         // With one offset for every quad, its part of the edge values once per row
         // (`jitter_max` is that part then).
         let row_w_uniform: [i64; 3] = std::array::from_fn(|i| row_w[i] + jitter_max[i]);
+        // The pass buffer index of the row's first quad (its top-left pixel).
+        let row_base = (qy - pass.ry0) as usize * pass.width + (x0 - pass.rx0) as usize;
         // The quads of the row whose every lane is inside every edge and the bounds (with
         // one offset for every quad; none otherwise): their mask is whole without a test.
         let (run_first, run_end) = match uniform {
@@ -407,17 +419,24 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
                     }
                 }
             }
-            // Lane l's pixel in the pass buffer (a lane past the region's last row or
-            // column has its mask bit clear and is never read).
-            let base = (qy - pass.ry0) as usize * pass.width + (qx - pass.rx0) as usize;
-            let index = [base, base + 1, base + pass.width, base + pass.width + 1];
+            // The quad's top-left pixel in the pass buffer; lane l's is `index[l]` (a lane
+            // past the region's last row or column has its mask bit clear and is never read).
+            let base = row_base + 2 * k as usize;
+            let width = pass.width;
+            macro_rules! index {
+                ($l:expr) => {
+                    base + ($l & 1) + ($l >> 1) * width
+                };
+            }
             if let Some(func) = depth_test {
                 if mask == 0b1111 {
-                    // The whole quad: one compare.
-                    mask = func.passes4(Vec4::from_array(z), pass.quad_depths(base));
+                    // The whole quad: one compare. SAFETY: a quad with every lane set lies
+                    // in the region (the bounds are in the mask).
+                    let stored = unsafe { pass.quad_depths(base) };
+                    mask = func.passes4(Vec4::from_array(z), stored);
                 } else {
-                    for l in 0..4 {
-                        if mask & (1 << l) != 0 && !func.passes(z[l], pass.depth[index[l]]) {
+                    for (l, &z) in z.iter().enumerate() {
+                        if mask & (1 << l) != 0 && !func.passes(z, pass.depth[index!(l)]) {
                             mask &= !(1 << l);
                         }
                     }
@@ -468,12 +487,13 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
             };
             let z = depth_test.is_some().then_some(z);
             if mask == 0b1111 {
-                pass.write_quad(base, colors, texels, z);
+                // SAFETY: as for the depth test above.
+                unsafe { pass.write_quad(base, colors, texels, z) };
                 continue;
             }
             for l in 0..4 {
                 if mask & (1 << l) != 0 {
-                    pass.write_pixel(index[l], colors[l], texels[l], z.map(|z| z[l]));
+                    pass.write_pixel(index!(l), colors[l], texels[l], z.map(|z| z[l]));
                 }
             }
         }
@@ -482,18 +502,24 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
 }
 
 /// A whole quad's two rows of two pixels in `buf`, from its top-left `base`, rows `w`
-/// apart. One bounds check for the quad, where slicing each row had two and copying into
-/// it another (those checks were a tenth of a nearest frame's instructions).
+/// apart. Unchecked: the bounds checks of slicing the rows were a tenth of a nearest
+/// frame's instructions, and the raster loop's bounds already keep every whole quad in the
+/// region (checked in debug builds).
+///
+/// # Safety
+/// `w >= 2` and `base + w + 2 <= buf.len()`.
 #[inline(always)]
-fn quad_rows_mut<T>(buf: &mut [T], base: usize, w: usize) -> (&mut [T; 2], &mut [T; 2]) {
-    let span = &mut buf[base..base + w + 2];
-    let Some((top, rest)) = span.split_first_chunk_mut::<2>() else {
-        unreachable!("a whole quad's rows lie in the buffer")
-    };
-    let Some(bottom) = rest.last_chunk_mut::<2>() else {
-        unreachable!("a whole quad's rows are two pixels wide")
-    };
-    (top, bottom)
+unsafe fn quad_rows_mut<T>(buf: &mut [T], base: usize, w: usize) -> (&mut [T; 2], &mut [T; 2]) {
+    debug_assert!(w >= 2 && base + w + 2 <= buf.len());
+    // SAFETY: the caller's contract: both rows lie in `buf`, and they do not overlap
+    // (w >= 2).
+    unsafe {
+        let p = buf.as_mut_ptr();
+        (
+            &mut *(p.add(base) as *mut [T; 2]),
+            &mut *(p.add(base + w) as *mut [T; 2]),
+        )
+    }
 }
 
 /// Perspective-correct interpolation: f = sum(b_i q_i f_i) / sum(b_i q_i).

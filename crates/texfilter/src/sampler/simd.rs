@@ -9,7 +9,7 @@
 //! operation for operation (`a * (1 - s) + b * s`, no fused multiply-adds), so results are
 //! bit-identical to it (tested in `sampler::tests`).
 //!
-//! Why this file is long (~620 lines): the four- and eight-lane kernels share their
+//! Why this file is long (~690 lines): the four- and eight-lane kernels share their
 //! coordinate arithmetic (floors, clamps, the mask and remainder wraps, `corner_indices4`),
 //! each written once here to match `super::level` operation for operation; split, the
 //! kernels would be read apart from the one helper their bit-identity rests on.
