@@ -9,7 +9,7 @@
 
 use glam::{Vec2, Vec4, Vec4Swizzles};
 
-use super::spans::{interior_run, quad_span, SPAN_MIN_QUADS};
+use super::spans::{interior_run, quad_span, INTERIOR_MIN_QUADS};
 use super::{DepthFunc, SamplePattern, SetupTriangle, ONE};
 use crate::lanes::{per_lane, MAX_VARYINGS};
 use crate::program::{Derivatives, Program, QuadFragment};
@@ -334,7 +334,7 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
         // The quads of the row whose every lane is inside every edge and the bounds (with
         // one offset for every quad; none otherwise): their mask is whole without a test.
         let (run_first, run_end) = match uniform {
-            Some(_) if rows == 0b101 && row_quads > SPAN_MIN_QUADS => {
+            Some(_) if rows == 0b101 && row_quads > INTERIOR_MIN_QUADS => {
                 let bounds = ((x0 < bx0) as i64, ((x1 - x0).max(0) / 2) as i64);
                 interior_run(&row_w_uniform, &quad_step, &lowest, bounds)
             }

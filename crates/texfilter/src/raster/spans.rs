@@ -4,10 +4,15 @@
 //! at the row's first quad and their step per quad, exact integers, by one division per
 //! edge.
 
-/// Rows with more quads than this have their span and interior run computed
-/// ([`quad_span`], [`interior_run`]); shorter rows are walked whole and tested quad by quad
-/// (three divisions cost more than testing a few quads).
-pub(super) const SPAN_MIN_QUADS: i64 = 4;
+/// Rows with more quads than this have their span computed ([`quad_span`]); shorter rows
+/// are walked whole (three divisions cost more than testing a few quads).
+const SPAN_MIN_QUADS: i64 = 4;
+
+/// Rows with more quads than this have their interior run computed ([`interior_run`]);
+/// the quads of shorter rows are all tested. Higher than [`SPAN_MIN_QUADS`]: a short row
+/// has few interior quads to save the test on (the spider mesh's 1024x1024 trilinear frame
+/// took 0.7 % more instructions with runs from 5 quads than from 17).
+pub(super) const INTERIOR_MIN_QUADS: i64 = 16;
 
 /// The quads `first..end` of a row of `quads` that can have a lane inside every edge: quad
 /// k is wholly outside edge i when even its largest lane value,

@@ -195,14 +195,15 @@ fn to_i32x8(x: f32x8) -> i32x8 {
 /// `|i| / n * 2^-52`, is less than the `1 / n` that separates a quotient that is not an
 /// integer from the next integer, so it can only move an exact integer down), so the
 /// remainder is in [0, 2n) and one conditional subtraction makes it exact; the test
-/// checks every lane against `rem_euclid`. Without AVX, one division per lane.
+/// checks every lane against `rem_euclid`. Without AVX, one division per lane. `V3`: the
+/// caller is x86-64-v3 code, so the CPU is not asked ([`floor4`]).
 #[inline(always)]
-pub(super) fn rem4(i: [i32; 4], n: i32) -> [i32; 4] {
+pub(super) fn rem4<const V3: bool>(i: [i32; 4], n: i32) -> [i32; 4] {
     #[cfg(target_arch = "x86_64")]
-    if crate::cpu::has_v3() {
+    if V3 || crate::cpu::has_v3() {
         use std::arch::x86_64::*;
-        // SAFETY: the CPU has AVX and SSE4.1 (has_v3); [i32; 4] and __m128i have the same
-        // size.
+        // SAFETY: the CPU has AVX and SSE4.1 (has_v3, or V3: the caller is v3 code);
+        // [i32; 4] and __m128i have the same size.
         unsafe {
             let i: __m128i = std::mem::transmute::<[i32; 4], __m128i>(i);
             let q = _mm256_floor_pd(_mm256_mul_pd(
@@ -224,12 +225,12 @@ pub(super) fn rem4(i: [i32; 4], n: i32) -> [i32; 4] {
 /// Four coordinates wrapped by `Repeat` along a side of `n` texels: a mask for a power of
 /// two, [`rem4`] otherwise (`level::wrap_coordinate`, lane by lane).
 #[inline(always)]
-fn wrap4(i: [i32; 4], n: i32) -> [i32; 4] {
+fn wrap4<const V3: bool>(i: [i32; 4], n: i32) -> [i32; 4] {
     if n & (n - 1) == 0 {
         let m = n - 1;
         return per_lane!(|k| i[k] & m);
     }
-    rem4(i, n)
+    rem4::<V3>(i, n)
 }
 
 /// The two texel columns (or rows) of four bilinear lookups along a side of `n` texels
@@ -237,7 +238,7 @@ fn wrap4(i: [i32; 4], n: i32) -> [i32; 4] {
 /// lane by lane (`wrap_pair`): a power-of-two side masks `i` and `i + 1`; any other side
 /// wraps `i` with a remainder and finds the second from the first.
 #[inline(always)]
-fn repeat_pairs4(i: [i32; 4], n: i32) -> ([i32; 4], [i32; 4]) {
+fn repeat_pairs4<const V3: bool>(i: [i32; 4], n: i32) -> ([i32; 4], [i32; 4]) {
     if n & (n - 1) == 0 {
         let m = n - 1;
         return (
@@ -245,7 +246,7 @@ fn repeat_pairs4(i: [i32; 4], n: i32) -> ([i32; 4], [i32; 4]) {
             per_lane!(|k| i[k].wrapping_add(1) & m),
         );
     }
-    let first = rem4(i, n);
+    let first = rem4::<V3>(i, n);
     let second = per_lane!(|k| {
         let b = first[k] + 1;
         if b == n {
@@ -286,7 +287,7 @@ fn clamp_coordinates(x: Vec4) -> Vec4 {
 /// clamped first it is 0.) Indices are below 2^31 (levels hold fewer texels:
 /// `texture::check_texel_count`).
 #[inline(always)]
-fn corner_indices4(x0: Vec4, y0: Vec4, w: i32, h: i32) -> [[u32; 4]; 4] {
+fn corner_indices4<const V3: bool>(x0: Vec4, y0: Vec4, w: i32, h: i32) -> [[u32; 4]; 4] {
     let both_pow2 = (w & (w - 1)) | (h & (h - 1)) == 0;
     let (ix, iy) = if both_pow2 {
         (to_i32x4(x0), to_i32x4(y0))
@@ -296,8 +297,8 @@ fn corner_indices4(x0: Vec4, y0: Vec4, w: i32, h: i32) -> [[u32; 4]; 4] {
             to_i32x4(clamp_coordinates(y0)),
         )
     };
-    let (xa, xb) = repeat_pairs4(ix, w);
-    let (ya, yb) = repeat_pairs4(iy, h);
+    let (xa, xb) = repeat_pairs4::<V3>(ix, w);
+    let (ya, yb) = repeat_pairs4::<V3>(iy, h);
     let w = w as u32;
     let (ra, rb) = (
         per_lane!(|k| ya[k] as u32 * w),
@@ -321,7 +322,7 @@ pub(super) fn bilinear4<F: TexelRead>(l: &Level, f: F, u: Vec4, v: Vec4) -> Soa 
     let y = v * h as f32 - Vec4::splat(0.5);
     let (x0, y0) = (x.floor(), y.floor());
     let (s, t) = (x - x0, y - y0);
-    let [i00, i10, i01, i11] = corner_indices4(x0, y0, w, h);
+    let [i00, i10, i01, i11] = corner_indices4::<false>(x0, y0, w, h);
     // SAFETY: wrapped coordinates lie in [0, w) x [0, h), so every index is in the level.
     let (c00, c10, c01, c11) = unsafe {
         (
@@ -462,9 +463,10 @@ pub(super) unsafe fn bilinear4_two_levels_avx2(
                     Vec4::from(_mm256_extractf128_ps::<1>($v))
                 };
             }
-            let of_hi = corner_indices4(lower!(x0), lower!(y0), wh, hh);
+            // (`true`: this kernel runs only where the CPU has AVX2.)
+            let of_hi = corner_indices4::<true>(lower!(x0), lower!(y0), wh, hh);
             let of_lo = if lo.is_some() {
-                corner_indices4(upper!(x0), upper!(y0), wl, hl)
+                corner_indices4::<true>(upper!(x0), upper!(y0), wl, hl)
             } else {
                 [[0; 4]; 4]
             };
@@ -574,7 +576,7 @@ pub(super) fn nearest4<const V3: bool>(l: &Level, u: Vec4, v: Vec4) -> [u32; 4] 
     let (w, h) = (l.width() as i32, l.height() as i32);
     let ix = to_i32x4(clamp_coordinates(floor4::<V3>(u * w as f32)));
     let iy = to_i32x4(clamp_coordinates(floor4::<V3>(v * h as f32)));
-    let (x, y) = (wrap4(ix, w), wrap4(iy, h));
+    let (x, y) = (wrap4::<V3>(ix, w), wrap4::<V3>(iy, h));
     // Below 2^31 (levels hold fewer texels: `texture::check_texel_count`).
     per_lane!(|i| y[i] as u32 * w as u32 + x[i] as u32)
 }

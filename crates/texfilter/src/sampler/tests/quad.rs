@@ -598,7 +598,10 @@ fn four_lane_remainders_equal_rem_euclid() {
         for four in values.chunks(4) {
             let i: [i32; 4] = four.try_into().unwrap();
             let want = i.map(|i| i.rem_euclid(n));
-            assert_eq!(simd::rem4(i, n), want, "{i:?} mod {n}");
+            assert_eq!(simd::rem4::<false>(i, n), want, "{i:?} mod {n}");
+            if crate::cpu::has_v3() {
+                assert_eq!(simd::rem4::<true>(i, n), want, "{i:?} mod {n}, v3");
+            }
         }
     }
 }
