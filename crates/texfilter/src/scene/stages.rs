@@ -85,7 +85,12 @@ impl TexturedProgram {
                 )
             };
         }
-        match self.hot {
+        // Only the v3 copy has hot stages: each is a raster loop of its own, and with them
+        // in the baseline copy too the library took 2.3 times as long to compile as without
+        // (119 s against 53 s, release); the baseline runs on CPUs older than 2013 to 2015
+        // and where `TEXFILTER_DISPATCH=portable` asks for it.
+        let hot = if V3 { self.hot } else { None };
+        match hot {
             Some(HotLookup::Nearest) => hot!(HotLookup::NEAREST),
             Some(HotLookup::Bilinear) => hot!(HotLookup::BILINEAR),
             Some(HotLookup::Isotropic) => hot!(HotLookup::ISOTROPIC),
