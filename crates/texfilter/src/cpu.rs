@@ -155,8 +155,9 @@ fn detect_v3() -> bool {
 /// `dispatch!(const V3 => $body)` also names a `const V3: bool` in `$body`, true in the v3
 /// copy and false in the other, for code that passes it on as a const parameter: code
 /// given `V3 = true` may use the v3 instructions without asking [`has_v3`] (one load and
-/// branch per call, which the hot loops cannot hoist), and only the v3 copy instantiates
-/// it.
+/// branch per call, which the hot loops cannot hoist). Outside the v3 copy, `true` may be
+/// passed only where the CPU is known to have x86-64-v3 (tests under [`has_v3`], the AVX2
+/// kernels' own callees).
 macro_rules! dispatch {
     (const $v3:ident => $body:expr) => {{
         #[cfg(target_arch = "x86_64")]

@@ -100,7 +100,12 @@ impl PassBuffer {
     /// Sizes the buffers for `region` (contents are set by [`PassBuffer::reset`]); its
     /// origin must lie on a quad boundary (even x and y).
     pub fn resize_for(&mut self, region: PixelRect) {
-        debug_assert!(region.x0 % 2 == 0 && region.y0 % 2 == 0);
+        // (Checked in release builds too: the raster loop's unchecked whole-quad rows rely
+        // on it, and it costs one test a tile.)
+        assert!(
+            region.x0 % 2 == 0 && region.y0 % 2 == 0,
+            "a pass region starts on a quad boundary"
+        );
         self.width = (region.x1 - region.x0) as usize;
         let n = self.width * (region.y1 - region.y0) as usize;
         (self.rx0, self.ry0, self.rx1, self.ry1) = (region.x0, region.y0, region.x1, region.y1);
@@ -171,8 +176,10 @@ impl PassBuffer {
     /// to the pass's total).
     ///
     /// # Safety
-    /// The whole quad lies in the region: `base + width + 2` is at most the buffers'
-    /// length (as for every quad whose four lanes the raster loop's bounds let through).
+    /// The whole quad lies in the region: `width >= 2` and `base + width + 2` is at most
+    /// the buffers' length (as for every quad whose four lanes the raster loop lets
+    /// through: the region starts on a quad boundary, [`PassBuffer::resize_for`], and the
+    /// mask's bounds or the interior run keep the quad's columns and rows inside it).
     #[inline(always)]
     unsafe fn write_quad(
         &mut self,
@@ -257,7 +264,9 @@ impl PassBuffer {
 ///
 /// Along a row of quads the edge values step by whole quads (integers, so exactly the
 /// values evaluated afresh), and each row walks only the span of quads that can reach
-/// inside every edge ([`quad_span`]) instead of the whole bounding box.
+/// inside every edge ([`quad_span`]) instead of the whole bounding box; at one sample per
+/// pixel, the quads of a long row that lie wholly inside ([`interior_run`]) skip the
+/// coverage test.
 ///
 /// `depth_test`: the comparison when depth testing (and writing) is on.
 ///
@@ -419,7 +428,7 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
                     }
                 }
             }
-            // The quad's top-left pixel in the pass buffer; lane l's is `index[l]` (a lane
+            // The quad's top-left pixel in the pass buffer; lane l's is `index!(l)` (a lane
             // past the region's last row or column has its mask bit clear and is never read).
             let base = row_base + 2 * k as usize;
             let width = pass.width;
@@ -431,7 +440,8 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
             if let Some(func) = depth_test {
                 if mask == 0b1111 {
                     // The whole quad: one compare. SAFETY: a quad with every lane set lies
-                    // in the region (the bounds are in the mask).
+                    // in the region (`write_quad`'s contract: the bounds are in the mask,
+                    // or in the interior run's, and the region starts on a quad boundary).
                     let stored = unsafe { pass.quad_depths(base) };
                     mask = func.passes4(Vec4::from_array(z), stored);
                 } else {

@@ -51,8 +51,8 @@ pub(super) fn quad_span(
 }
 
 /// The quads `first..end` of a row, within `bounds` (the quads whose two columns lie in
-/// the bounding box and the region), whose every lane is inside every edge: quad k is
-/// when even its smallest lane value, `row_w[i] + k * step[i] + lowest[i]`, is not
+/// the bounding box and the region), whose every lane is inside every edge: quad k is in
+/// the run when even its smallest lane value, `row_w[i] + k * step[i] + lowest[i]`, is not
 /// negative, for each edge i (`row_w` with the sample offset's part, one for every quad).
 /// Exact: these are the quads whose lane-by-lane test gives all four lanes, so the raster
 /// loop skips the test for them (the test and the bounds' masks were a tenth of a nearest

@@ -275,7 +275,8 @@ pub(crate) enum HotLookup {
     Nearest,
     /// GL_LINEAR: [`HotLookup::BILINEAR`].
     Bilinear,
-    /// The `Length` formula's mip modes (trilinear among them): [`HotLookup::ISOTROPIC`].
+    /// The `Length` formula's isotropic lookups: the mip modes (trilinear among them), and
+    /// samplers without mipmaps whose two filters differ: [`HotLookup::ISOTROPIC`].
     Isotropic,
 }
 

@@ -586,8 +586,10 @@ pub(super) fn nearest4<const V3: bool>(l: &Level, u: Vec4, v: Vec4) -> [u32; 4] 
 /// (`crate::cpu`'s `dispatch!`). glam is compiled for the baseline, where its floor is nine
 /// instructions of SSE2 emulation, and v3 code that inlines it keeps them. `roundps`
 /// floors every other value as that emulation does (whole numbers, magnitudes of 2^23 and
-/// beyond, infinities and NaN pass through), and adding +0.0 turns its -0.0 into +0.0 and
-/// changes nothing else. (Asking [`crate::cpu::has_v3`] here instead cost as much as it
+/// beyond, infinities and quiet NaNs pass through; a signalling NaN comes out quieted,
+/// which no lookup can tell apart: its inputs are arithmetic results, and a NaN lane
+/// truncates to i32::MIN whatever its payload), and adding +0.0 turns its -0.0 into +0.0
+/// and changes nothing else. (Asking [`crate::cpu::has_v3`] here instead cost as much as it
 /// saved: a load and two branches a call.)
 #[inline(always)]
 pub(super) fn floor4<const V3: bool>(v: Vec4) -> Vec4 {

@@ -36,8 +36,8 @@ impl QuadStage for TexturedProgram {
 }
 
 /// The textured program with its lookup fixed at compile time, `LOOKUP` one of the
-/// [`HotLookup`] constants, in the tile loop's x86-64-v3 copy or not (`V3`, from
-/// `dispatch!`) (what [`TexturedProgram::rasterize_into`] picks for a draw whose
+/// [`HotLookup`] constants, in the tile loop's x86-64-v3 copy (`V3`, from `dispatch!`: the
+/// baseline copy takes the generic stage) (what [`TexturedProgram::rasterize_into`] picks for a draw whose
 /// [`TexturedProgram::hot`] is set): the tile loop's own copy of the raster loop, with no
 /// branch per quad on the method, the format or the view.
 struct HotStage<'a, const LOOKUP: u8, const V3: bool>(&'a TexturedProgram);
@@ -88,7 +88,9 @@ impl TexturedProgram {
         // Only the v3 copy has hot stages: each is a raster loop of its own, and with them
         // in the baseline copy too the library took 2.3 times as long to compile as without
         // (119 s against 53 s, release); the baseline runs on CPUs older than 2013 to 2015
-        // and where `TEXFILTER_DISPATCH=portable` asks for it.
+        // and where `TEXFILTER_DISPATCH=portable` asks for it. (The arms below are still
+        // instantiated for `V3 = false`, unreachable; the compiler drops them early, as the
+        // build time with this test in place, 67 s, shows.)
         let hot = if V3 { self.hot } else { None };
         match hot {
             Some(HotLookup::Nearest) => hot!(HotLookup::NEAREST),

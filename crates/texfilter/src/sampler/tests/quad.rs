@@ -2,7 +2,7 @@
 //! bit for bit: `sample_quad` lane by lane, the `Repeat` fast paths against the general
 //! ones, and `simd`'s bilinear lookups and lane sums against their scalar forms.
 //!
-//! Why this file is long (~750 lines): every test here holds a fast path to the scalar
+//! Why this file is long (~820 lines): every test here holds a fast path to the scalar
 //! path bit for bit over the same classes of input (NaN, infinities, huge coordinates,
 //! every level); together they are the one place that says which fast path exists and what
 //! it must equal.
@@ -754,4 +754,78 @@ fn the_v3_floor_is_glams_floor_bit_for_bit() {
             );
         }
     }
+}
+
+#[test]
+fn hot_lookups_equal_the_quad_lookups_bit_for_bit() {
+    // `sample_quad_hot` (the tile loop's hot stages), with `V3` false and, where the CPU has
+    // AVX2, true, must give `sample_quad`'s colours and texel counts in every masked lane:
+    // the filters it serves, on 8-bit linear textures with power-of-two and other sides,
+    // over random quads of every scale and every mask.
+    use crate::sampler::{sample_quad_hot, HotLookup, QuadFootprints, ShortMethod};
+    let textures = [
+        rgba8_texture(
+            64,
+            64,
+            hashed_pixels(64 * 64, 2654435761),
+            ColorSpace::Linear,
+        ),
+        rgba8_texture(48, 20, hashed_pixels(48 * 20, 40503), ColorSpace::Linear),
+    ];
+    let filters = [
+        (Filter::Nearest, HotLookup::Nearest),
+        (Filter::Bilinear, HotLookup::Bilinear),
+        (Filter::Trilinear, HotLookup::Isotropic),
+        (Filter::BilinearMipNearest, HotLookup::Isotropic),
+        (Filter::NearestMipLinear, HotLookup::Isotropic),
+        (Filter::NearestMipNearest, HotLookup::Isotropic),
+    ];
+    let bits = |c: Vec4| c.to_array().map(f32::to_bits);
+    let mut compared = 0;
+    for tex in &textures {
+        for (filter, lookup) in filters {
+            let s = filter.sampler();
+            assert_eq!(
+                HotLookup::of(tex, ShortMethod::of(&s)),
+                Some(lookup),
+                "{filter}"
+            );
+            for q in 0..400u32 {
+                let footprints = quad_footprints(q);
+                let quad = QuadFootprints::from_lanes(&footprints);
+                let mask = [0b1111, 0b0110, 0b1000, 0b1011][q as usize % 4];
+                let want = sample_quad(tex, &s, &footprints, mask);
+                macro_rules! hot {
+                    ($v3:expr) => {
+                        match lookup {
+                            HotLookup::Nearest => {
+                                sample_quad_hot::<{ HotLookup::NEAREST }, $v3>(tex, &s, &quad, mask)
+                            }
+                            HotLookup::Bilinear => sample_quad_hot::<{ HotLookup::BILINEAR }, $v3>(
+                                tex, &s, &quad, mask,
+                            ),
+                            HotLookup::Isotropic => {
+                                sample_quad_hot::<{ HotLookup::ISOTROPIC }, $v3>(
+                                    tex, &s, &quad, mask,
+                                )
+                            }
+                        }
+                    };
+                }
+                let mut got = vec![("baseline", hot!(false))];
+                if crate::cpu::has_v3() {
+                    got.push(("v3", hot!(true)));
+                }
+                for (level, got) in got {
+                    for l in (0..4).filter(|l| mask & (1 << l) != 0) {
+                        let at = (filter, level, q, l);
+                        assert_eq!(bits(got.colors[l]), bits(want[l].color), "colour {at:?}");
+                        assert_eq!(got.texels[l], want[l].texels, "texels {at:?}");
+                        compared += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(compared > 2 * 6 * 400 * 2, "{compared} lanes compared");
 }
