@@ -262,10 +262,10 @@ fn repeat_pairs4<const V3: bool>(i: [i32; 4], n: i32) -> ([i32; 4], [i32; 4]) {
 /// their second operand where either is NaN).
 #[inline(always)]
 fn clamp_coordinates(x: Vec4) -> Vec4 {
-    let limit = Vec4::splat((1u32 << 30) as f32);
     #[cfg(target_arch = "x86_64")]
     {
         use std::arch::x86_64::{__m128, _mm_max_ps, _mm_min_ps};
+        let limit = Vec4::splat((1u32 << 30) as f32);
         // SAFETY: SSE is part of the x86_64 baseline.
         unsafe {
             let t: __m128 = x.into();
