@@ -169,54 +169,34 @@ macro_rules! dispatch {
                 body()
             }
             if $crate::cpu::has_v3() {
-                // SAFETY: as below.
+                // SAFETY: the CPU has every feature enabled on `v3` (has_v3 asked CPUID,
+                // and the OS saves the AVX registers).
                 unsafe {
                     v3(
                         #[inline(always)]
                         || {
+                            #[allow(dead_code)]
                             const $v3: bool = true;
                             $body
                         },
                     )
                 }
             } else {
+                #[allow(dead_code)]
                 const $v3: bool = false;
                 $body
             }
         }
         #[cfg(not(target_arch = "x86_64"))]
         {
+            #[allow(dead_code)]
             const $v3: bool = false;
             $body
         }
     }};
-    ($body:expr) => {{
-        #[cfg(target_arch = "x86_64")]
-        {
-            #[target_feature(
-                enable = "avx,avx2,fma,bmi1,bmi2,lzcnt,popcnt,f16c,sse3,ssse3,sse4.1,sse4.2"
-            )]
-            unsafe fn v3<R>(body: impl FnOnce() -> R) -> R {
-                body()
-            }
-            if $crate::cpu::has_v3() {
-                // SAFETY: the CPU has every feature enabled on `v3` (has_v3 asked CPUID,
-                // and the OS saves the AVX registers).
-                unsafe {
-                    v3(
-                        #[inline(always)]
-                        || $body,
-                    )
-                }
-            } else {
-                $body
-            }
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        {
-            $body
-        }
-    }};
+    ($body:expr) => {
+        $crate::cpu::dispatch!(const _V3 => $body)
+    };
 }
 pub(crate) use dispatch;
 

@@ -31,23 +31,13 @@ pub(super) fn quad_span(
     if quads <= SPAN_MIN_QUADS {
         return (0, quads);
     }
-    let (mut first, mut end) = (0, quads);
+    let mut range = (0, quads);
     for i in 0..3 {
         // The largest lane value at quad k is top + k * step[i].
         let top = row_w[i] + jitter_max[i] + highest[i];
-        match step[i].signum() {
-            // Rising to the right: inside from the first k with top + k * step >= 0.
-            1 if top < 0 => first = first.max((-top + step[i] - 1) / step[i]),
-            1 => {}
-            // Falling: inside up to the last k with top + k * step >= 0.
-            -1 if top < 0 => end = 0,
-            -1 => end = end.min(top / -step[i] + 1),
-            // Constant along the row.
-            _ if top < 0 => end = 0,
-            _ => {}
-        }
+        range = not_negative_within(range, top, step[i]);
     }
-    (first, end.max(first))
+    (range.0, range.1.max(range.0))
 }
 
 /// The quads `first..end` of a row, within `bounds` (the quads whose two columns lie in
@@ -64,21 +54,27 @@ pub(super) fn interior_run(
     lowest: &[i64; 3],
     bounds: (i64, i64),
 ) -> (i64, i64) {
-    let (mut first, mut end) = bounds;
+    let mut range = bounds;
     for i in 0..3 {
         // The smallest lane value at quad k is low + k * step[i].
         let low = row_w[i] + lowest[i];
-        match step[i].signum() {
-            // Rising: inside from the first k with low + k * step >= 0.
-            1 if low < 0 => first = first.max((-low + step[i] - 1) / step[i]),
-            1 => {}
-            // Falling: inside up to the last k with low + k * step >= 0.
-            -1 if low < 0 => end = 0,
-            -1 => end = end.min(low / -step[i] + 1),
-            // Constant along the row.
-            _ if low < 0 => end = 0,
-            _ => {}
-        }
+        range = not_negative_within(range, low, step[i]);
     }
-    (first, end.max(first))
+    (range.0, range.1.max(range.0))
+}
+
+/// `first..end` narrowed to the k where `value + k * step >= 0` (a rising value from the
+/// first such k, a falling one up to the last; the end may fall below the start, which the
+/// callers clamp).
+#[inline(always)]
+fn not_negative_within((first, end): (i64, i64), value: i64, step: i64) -> (i64, i64) {
+    match step.signum() {
+        1 if value < 0 => (first.max((-value + step - 1) / step), end),
+        1 => (first, end),
+        -1 if value < 0 => (first, 0),
+        -1 => (first, end.min(value / -step + 1)),
+        // Constant along the row.
+        _ if value < 0 => (first, 0),
+        _ => (first, end),
+    }
 }

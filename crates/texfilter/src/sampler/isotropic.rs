@@ -4,7 +4,7 @@
 //!
 //! Each path has a scalar form that reads like the specification ([`lambda`],
 //! [`sample_at_lod`], [`sample_level0`]) and a quad form ([`sample_quad`],
-//! [`sample_quad_level0_linear`]) that does the same operations four lanes at a time; the
+//! [`sample_quad_level0_bilinear`]) that does the same operations four lanes at a time; the
 //! tests (`tests/quad.rs`) compare the two bit for bit.
 
 use glam::{BVec4A, Vec2, Vec4};
@@ -176,23 +176,10 @@ impl LevelChoice {
 }
 
 /// [`sample_level0`] with bilinear filtering for the lanes of a quad, four lookups side by
-/// side. Requires [`simd::repeats`].
-#[inline(always)]
-pub(super) fn sample_quad_level0_linear<F: TexelRead>(
-    texture: &Texture,
-    f: F,
-    sampler: &SamplerDescriptor,
-    quad: &QuadFootprints,
-    mask: u8,
-) -> QuadSamples {
-    let fixed = LevelChoice::single(0, FilterMode::Linear, 0.0);
-    sample_quad_levels(texture, f, sampler, quad, mask, [fixed; 4])
-}
-
-/// [`sample_quad_level0_linear`] for [`crate::sampler::sample_quad_hot`]: the same
-/// lookups without [`sample_quad_levels`]' lane-by-lane level checks, which its fixed
-/// choices always pass (every lane reads level 0 bilinearly and blends nothing), so the
-/// same results. Requires [`simd::repeats`].
+/// side ([`two_levels`] in level 0 alone): what [`sample_quad_levels`] gives for every lane
+/// reading level 0 bilinearly and blending nothing, without its lane-by-lane level checks,
+/// which those fixed choices always pass. Requires [`simd::repeats`]. `V3`: the caller is
+/// x86-64-v3 code.
 #[inline(always)]
 pub(super) fn sample_quad_level0_bilinear<F: TexelRead, const V3: bool>(
     texture: &Texture,

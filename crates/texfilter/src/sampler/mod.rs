@@ -217,6 +217,16 @@ fn sample_quad_long(
     }))
 }
 
+/// [`finish`] for the four lanes of a quad's lookups as vectors.
+#[inline(always)]
+fn finish_quad<F: TexelRead>(f: F, mut out: QuadSamples) -> QuadSamples {
+    // (A loop, not `map`: `map` on arrays was left out of line, 7 % of a frame.)
+    for c in &mut out.colors {
+        *c = f.finish(*c);
+    }
+    out
+}
+
 /// [`finish`] for four lanes.
 #[inline(always)]
 fn finish4<F: TexelRead>(f: F, mut out: [Sample; 4]) -> [Sample; 4] {
@@ -249,12 +259,7 @@ pub(crate) fn sample_quad_short_inline(
 ) -> QuadSamples {
     match method {
         Some(method) => with_format!(texture, f => {
-            let mut out = sample_quad_raw_short(texture, f, sampler, method, quad, mask);
-            // (A loop, not `map`: `map` on arrays was left out of line, 7 % of a frame.)
-            for c in &mut out.colors {
-                *c = f.finish(*c);
-            }
-            out
+            finish_quad(f, sample_quad_raw_short(texture, f, sampler, method, quad, mask))
         }),
         None => QuadSamples::from_samples(&sample_quad_long(texture, sampler, &quad.lanes(), mask)),
     }
@@ -326,16 +331,12 @@ pub(crate) fn sample_quad_hot<const LOOKUP: u8, const V3: bool>(
     debug_assert_eq!(texture.format(), TexelFormat::Rgba8Unorm);
     type F0 = format::Unorm8;
     let f = format::Unorm8;
-    let mut out = match LOOKUP {
+    let out = match LOOKUP {
         HotLookup::NEAREST => isotropic::sample_quad_level0_nearest::<F0, V3>(texture, f, quad),
         HotLookup::BILINEAR => isotropic::sample_quad_level0_bilinear::<F0, V3>(texture, f, quad),
         _ => isotropic::sample_quad::<F0, V3>(texture, f, sampler, quad, mask, true),
     };
-    // (A loop, not `map`: as in `sample_quad_short_inline`.)
-    for c in &mut out.colors {
-        *c = f.finish(*c);
-    }
-    out
+    finish_quad(f, out)
 }
 
 /// The methods of [`sample_quad_short_inline`] (those whose lookups read a few texels),
@@ -451,7 +452,7 @@ fn sample_quad_raw_short<F: TexelRead>(
         // GL_LINEAR: four bilinear lookups in level 0, side by side.
         ShortFamily::Level0 {
             filter: FilterMode::Linear,
-        } if four_lane => isotropic::sample_quad_level0_linear(texture, f, sampler, quad, mask),
+        } if four_lane => isotropic::sample_quad_level0_bilinear::<F, false>(texture, f, quad),
         // GL_NEAREST: four lanes' coordinates and wraps together.
         ShortFamily::Level0 {
             filter: FilterMode::Nearest,

@@ -36,10 +36,10 @@ impl QuadStage for TexturedProgram {
 }
 
 /// The textured program with its lookup fixed at compile time, `LOOKUP` one of the
-/// [`HotLookup`] constants, in the tile loop's x86-64-v3 copy (`V3`, from `dispatch!`: the
-/// baseline copy takes the generic stage) (what [`TexturedProgram::rasterize_into`] picks for a draw whose
-/// [`TexturedProgram::hot`] is set): the tile loop's own copy of the raster loop, with no
-/// branch per quad on the method, the format or the view.
+/// [`HotLookup`] constants: what [`TexturedProgram::rasterize_into`] picks in the tile
+/// loop's x86-64-v3 copy (`V3`, from `dispatch!`) for a draw whose [`TexturedProgram::hot`]
+/// is set. Its own copy of the raster loop, with no branch per quad on the method, the
+/// format or the view.
 struct HotStage<'a, const LOOKUP: u8, const V3: bool>(&'a TexturedProgram);
 
 impl<const LOOKUP: u8, const V3: bool> QuadStage for HotStage<'_, LOOKUP, V3> {
