@@ -12,20 +12,19 @@
 //! axis; filter two levels and blend. Within a level the ellipse gets +1 texel of
 //! reconstruction filter on both axes, so it never falls between texel centres.
 //!
-//! Why this file is long (~630 lines): both kernels share the level geometry, the
-//! eight-lane walk and its scalar twin (`ewa_sums_scalar`, which the tests compare it to
-//! bit for bit); split, the walk's contract would be read apart from its two callers.
-//!
-//! The texel loop ([`Walk`]) tests eight texels per instruction (`wide::f32x8`) over a box
-//! sheared along the ellipse; both levels' geometry is worked out before either walk. Its
-//! readable reference, one texel at a time in the same order, is `ewa_sums_scalar` (built
-//! for the tests, which compare the two bit for bit); a quad's lanes
-//! ([`sample_quad_ewa`]) are tested against single lookups ([`sample_ewa`]) the same way.
+//! The texel loop (`ewa/walk.rs`) tests eight texels per instruction over a box sheared
+//! along the ellipse; both levels' geometry is worked out before either walk. Its readable
+//! reference, one texel at a time in the same order, is `ewa_sums_scalar` (built for the
+//! tests, which compare the two bit for bit); a quad's lanes ([`sample_quad_ewa`]) are
+//! tested against single lookups ([`sample_ewa`]) the same way.
 
 use std::sync::LazyLock;
 
 use glam::{Vec2, Vec4};
-use wide::{f32x8, i32x8, CmpGe, CmpLt};
+
+mod walk;
+#[cfg(target_arch = "x86_64")]
+mod walk_avx2;
 
 use super::descriptor::{EwaKernel, FilterMode, Footprint, Sample, SamplerDescriptor, NO_SAMPLE};
 use super::ellipse::footprint_ellipse;
@@ -34,6 +33,10 @@ use super::level;
 use crate::lanes::lanes_in;
 use crate::pixel_filter::PixelFilter;
 use crate::texture::{Level, Texture};
+#[cfg(test)]
+pub(super) use walk::weights;
+pub(super) use walk::{ellipse, Ellipse, EwaSums};
+use walk::{AddressedTexels, RepeatTexels, Walk, WEIGHT_TABLE_SIZE};
 
 /// The Gaussian kernel's level offset: its level is log2 of the true minor axis, minus half a
 /// level, plus `lod_bias`. Chosen from the curves of quality against cost (256x256,
@@ -44,8 +47,6 @@ use crate::texture::{Level, Texture};
 /// other) for another 1.7 times. docs/design.md gives the table.
 pub const PIXEL_GAUSSIAN_LEVEL_OFFSET: f32 = -0.5;
 
-/// Entries of the weight table over r^2 in [0, 1).
-const WEIGHT_TABLE_SIZE: usize = 128;
 /// Gaussian falloff exp(-alpha r^2): alpha 2 makes the pixel-space standard deviation 1/2
 /// pixel, the same shape as the `gaussian` pixel filter of the reference.
 const ALPHA: f32 = 2.0;
@@ -265,50 +266,6 @@ impl Prepared {
     }
 }
 
-/// The implicit ellipse A s^2 + B s t + C t^2 < 1 in texel units of one level, for the
-/// axes (given in texels) plus one texel of reconstruction filter, and the extents the walk
-/// needs.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Ellipse {
-    pub a: f32,
-    pub b: f32,
-    pub c: f32,
-    /// Half the height of the bounding box, in texels.
-    pub half_height: f32,
-    /// Half the longest chord along a row; row tt's chord is centred at `-shear * tt`.
-    pub half_chord: f32,
-    pub shear: f32,
-}
-
-#[inline(always)]
-pub(super) fn ellipse(axis0: Vec2, axis1: Vec2) -> Ellipse {
-    let a = axis0.y * axis0.y + axis1.y * axis1.y + 1.0;
-    let b = -2.0 * (axis0.x * axis0.y + axis1.x * axis1.y);
-    let c = axis0.x * axis0.x + axis1.x * axis1.x + 1.0;
-    let f = a * c - b * b * 0.25;
-    let inv_f = 1.0 / f;
-    // With A, B, C = a, b, c / f: the bounding box's half height 2 sqrt(A / (4AC - B^2)) is
-    // sqrt(a); row tt's chord, A (ss + B tt / 2A)^2 < 1 - (C - B^2 / 4A) tt^2, is centred
-    // at ss = -(b / 2a) tt, of half length at most 1 / sqrt(A) = sqrt(f / a). (Both
-    // extents widened by a hair, so that rounding cannot drop a row or a column.)
-    Ellipse {
-        a: a * inv_f,
-        b: b * inv_f,
-        c: c * inv_f,
-        half_height: a.sqrt() + 1e-3,
-        half_chord: (f / a).sqrt() + 1e-3,
-        shear: b / (2.0 * a),
-    }
-}
-
-/// Unnormalized sums of one level's EWA loop.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct EwaSums {
-    pub weighted: Vec4,
-    pub weight_sum: f32,
-    pub texels: u32,
-}
-
 /// Every texel centre inside the ellipse, weighted by the Gaussian table (for tests).
 #[cfg(test)]
 pub(super) fn ewa_sums<F: TexelRead>(
@@ -477,207 +434,19 @@ impl LevelWalk {
         let table = self.table;
         // Power-of-two repeat (the common case) wraps with masks; other modes per texel.
         if super::simd::applies_to_level(l, sampler) {
-            let (x_mask, y_mask) = (
-                i32x8::splat(l.width() as i32 - 1),
-                i32x8::splat(l.height() as i32 - 1),
-            );
-            let shift = l.width().trailing_zeros() as i32;
-            let texels = RepeatTexels {
-                l,
-                f,
-                x_mask,
-                y_mask,
-                shift,
-            };
+            #[cfg(target_arch = "x86_64")]
+            if let Some(decode) = f.rgba8_decode() {
+                if crate::cpu::has_v3() {
+                    // SAFETY: the CPU has AVX2 (has_v3); the level is a power-of-two RGBA8
+                    // level (`applies_to_level`, and the reader's format is the level's).
+                    return unsafe { walk_avx2::repeat_rgba8_sums(walk, e, st, table, l, decode) };
+                }
+            }
+            let texels = RepeatTexels::new(l, f);
             walk.sums(e, st, table, texels)
         } else {
             walk.sums(e, st, table, AddressedTexels { l, f, sampler })
         }
-    }
-}
-
-/// Where a [`Walk`] reads its texels: the eight at columns `s`, rows `t` (integer-valued
-/// floats), raw and SoA, zero in the lanes outside `inside`.
-///
-/// (A trait, not a closure: a closure is a function of its own, and the walk's was left
-/// out of line, compiled without the v3 features: see `crate::cpu`.)
-trait WalkTexels {
-    fn texels(&self, s: f32x8, t: f32x8, inside: f32x8) -> [f32x8; 4];
-}
-
-/// A power-of-two level under `Repeat`: coordinates wrap with masks.
-struct RepeatTexels<'a, F> {
-    l: &'a Level,
-    f: F,
-    x_mask: i32x8,
-    y_mask: i32x8,
-    shift: i32,
-}
-
-impl<F: TexelRead> WalkTexels for RepeatTexels<'_, F> {
-    #[inline(always)]
-    fn texels(&self, s: f32x8, t: f32x8, inside: f32x8) -> [f32x8; 4] {
-        // Any integer masks into the level, so no clamp (NaN or huge: i32::MIN).
-        let (s, t) = (s.fast_trunc_int(), t.fast_trunc_int());
-        let idx = ((t & self.y_mask) << self.shift) | (s & self.x_mask);
-        // SAFETY: masked coordinates lie in the level.
-        unsafe {
-            self.f
-                .load8(self.l, idx.to_array().map(|i| i as u32), inside)
-        }
-    }
-}
-
-/// Any level and address modes: texel by texel through the sampler's address modes.
-struct AddressedTexels<'a, F> {
-    l: &'a Level,
-    f: F,
-    sampler: &'a SamplerDescriptor,
-}
-
-impl<F: TexelRead> WalkTexels for AddressedTexels<'_, F> {
-    #[inline(always)]
-    fn texels(&self, s: f32x8, t: f32x8, inside: f32x8) -> [f32x8; 4] {
-        let (s, t) = (to_column(s).to_array(), to_column(t).to_array());
-        let (l, f, sampler) = (self.l, self.f, self.sampler);
-        super::format::soa8(inside, |k| level::fetch_raw(l, f, sampler, s[k], t[k]))
-    }
-}
-
-/// The texels the ellipse may cover, walked eight at a time: the rows of its bounding box,
-/// and in each row the columns of the widest chord, centred on the row's chord (a box
-/// sheared along the ellipse, so a tilted ellipse wastes few lanes).
-///
-/// Why eight lanes: one texel at a time spent most of its time on the unpredictable
-/// "inside the ellipse?" branch (two mispredictions a row) and on one long chain of
-/// additions; eight lanes with the outside ones weighted zero have neither.
-struct Walk {
-    /// First row, and the number of rows and of columns per row.
-    t0: i32,
-    rows: i32,
-    /// (Row `t`'s first column is `ceil(st.x - e.shear * (t - st.y) - e.half_chord)`.)
-    columns: i32,
-}
-
-impl Walk {
-    fn new(e: &Ellipse, st: Vec2) -> Walk {
-        let t0 = (st.y - e.half_height).ceil() as i32;
-        let t1 = (st.y + e.half_height).floor() as i32;
-        Walk {
-            t0,
-            rows: (t1 as i64 - t0 as i64 + 1).clamp(0, i32::MAX as i64) as i32,
-            // An interval of length 2h holds at most floor(2h) + 1 integers.
-            columns: (2.0 * e.half_chord) as i32 + 1,
-        }
-    }
-
-    /// The weighted sums over the texels inside the ellipse, read from `texels`.
-    #[inline(always)]
-    fn sums(
-        &self,
-        e: &Ellipse,
-        st: Vec2,
-        table: &[f32; WEIGHT_TABLE_SIZE],
-        texels: impl WalkTexels,
-    ) -> EwaSums {
-        // Lane k starts at texel k of the walk (row-major): row k / columns, column
-        // k % columns, and steps 8 texels on. Rows and columns are kept in floats (exact
-        // for these small integers) so that the path to r2 has no conversions.
-        let columns = f32x8::splat(self.columns as f32);
-        let k = f32x8::from([0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]);
-        let mut row = ((k + f32x8::splat(0.5)) / columns).floor();
-        let mut column = k - row * columns;
-        let step_row = (8.5 / self.columns as f32).floor();
-        let (step_row, step_column) = (
-            f32x8::splat(step_row),
-            f32x8::splat(8.0 - step_row * self.columns as f32),
-        );
-        let (a, b, c) = (f32x8::splat(e.a), f32x8::splat(e.b), f32x8::splat(e.c));
-        let (st_x, st_y) = (f32x8::splat(st.x), f32x8::splat(st.y));
-        let shear = f32x8::splat(e.shear);
-        let left = f32x8::splat(st.x - e.half_chord);
-        let top = f32x8::splat(self.t0 as f32);
-        let mut weighted = [f32x8::ZERO; 4];
-        let mut weight_sum = f32x8::ZERO;
-        let mut count = f32x8::ZERO;
-        let total = self.rows as i64 * self.columns as i64;
-        for _ in 0..(total + 7) / 8 {
-            let t = top + row;
-            let tt = t - st_y;
-            let s = (left - shear * tt).ceil() + column;
-            let ss = s - st_x;
-            let r2 = a * ss * ss + b * tt * ss + c * tt * tt;
-            // (Lanes past the last row are beyond the box, outside the ellipse up to
-            // rounding: tested like the others, and counted if found inside.)
-            let inside = r2.cmp_lt(f32x8::ONE);
-            let w = weights(table, r2, inside);
-            let texel = texels.texels(s, t, inside);
-            for (sum, channel) in weighted.iter_mut().zip(texel) {
-                *sum += w * channel;
-            }
-            weight_sum += w;
-            count += f32x8::ONE & inside;
-            // Step 8 texels on: the column wraps into the next row at most once.
-            column += step_column;
-            row += step_row;
-            let wrapped = column.cmp_ge(columns);
-            column -= columns & wrapped;
-            row += f32x8::ONE & wrapped;
-        }
-        EwaSums {
-            weighted: super::simd::sum_lanes4(weighted),
-            weight_sum: super::simd::sum_lanes(weight_sum),
-            // (Exact: at most 2^24 texels a lane.)
-            texels: super::simd::sum_lanes(count) as u32,
-        }
-    }
-}
-
-/// Integer-valued texel coordinates to i32, clamped to +-2^30 (far beyond any level, inside
-/// i32) so that the conversion is defined for any input, NaN included.
-#[inline(always)]
-fn to_column(x: f32x8) -> i32x8 {
-    const LIMIT: f32 = (1 << 30) as f32;
-    x.fast_max(f32x8::splat(-LIMIT))
-        .fast_min(f32x8::splat(LIMIT))
-        .fast_trunc_int()
-}
-
-/// The table's weights at eight squared radii, in the lanes set in `inside`
-/// (r2 < 1 there); zero in the others.
-#[inline(always)]
-pub(super) fn weights(table: &[f32; WEIGHT_TABLE_SIZE], r2: f32x8, inside: f32x8) -> f32x8 {
-    // Inside, r2 is in [0, 1) up to rounding. The clamp is not redundant: a sampler that
-    // skipped `validate` (anisotropy_clamp in the thousands) leaves axes of 10^4 texels,
-    // whose quadric's rounding gives r2 down to about -2 inside.
-    let i = (r2 * f32x8::splat(WEIGHT_TABLE_SIZE as f32))
-        .fast_trunc_int()
-        .max(i32x8::ZERO)
-        .min(i32x8::splat(WEIGHT_TABLE_SIZE as i32 - 1));
-    #[cfg(target_arch = "x86_64")]
-    if crate::cpu::has_v3() {
-        // SAFETY: the CPU has AVX2 (has_v3); every lane is clamped to the table (and
-        // only the lanes inside are read); the wide and arch vector types have the same
-        // size.
-        return unsafe {
-            use std::arch::x86_64::{__m256, __m256i, _mm256_mask_i32gather_ps, _mm256_setzero_ps};
-            let i = std::mem::transmute::<i32x8, __m256i>(i);
-            let mask = std::mem::transmute::<f32x8, __m256>(inside);
-            std::mem::transmute::<__m256, f32x8>(_mm256_mask_i32gather_ps::<4>(
-                _mm256_setzero_ps(),
-                table.as_ptr(),
-                i,
-                mask,
-            ))
-        };
-    }
-    {
-        // SAFETY: clamped to the table.
-        let w = f32x8::from(
-            i.to_array()
-                .map(|i| unsafe { *table.get_unchecked(i as usize) }),
-        );
-        inside.blend(w, f32x8::ZERO)
     }
 }
 

@@ -49,6 +49,20 @@ pub(super) trait TexelRead: Copy {
     fn finish(&self, raw: Vec4) -> Vec4;
     /// Linear to raw units (the border colour enters the sums this way).
     fn raw(&self, linear: Vec4) -> Vec4;
+    /// How an RGBA8 word becomes raw channels, for the kernels that gather the words
+    /// themselves (the AVX2 EWA walk); `None` for formats that are not 8-bit.
+    #[inline(always)]
+    fn rgba8_decode(&self) -> Option<Rgba8Decode> {
+        None
+    }
+}
+
+/// Raw channels of an RGBA8 word ([`TexelRead::rgba8_decode`]): the bytes as 0..255
+/// floats, or the colour bytes through an sRGB decode table (alpha as 0..255).
+#[derive(Clone, Copy)]
+pub(super) enum Rgba8Decode {
+    Unorm,
+    Srgb(&'static [f32; 256]),
 }
 
 /// Eight texels in SoA form (`[r, g, b, a]`): lane k is `texel(k)` for the lanes set in
@@ -176,6 +190,10 @@ impl TexelRead for Unorm8 {
     fn raw(&self, linear: Vec4) -> Vec4 {
         linear * 255.0
     }
+    #[inline(always)]
+    fn rgba8_decode(&self) -> Option<Rgba8Decode> {
+        Some(Rgba8Decode::Unorm)
+    }
 }
 
 impl TexelRead for Srgb8 {
@@ -255,6 +273,10 @@ impl TexelRead for Srgb8 {
     #[inline(always)]
     fn raw(&self, linear: Vec4) -> Vec4 {
         linear * Vec4::new(1.0, 1.0, 1.0, 255.0)
+    }
+    #[inline(always)]
+    fn rgba8_decode(&self) -> Option<Rgba8Decode> {
+        Some(Rgba8Decode::Srgb(self.0))
     }
 }
 

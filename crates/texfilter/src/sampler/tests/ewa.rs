@@ -301,8 +301,10 @@ fn ewa_weights_clamp_every_lane_to_the_table() {
 
 #[test]
 fn eight_lane_walk_equals_the_scalar_walk_bit_for_bit() {
-    // Both walk paths (power-of-two `Repeat` by masks and gathers; any other level or mode
-    // texel by texel) against `ewa_sums_scalar`: the same texels, weights and order of
+    // Every walk path (power-of-two `Repeat` by masks: on an AVX2 CPU the AVX2 walk of
+    // `ewa/walk_avx2.rs` for the 8-bit textures, and the `wide` walk in the portable test run and
+    // for float textures; any other level or mode texel by texel) against
+    // `ewa_sums_scalar`: the same texels, weights and order of
     // additions, so the same bits. Ellipses from under a texel (a walk of one step) to dozens
     // of texels (many rows, rows wider than eight lanes), centred anywhere, some outside
     // the texture so that every address mode wraps, clamps or reads the border.
