@@ -211,7 +211,8 @@ fn lookup<const N: usize>(table: &[f32; N], indices: __m256i) -> __m256 {
 /// Why loads, not AVX2's gathers: on the Zen 3 cores measured, eight loads were faster for
 /// both the texel words and the weights, though they take more instructions (a 1024x1024
 /// linear `ewa` frame on two threads, medians of seven alternated runs: 153 ms with two
-/// gathers, 144 ms with loads; sRGB, five runs: 231 and 219 ms).
+/// gathers, 144 ms with loads; sRGB, five runs: 231 and 219 ms; one thread: 1.44 and 2.04 G
+/// instructions).
 ///
 /// # Safety
 /// Every index in range of `words`.
