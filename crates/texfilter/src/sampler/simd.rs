@@ -342,8 +342,9 @@ pub(super) fn bilinear4<F: TexelRead>(l: &Level, f: F, u: Vec4, v: Vec4) -> Soa 
 
 /// [`bilinear4`] of the same four lanes in two levels at once, for linear 8-bit textures:
 /// lanes 0..4 of AVX2's eight read `hi`, lanes 4..8 read `lo` (a trilinear quad's two
-/// levels); with `lo` `None` the upper lanes read nothing and their half of the result is
-/// unspecified. `None` for float and sRGB textures, and where the CPU lacks AVX2
+/// levels); with `lo` `None` both halves read `hi`, each pass filtering two channels of it
+/// (red and blue, then green and alpha), and the second result is zeros (unused).
+/// `None` for float and sRGB textures, and where the CPU lacks AVX2
 /// ([`crate::cpu::has_v3`], which `V3`, the caller being x86-64-v3 code, answers without
 /// asking): the caller uses [`bilinear4`].
 ///
@@ -488,10 +489,12 @@ pub(super) unsafe fn bilinear4_two_levels_avx2(
             ($idx:expr) => {{
                 let idx = $idx;
                 let low = _mm_i32gather_epi32::<4>(hi_base, _mm256_castsi256_si128(idx));
+                // (One level: the upper half repeats the lower, for the two-channel passes
+                // below.)
                 let high = if lo.is_some() {
                     _mm_i32gather_epi32::<4>(lo_base, _mm256_extracti128_si256::<1>(idx))
                 } else {
-                    _mm_setzero_si128()
+                    low
                 };
                 _mm256_set_m128i(high, low)
             }};
@@ -550,6 +553,31 @@ pub(super) unsafe fn bilinear4_two_levels_avx2(
             ($a:expr, $b:expr, $w_a:expr, $w_b:expr) => {
                 _mm256_add_ps(_mm256_mul_ps($a, $w_a), _mm256_mul_ps($b, $w_b))
             };
+        }
+        if lo.is_none() {
+            // One level: both halves hold the same texels and weights (`second` is `hi`), so
+            // each pass filters two channels, red and blue, then green and alpha: half the
+            // unpacks and lerps, each lane's operations unchanged.
+            let mut pairs = [_mm256_setzero_ps(); 2];
+            for (pair, shift) in pairs.iter_mut().zip([
+                _mm256_setr_epi32(0, 0, 0, 0, 16, 16, 16, 16),
+                _mm256_setr_epi32(8, 8, 8, 8, 24, 24, 24, 24),
+            ]) {
+                macro_rules! channels {
+                    ($w:expr) => {
+                        _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srlv_epi32($w, shift), byte))
+                    };
+                }
+                let (c00, c10) = (channels!(words[0]), channels!(words[1]));
+                let (c01, c11) = (channels!(words[2]), channels!(words[3]));
+                let top = lerp!(c00, c10, one_s, s);
+                let bottom = lerp!(c01, c11, one_s, s);
+                *pair = lerp!(top, bottom, one_t, t);
+            }
+            let [rb, ga] = pairs;
+            let (lower, upper) = (_mm256_castps256_ps128, _mm256_extractf128_ps::<1>);
+            let soa = [lower(rb), lower(ga), upper(rb), upper(ga)].map(Vec4::from);
+            return (soa, [Vec4::ZERO; 4]);
         }
         let mut hi_soa = [Vec4::ZERO; 4];
         let mut lo_soa = [Vec4::ZERO; 4];

@@ -404,7 +404,7 @@ fn two_level_gathers_equal_the_scalar_bilinear_bit_for_bit() {
                             let at = (hi, second, u[k], v[k]);
                             let want = level::filter(tex.level(hi), f, &s, FilterMode::Linear, uv).0;
                             assert_eq!(bits(a[k]), bits(want), "finer level {at:?}");
-                            // (Without a coarser level the upper lanes are unspecified.)
+                            // (Without a coarser level the second result is unused.)
                             if let Some(l) = second {
                                 let want =
                                     level::filter(tex.level(l), f, &s, FilterMode::Linear, uv).0;
