@@ -49,8 +49,12 @@ pub(super) trait TexelRead: Copy {
     fn finish(&self, raw: Vec4) -> Vec4;
     /// Linear to raw units (the border colour enters the sums this way).
     fn raw(&self, linear: Vec4) -> Vec4;
-    /// How an RGBA8 word becomes raw channels, for the kernels that gather the words
+    /// How an RGBA8 word becomes raw channels, for the kernels that read the words
     /// themselves (the AVX2 EWA walk); `None` for formats that are not 8-bit.
+    ///
+    /// A promise the unsafe kernels rely on: `Some` only from the readers of
+    /// [`TexelFormat::Rgba8Unorm`] and [`TexelFormat::Rgba8UnormSrgb`], whose levels store
+    /// one four-byte word per texel.
     #[inline(always)]
     fn rgba8_decode(&self) -> Option<Rgba8Decode> {
         None
@@ -120,34 +124,17 @@ fn words_to_soa(words: [u32; 8]) -> [f32x8; 4] {
 #[inline(always)]
 unsafe fn load_words8(level: &Level, idx: [u32; 8], inside: f32x8) -> [u32; 8] {
     let texels = level.rgba8_texels();
-    #[cfg(target_arch = "x86_64")]
-    if crate::cpu::has_v3() {
-        use std::arch::x86_64::{__m256i, _mm256_mask_i32gather_epi32, _mm256_setzero_si256};
-        // SAFETY: the CPU has AVX2 (has_v3); the lanes read are in range (the caller's
-        // contract); the wide, array and arch vector types have the same size.
-        return unsafe {
-            let v = std::mem::transmute::<[u32; 8], __m256i>(idx);
-            let mask = std::mem::transmute::<f32x8, __m256i>(inside);
-            let base = texels.as_ptr() as *const i32;
-            std::mem::transmute::<__m256i, [u32; 8]>(_mm256_mask_i32gather_epi32::<4>(
-                _mm256_setzero_si256(),
-                base,
-                v,
-                mask,
-            ))
-        };
-    }
-    {
-        let bits = inside.move_mask();
-        std::array::from_fn(|k| {
-            if bits & (1 << k) == 0 {
-                return 0;
-            }
-            debug_assert!((idx[k] as usize) < texels.len());
-            // SAFETY: in range (the caller's contract).
-            u32::from_le_bytes(unsafe { *texels.get_unchecked(idx[k] as usize) })
-        })
-    }
+    // (Scalar loads: where the CPU has AVX2 the EWA walk over 8-bit levels is
+    // `ewa/walk_avx2.rs`, which reads its own words.)
+    let bits = inside.move_mask();
+    std::array::from_fn(|k| {
+        if bits & (1 << k) == 0 {
+            return 0;
+        }
+        debug_assert!((idx[k] as usize) < texels.len());
+        // SAFETY: in range (the caller's contract).
+        u32::from_le_bytes(unsafe { *texels.get_unchecked(idx[k] as usize) })
+    })
 }
 
 impl TexelRead for Unorm8 {
@@ -207,8 +194,8 @@ impl TexelRead for Srgb8 {
         // zero words (the lanes outside) decode to 0.
         // Eight scalar loads, not AVX2's gather: the table is 1 KiB, always in L1, and on
         // the Zen cores measured the gather cost more than the loads (512x512 sRGB `ewa`
-        // frame: 145 ms with three gathers per eight texels, 125 ms with loads). The texel
-        // words themselves stay gathered: loads were slower there (139 ms).
+        // frame: 145 ms with three gathers per eight texels, 125 ms with loads). (The AVX2
+        // EWA walk, `ewa/walk_avx2.rs`, reads the words with loads as well.)
         let decode = |c: i32x8| -> f32x8 {
             let c = c.to_array();
             // SAFETY: every lane is a byte, below the table's 256 entries.

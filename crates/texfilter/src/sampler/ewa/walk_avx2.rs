@@ -17,7 +17,7 @@ use wide::f32x8;
 use crate::sampler::ewa::walk::{Ellipse, EwaSums, Walk, WalkLanes, WEIGHT_TABLE_SIZE};
 use crate::sampler::format::Rgba8Decode;
 use crate::sampler::simd::{sum_lanes, sum_lanes4};
-use crate::texture::Level;
+use crate::texture::{Level, TexelFormat};
 
 /// [`Walk::sums`] for a power-of-two RGBA8 `level` under `Repeat`, its words decoded by
 /// `decode`.
@@ -57,6 +57,14 @@ unsafe fn sums<const SRGB: bool>(
     decode: &[f32; 256],
 ) -> EwaSums {
     debug_assert!(level.width().is_power_of_two() && level.height().is_power_of_two());
+    debug_assert!(matches!(
+        level.format(),
+        TexelFormat::Rgba8Unorm | TexelFormat::Rgba8UnormSrgb
+    ));
+    debug_assert_eq!(
+        level.rgba8_texels().len(),
+        level.width() as usize * level.height() as usize
+    );
     let WalkLanes {
         row,
         column,
@@ -106,7 +114,7 @@ unsafe fn sums<const SRGB: bool>(
             _mm256_mul_ps(_mm256_mul_ps(c, tt), tt),
         );
         let inside = _mm256_cmp_ps::<_CMP_LT_OQ>(r2, one);
-        // The weights: `super::weights`, the table's index clamped as there.
+        // The weights: `walk::weights`, the table's index clamped as there.
         let entry = _mm256_min_epi32(
             _mm256_max_epi32(
                 _mm256_cvttps_epi32(_mm256_mul_ps(r2, table_size)),
@@ -114,8 +122,9 @@ unsafe fn sums<const SRGB: bool>(
             ),
             last_entry,
         );
-        let w = _mm256_and_ps(lookup(table, entry), inside);
-        // The texels: `super::RepeatTexels`, coordinates wrapped with masks (any integer,
+        // SAFETY: every entry is clamped into the table.
+        let w = _mm256_and_ps(unsafe { lookup(table, entry) }, inside);
+        // The texels: `walk::RepeatTexels`, coordinates wrapped with masks (any integer,
         // NaN's i32::MIN included, masks into the level).
         let (s_i, t_i) = (_mm256_cvttps_epi32(s), _mm256_cvttps_epi32(t));
         let index = _mm256_or_si256(
@@ -127,7 +136,8 @@ unsafe fn sums<const SRGB: bool>(
             unsafe { load_words(words, index) },
             _mm256_castps_si256(inside),
         );
-        let texel = channels::<SRGB>(word, decode);
+        // SAFETY: this function's contract.
+        let texel = unsafe { channels::<SRGB>(word, decode) };
         for (sum, channel) in weighted.iter_mut().zip(texel) {
             *sum = _mm256_add_ps(*sum, _mm256_mul_ps(w, channel));
         }
@@ -152,9 +162,13 @@ unsafe fn sums<const SRGB: bool>(
 /// Eight RGBA8 words to raw channels: the bytes as 0..255 floats (`Unorm8::load8`), the
 /// colour bytes through `decode` if `SRGB` (`Srgb8::load8`, with plain loads, not gathers,
 /// as it reads the table: its comment says why).
+///
+/// # Safety
+/// The CPU must have AVX2.
 #[inline(always)]
-fn channels<const SRGB: bool>(word: __m256i, decode: &[f32; 256]) -> [__m256; 4] {
-    // SAFETY (the intrinsics): only called from `sums`, compiled for AVX2.
+unsafe fn channels<const SRGB: bool>(word: __m256i, decode: &[f32; 256]) -> [__m256; 4] {
+    // SAFETY: the CPU has AVX2 (the caller's contract); every colour byte is below the
+    // table's 256 entries.
     unsafe {
         let byte = _mm256_set1_epi32(255);
         let r = _mm256_and_si256(word, byte);
@@ -180,15 +194,22 @@ fn channels<const SRGB: bool>(word: __m256i, decode: &[f32; 256]) -> [__m256; 4]
 }
 
 /// `table` at each of eight byte values.
+///
+/// # Safety
+/// Every lane of `bytes` below 256.
 #[inline(always)]
-fn decode_bytes(table: &[f32; 256], bytes: __m256i) -> __m256 {
-    lookup(table, bytes)
+unsafe fn decode_bytes(table: &[f32; 256], bytes: __m256i) -> __m256 {
+    // SAFETY: the caller's contract.
+    unsafe { lookup(table, bytes) }
 }
 
 /// `table` at eight indices, with plain loads (see [`load_words`] for why).
+///
+/// # Safety
+/// Every lane of `indices` below `N`.
 #[inline(always)]
-fn lookup<const N: usize>(table: &[f32; N], indices: __m256i) -> __m256 {
-    // SAFETY: the array and arch vector types have the same size; every index is in the table.
+unsafe fn lookup<const N: usize>(table: &[f32; N], indices: __m256i) -> __m256 {
+    // SAFETY: the array and arch vector types have the same size; the caller's contract.
     unsafe {
         let c = std::mem::transmute::<__m256i, [i32; 8]>(indices);
         let at = |k: usize| *table.get_unchecked(c[k] as usize);
@@ -221,7 +242,8 @@ unsafe fn load_words(words: *const i32, indices: __m256i) -> __m256i {
     // SAFETY: the arrays and arch vector types have the same size; the caller's contract.
     unsafe {
         let c = std::mem::transmute::<__m256i, [i32; 8]>(indices);
-        let at = |k: usize| *words.add(c[k] as usize);
+        // (Unaligned reads: the texels are stored as bytes, aligned to 1.)
+        let at = |k: usize| words.add(c[k] as usize).read_unaligned();
         std::mem::transmute::<[i32; 8], __m256i>([
             at(0),
             at(1),

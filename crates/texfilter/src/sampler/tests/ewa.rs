@@ -309,9 +309,12 @@ fn eight_lane_walk_equals_the_scalar_walk_bit_for_bit() {
     // of texels (many rows, rows wider than eight lanes), centred anywhere, some outside
     // the texture so that every address mode wraps, clamps or reads the border.
     let pixels = hashed_pixels(64 * 64, 2_654_435_761);
+    // (The oblong 8-bit ones: a swapped column mask or row shift fails here.)
     let textures = [
         rgba8_texture(64, 64, pixels.clone(), ColorSpace::Srgb),
-        rgba8_texture(64, 64, pixels, ColorSpace::Linear),
+        rgba8_texture(64, 64, pixels.clone(), ColorSpace::Linear),
+        rgba8_texture(64, 16, pixels[..64 * 16].to_vec(), ColorSpace::Linear),
+        rgba8_texture(16, 64, pixels[..64 * 16].to_vec(), ColorSpace::Srgb),
         texture_from_fn(64, 32, |x, y| ((x * 5 + y * 3) % 17) as f32 / 17.0 - 0.25),
         texture_from_fn(48, 40, |x, y| ((x * 3 + y * 5) % 11) as f32 / 11.0),
     ];

@@ -329,7 +329,7 @@ fn two_level_gathers_equal_the_scalar_bilinear_bit_for_bit() {
     // `simd::bilinear4_two_levels` (a quad's lanes in two levels, eight AVX2 lanes, whole
     // RGBA8 words gathered) against the scalar bilinear lookup of `level::filter` in each
     // level, for linear 8-bit textures, square and oblong, every pair of adjacent levels
-    // and the one-level form (whose coarser half is unused); coordinates far outside [0, 1],
+    // and the one-level form (whose second result is zeros, unused); coordinates far outside [0, 1],
     // NaN and infinite ones included. Float and sRGB textures are not served (`None`).
     // Two levels take 64-bit gathers of adjacent texel pairs unless a lane's left column is
     // its level's last: the large levels take them for most quads, levels 1 to 4 wide for
@@ -688,21 +688,25 @@ fn four_lane_lookups_on_sides_that_are_not_powers_of_two_equal_the_scalar_ones()
                 #[cfg(target_arch = "x86_64")]
                 if std::is_x86_feature_detected!("avx2") && tex.format() == TexelFormat::Rgba8Unorm
                 {
-                    let second = (level + 1 < tex.level_count()).then(|| tex.level(level + 1));
-                    // SAFETY: the CPU has AVX2 (just checked).
-                    let (a, b) = unsafe { simd::bilinear4_two_levels_avx2(l, second, u4, v4) };
-                    let (a, b) = (simd::colors(&a), simd::colors(&b));
-                    with_format!(tex, f => {
-                        for k in 0..4 {
-                            let (uv, at) = (Vec2::new(u[k], v[k]), (level, u[k], v[k]));
-                            let want = level::filter(l, f, &s, FilterMode::Linear, uv).0;
-                            assert_eq!(bits(a[k]), bits(want), "finer level {at:?}");
-                            if let Some(c) = second {
-                                let want = level::filter(c, f, &s, FilterMode::Linear, uv).0;
-                                assert_eq!(bits(b[k]), bits(want), "coarser level {at:?}");
+                    // Both forms: with the next level (if any) and alone, for every level
+                    // (sides that are not powers of two take `corner_indices4`).
+                    let next = (level + 1 < tex.level_count()).then(|| tex.level(level + 1));
+                    for second in [next, None] {
+                        // SAFETY: the CPU has AVX2 (just checked).
+                        let (a, b) = unsafe { simd::bilinear4_two_levels_avx2(l, second, u4, v4) };
+                        let (a, b) = (simd::colors(&a), simd::colors(&b));
+                        with_format!(tex, f => {
+                            for k in 0..4 {
+                                let (uv, at) = (Vec2::new(u[k], v[k]), (level, u[k], v[k]));
+                                let want = level::filter(l, f, &s, FilterMode::Linear, uv).0;
+                                assert_eq!(bits(a[k]), bits(want), "finer level {at:?}");
+                                if let Some(c) = second {
+                                    let want = level::filter(c, f, &s, FilterMode::Linear, uv).0;
+                                    assert_eq!(bits(b[k]), bits(want), "coarser level {at:?}");
+                                }
                             }
-                        }
-                    });
+                        });
+                    }
                 }
             }
         }
