@@ -13,10 +13,11 @@
 //! reconstruction filter on both axes, so it never falls between texel centres.
 //!
 //! The texel loop (`ewa/walk.rs`, and `ewa/walk_avx2.rs` in AVX2) tests eight texels at a
-//! time over a box sheared along the ellipse; both levels' geometry is worked out before either walk. Its readable
-//! reference, one texel at a time in the same order, is `ewa_sums_scalar` (built for the
-//! tests, which compare the two bit for bit); a quad's lanes ([`sample_quad_ewa`]) are
-//! tested against single lookups ([`sample_ewa`]) the same way.
+//! time over a box sheared along the ellipse; both levels' geometry is worked out before
+//! either walk. Its readable reference, one texel at a time in the same order, is
+//! `ewa_sums_scalar` (built for the tests, which compare the walks to it bit for bit); a
+//! quad's lanes ([`sample_quad_ewa`]) are tested against single lookups ([`sample_ewa`])
+//! the same way.
 
 use std::sync::LazyLock;
 
@@ -282,8 +283,8 @@ pub(super) fn ewa_sums<F: TexelRead>(
 
 /// [`ewa_sums`] one texel at a time: the readable reference that the eight-lane walks
 /// ([`Walk::sums`], and `walk_avx2.rs` where the CPU has AVX2) are tested against bit for
-/// bit (`tests/ewa.rs`). Texel j of the sheared
-/// box (row-major, past its end up to a multiple of eight) is the walk's lane j % 8; each
+/// bit (`tests/ewa.rs`). Texel j of the sheared box (row-major, past its end up to a
+/// multiple of eight) is the walk's lane j % 8; each
 /// lane sums its own texels in order, and the eight lanes' sums are added pairwise as
 /// `simd::sum_lanes` adds them. (Texel coordinates must fit in i32: `as` saturates where the
 /// walk wraps or clamps.)

@@ -176,12 +176,7 @@ unsafe fn channels<const SRGB: bool>(word: __m256i, decode: &[f32; 256]) -> [__m
         let b = _mm256_and_si256(_mm256_srli_epi32::<16>(word), byte);
         let a = _mm256_cvtepi32_ps(_mm256_srli_epi32::<24>(word));
         if SRGB {
-            [
-                decode_bytes(decode, r),
-                decode_bytes(decode, g),
-                decode_bytes(decode, b),
-                a,
-            ]
+            [lookup(decode, r), lookup(decode, g), lookup(decode, b), a]
         } else {
             [
                 _mm256_cvtepi32_ps(r),
@@ -193,16 +188,6 @@ unsafe fn channels<const SRGB: bool>(word: __m256i, decode: &[f32; 256]) -> [__m
     }
 }
 
-/// `table` at each of eight byte values.
-///
-/// # Safety
-/// Every lane of `bytes` below 256.
-#[inline(always)]
-unsafe fn decode_bytes(table: &[f32; 256], bytes: __m256i) -> __m256 {
-    // SAFETY: the caller's contract.
-    unsafe { lookup(table, bytes) }
-}
-
 /// `table` at eight indices, with plain loads (see [`load_words`] for why).
 ///
 /// # Safety
@@ -210,20 +195,7 @@ unsafe fn decode_bytes(table: &[f32; 256], bytes: __m256i) -> __m256 {
 #[inline(always)]
 unsafe fn lookup<const N: usize>(table: &[f32; N], indices: __m256i) -> __m256 {
     // SAFETY: the array and arch vector types have the same size; the caller's contract.
-    unsafe {
-        let c = std::mem::transmute::<__m256i, [i32; 8]>(indices);
-        let at = |k: usize| *table.get_unchecked(c[k] as usize);
-        std::mem::transmute::<[f32; 8], __m256>([
-            at(0),
-            at(1),
-            at(2),
-            at(3),
-            at(4),
-            at(5),
-            at(6),
-            at(7),
-        ])
-    }
+    unsafe { std::mem::transmute::<[f32; 8], __m256>(load_lanes(table.as_ptr(), indices)) }
 }
 
 /// The words at eight indices, with plain loads (every lane's, inside the ellipse or not:
@@ -239,20 +211,21 @@ unsafe fn lookup<const N: usize>(table: &[f32; N], indices: __m256i) -> __m256 {
 /// Every index in range of `words`.
 #[inline(always)]
 unsafe fn load_words(words: *const i32, indices: __m256i) -> __m256i {
-    // SAFETY: the arrays and arch vector types have the same size; the caller's contract.
+    // SAFETY: the array and arch vector types have the same size; the caller's contract.
+    unsafe { std::mem::transmute::<[i32; 8], __m256i>(load_lanes(words, indices)) }
+}
+
+/// The elements of `base` at eight indices, with plain (unaligned) loads: the texels are
+/// stored as bytes, aligned to 1.
+///
+/// # Safety
+/// Every lane of `indices` a valid index from `base`.
+#[inline(always)]
+unsafe fn load_lanes<T: Copy>(base: *const T, indices: __m256i) -> [T; 8] {
+    // SAFETY: the array and arch vector types have the same size; the caller's contract.
     unsafe {
         let c = std::mem::transmute::<__m256i, [i32; 8]>(indices);
-        // (Unaligned reads: the texels are stored as bytes, aligned to 1.)
-        let at = |k: usize| words.add(c[k] as usize).read_unaligned();
-        std::mem::transmute::<[i32; 8], __m256i>([
-            at(0),
-            at(1),
-            at(2),
-            at(3),
-            at(4),
-            at(5),
-            at(6),
-            at(7),
-        ])
+        let at = |k: usize| base.add(c[k] as usize).read_unaligned();
+        [at(0), at(1), at(2), at(3), at(4), at(5), at(6), at(7)]
     }
 }
