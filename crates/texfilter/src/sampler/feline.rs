@@ -44,7 +44,7 @@ use super::descriptor::{FilterMode, Footprint, Sample, SamplerDescriptor, NO_SAM
 use super::ellipse::{footprint_ellipse, footprint_ellipses4, FootprintEllipse};
 use super::format::TexelRead;
 use super::isotropic::LevelChoice;
-use super::{lod, simd};
+use super::{exp, lod, simd};
 use crate::lanes::lanes_in;
 use crate::pixel_filter::PixelFilter;
 use crate::texture::Texture;
@@ -53,6 +53,8 @@ use crate::texture::Texture;
 const MAX_PROBES: usize = 16;
 // The probes are worked out and read eight at a time.
 const _: () = assert!(MAX_PROBES % 8 == 0);
+// The weights' exponentials, one per pair of probes, are worked out eight at once.
+const _: () = assert!(MAX_PROBES.div_ceil(2) <= 8);
 
 /// Feline lookup: the Gaussian-weighted isotropic lookups at the probes of
 /// [`feline_probes`], all in the levels that lambda chooses.
@@ -352,10 +354,12 @@ fn probes_of_ellipse(
     }
     // Probe n - 1 - i's t is exactly -t_i (the same integers negated, then the same division
     // and product), so its weight is probe i's: half the exponentials (they were 14 % of a
-    // feline16 frame).
+    // feline16 frame), at most eight, worked out at once (`exp::exp8`: `f32::exp`'s bits;
+    // one call each were 7 % of a feline16 frame). -t t / 2 as the scalar `-0.5 * t * t`.
     let half = n.div_ceil(2);
-    for (i, &t) in t[..half].iter().enumerate() {
-        let w = (-0.5 * t * t).exp();
+    let t8 = f32x8::from(<[f32; 8]>::try_from(&t[..8]).expect("eight"));
+    let w8 = exp::exp8((f32x8::splat(-0.5) * t8 * t8).to_array());
+    for (i, &w) in w8[..half].iter().enumerate() {
         probes.weights[i] = w;
         probes.weights[n - 1 - i] = w;
     }

@@ -32,6 +32,7 @@ mod anisotropic;
 mod descriptor;
 mod ellipse;
 mod ewa;
+mod exp;
 mod feline;
 mod filter_name;
 mod format;
