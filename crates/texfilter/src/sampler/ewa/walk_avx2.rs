@@ -4,10 +4,11 @@
 //! Why a copy in raw intrinsics: the library is built for baseline x86-64, where `wide`'s
 //! `f32x8` is two SSE halves, also in the x86-64-v3 copy of the hot paths; the walk's
 //! loop took 181 instructions per eight texels that way (one 1024x1024 `ewa` frame: 2.9 G
-//! instructions, 46 % in SSE halves); this one takes 69 with gathers, 113 with the loads
-//! that were faster here ([`load_words`]). Every lane does the operations of the `wide` walk in
-//! the same order (no fused multiply-adds), so the sums are bit for bit the same: the tests
-//! compare both walks to `ewa_sums_scalar`, and the portable test run takes the `wide` one.
+//! instructions, 46 % in SSE halves); this one takes 69 with two gathers, and 91 with the
+//! mix of a gather and loads that was the fastest here ([`load_words`]). Every lane does the
+//! operations of the `wide` walk in the same order (no fused multiply-adds), so the sums are
+//! bit for bit the same: the tests compare both walks to `ewa_sums_scalar`, and the
+//! portable test run takes the `wide` one.
 
 use std::arch::x86_64::*;
 
@@ -122,8 +123,10 @@ unsafe fn sums<const SRGB: bool>(
             ),
             last_entry,
         );
-        // SAFETY: every entry is clamped into the table.
-        let w = _mm256_and_ps(unsafe { lookup(table, entry) }, inside);
+        // SAFETY: every entry is clamped into the table. (A gather, where the texel words
+        // and the sRGB decodes take plain loads: see `load_words`.)
+        let w = unsafe { _mm256_i32gather_ps::<4>(table.as_ptr(), entry) };
+        let w = _mm256_and_ps(w, inside);
         // The texels: `walk::RepeatTexels`, coordinates wrapped with masks (any integer,
         // NaN's i32::MIN included, masks into the level).
         let (s_i, t_i) = (_mm256_cvttps_epi32(s), _mm256_cvttps_epi32(t));
@@ -160,8 +163,8 @@ unsafe fn sums<const SRGB: bool>(
 }
 
 /// Eight RGBA8 words to raw channels: the bytes as 0..255 floats (`Unorm8::load8`), the
-/// colour bytes through `decode` if `SRGB` (`Srgb8::load8`, with plain loads, not gathers,
-/// as it reads the table: its comment says why).
+/// colour bytes through `decode` if `SRGB` (`Srgb8::load8`, with plain loads, not gathers:
+/// see [`load_words`]).
 ///
 /// # Safety
 /// The CPU must have AVX2.
@@ -188,7 +191,8 @@ unsafe fn channels<const SRGB: bool>(word: __m256i, decode: &[f32; 256]) -> [__m
     }
 }
 
-/// `table` at eight indices, with plain loads (see [`load_words`] for why).
+/// `table` at eight indices, with plain loads (see [`load_words`] for why): the sRGB
+/// decodes.
 ///
 /// # Safety
 /// Every lane of `indices` below `N`.
@@ -201,11 +205,15 @@ unsafe fn lookup<const N: usize>(table: &[f32; N], indices: __m256i) -> __m256 {
 /// The words at eight indices, with plain loads (every lane's, inside the ellipse or not:
 /// the masked indices all lie in the level).
 ///
-/// Why loads, not AVX2's gathers: on the Zen 3 cores measured, eight loads were faster for
-/// both the texel words and the weights, though they take more instructions (a 1024x1024
-/// linear `ewa` frame on two threads, medians of seven alternated runs: 153 ms with two
-/// gathers, 144 ms with loads; sRGB, five runs: 231 and 219 ms; one thread: 1.44 and 2.04 G
-/// instructions).
+/// Why loads here, and a gather for the weights: on the Zen 3 cores measured, that mix was
+/// the fastest, though eight loads take more instructions than a gather (1024x1024 `ewa`
+/// frames, medians of alternated runs, two threads unless said):
+/// - round thirteen: both gathered 153 ms, both loaded 144 (linear, seven runs); sRGB 231
+///   and 219 (five);
+/// - round fourteen: the weights gathered 146.0 ms, all loaded 151.9 (linear, nine runs);
+///   one thread 298.7 and 310.5 (seven); sRGB 216.9 and 221.0, and 222.5 with the sRGB
+///   decodes gathered too (seven); the words gathered instead of the weights, 151.9
+///   against 144.0 (five).
 ///
 /// # Safety
 /// Every index in range of `words`.
@@ -216,7 +224,9 @@ unsafe fn load_words(words: *const i32, indices: __m256i) -> __m256i {
 }
 
 /// The elements of `base` at eight indices, with plain (unaligned) loads: the texels are
-/// stored as bytes, aligned to 1.
+/// stored as bytes, aligned to 1. The indices are read as unsigned (every caller's are
+/// below 2^31), which the 32-bit lane extracts zero-extend for free: as signed, each took a
+/// sign extension as well (8 of the walk's 113 instructions a step).
 ///
 /// # Safety
 /// Every lane of `indices` a valid index from `base`.
@@ -224,7 +234,7 @@ unsafe fn load_words(words: *const i32, indices: __m256i) -> __m256i {
 unsafe fn load_lanes<T: Copy>(base: *const T, indices: __m256i) -> [T; 8] {
     // SAFETY: the array and arch vector types have the same size; the caller's contract.
     unsafe {
-        let c = std::mem::transmute::<__m256i, [i32; 8]>(indices);
+        let c = std::mem::transmute::<__m256i, [u32; 8]>(indices);
         let at = |k: usize| base.add(c[k] as usize).read_unaligned();
         [at(0), at(1), at(2), at(3), at(4), at(5), at(6), at(7)]
     }
