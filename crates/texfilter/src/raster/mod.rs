@@ -8,6 +8,7 @@
 //! an edge see the same edge function with opposite sign, and the top-left rule gives
 //! every sample exactly on it to one of them: no gaps, no double coverage.
 
+mod pass_buffer;
 pub mod quads;
 mod spans;
 

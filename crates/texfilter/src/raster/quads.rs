@@ -1,7 +1,7 @@
 //! The per-quad raster loop: one triangle into one sample pass of a tile.
 //!
-//! A `PassBuffer` is a one-sample colour and depth buffer over a tile's region (the tile
-//! plus the pixel filter's margin). `rasterize_into` walks a triangle's bounding box in
+//! A [`PassBuffer`] (`pass_buffer.rs`) is a one-sample colour and depth buffer over a
+//! tile's region (the tile plus the pixel filter's margin). `rasterize_into` walks a triangle's bounding box in
 //! 2x2 quads, decides coverage with the exact integer edge functions, runs the depth test,
 //! interpolates the varyings perspective-correctly with their derivatives (quad
 //! differences or the analytic Jacobian), hands the quad to the program's fragment stage
@@ -9,8 +9,9 @@
 
 use glam::{Vec2, Vec4, Vec4Swizzles};
 
+pub(crate) use super::pass_buffer::{PassBuffer, PixelRect};
 use super::spans::{interior_run, quad_span, INTERIOR_MIN_QUADS};
-use super::{DepthFunc, SamplePattern, SetupTriangle, ONE};
+use super::{DepthFunc, SetupTriangle, ONE};
 use crate::lanes::{per_lane, MAX_VARYINGS};
 use crate::program::{Derivatives, Program, QuadFragment};
 use crate::sampler::QuadFootprints;
@@ -39,216 +40,25 @@ pub(crate) trait QuadStage {
         let _ = (mask, quad);
         unreachable!("shade_footprints on a stage that is not FOOTPRINTS_ONLY")
     }
+
+    /// Whether [`rasterize_into`] shades whole quads two at a time
+    /// ([`QuadStage::shade_footprints_pair`]): for a stage whose lookups are long chains
+    /// that the core can overlap when two quads' stages come side by side. Only with
+    /// [`QuadStage::FOOTPRINTS_ONLY`].
+    const PAIRS: bool = false;
+
+    /// [`QuadStage::shade_footprints`] of two whole quads (every lane in the mask), each as
+    /// that gives it. Called only where [`QuadStage::PAIRS`] is true.
+    fn shade_footprints_pair(&self, quads: [&QuadFootprints; 2]) -> [([Vec4; 4], [u32; 4]); 2] {
+        let _ = quads;
+        unreachable!("shade_footprints_pair on a stage that does not pair quads")
+    }
 }
 
 impl QuadStage for dyn Program {
     #[inline(always)]
     fn shade(&self, quad: &mut QuadFragment<'_>) -> [Vec4; 4] {
         self.fragment_quad(quad)
-    }
-}
-
-/// A rectangle of pixels: columns `x0..x1`, rows `y0..y1`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) struct PixelRect {
-    pub x0: i32,
-    pub y0: i32,
-    pub x1: i32,
-    pub y1: i32,
-}
-
-/// One sample pass over a tile's region: a one-sample colour/depth buffer.
-///
-/// Pixels are stored row-major over the region `rx0..rx1` x `ry0..ry1` (whose origin is on
-/// a quad boundary), `width` per row.
-#[derive(Default)]
-pub(crate) struct PassBuffer {
-    pub rx0: i32,
-    pub ry0: i32,
-    pub rx1: i32,
-    pub ry1: i32,
-    pub width: usize,
-    pub color: Vec<Vec4>,
-    pub depth: Vec<f32>,
-    /// Per pixel: whether a fragment was written (only when `per_pixel_stats`).
-    pub hit: Vec<bool>,
-    /// Per pixel: texels fetched by its fragments (only when `per_pixel_stats`).
-    pub texels: Vec<u32>,
-    /// Whether this pass keeps `hit` and `texels` per pixel, or only `texel_total`: the
-    /// 8-bit frame reads neither per pixel, and clearing and writing them was about a
-    /// sixth of a nearest frame's instructions ([`PassBuffer::reset`]).
-    pub per_pixel_stats: bool,
-    /// Texels fetched by every fragment of the pass, when not `per_pixel_stats`. A plain
-    /// sum: the per-pixel counts saturate at u32::MAX, which no pixel reaches in practice
-    /// (it takes fragments of about 10^9 texels each on one pixel), so the 8-bit frame's
-    /// total equals the float image's summed counts.
-    pub texel_total: u64,
-    /// This pass's sample offset of every quad of the region (hashing once per quad, not
-    /// once per use).
-    pub offsets: Vec<(i64, i64)>,
-    pub quads_x: usize,
-    /// The offset shared by every quad when the pass has one sample per pixel (the pixel
-    /// centre), `None` when it varies from quad to quad.
-    pub uniform_offset: Option<(i64, i64)>,
-    /// Every quad's [`SamplePattern::quad_key`], and the region and seed they are for:
-    /// computed once for all the passes over a region.
-    keys: Vec<u64>,
-    keys_for: Option<(PixelRect, u64)>,
-}
-
-impl PassBuffer {
-    /// Sizes the buffers for `region` (contents are set by [`PassBuffer::reset`]); its
-    /// origin must lie on a quad boundary (even x and y).
-    pub fn resize_for(&mut self, region: PixelRect) {
-        // (Checked in release builds too: the raster loop's unchecked whole-quad rows rely
-        // on it, and it costs one test a tile.)
-        assert!(
-            region.x0 % 2 == 0 && region.y0 % 2 == 0,
-            "a pass region starts on a quad boundary"
-        );
-        self.width = (region.x1 - region.x0) as usize;
-        let n = self.width * (region.y1 - region.y0) as usize;
-        (self.rx0, self.ry0, self.rx1, self.ry1) = (region.x0, region.y0, region.x1, region.y1);
-        self.color.resize(n, Vec4::ZERO);
-        self.depth.resize(n, 1.0);
-        self.hit.resize(n, false);
-        self.texels.resize(n, 0);
-    }
-
-    /// Clears the buffers and computes the sample offsets of pass `sample`; with
-    /// `per_pixel_stats` false, the pass counts its texels in `texel_total` and leaves
-    /// `hit` and `texels` as they are.
-    #[inline(always)]
-    pub fn reset(
-        &mut self,
-        clear: Vec4,
-        pattern: &SamplePattern,
-        sample: u32,
-        per_pixel_stats: bool,
-    ) {
-        self.color.fill(clear);
-        self.depth.fill(1.0);
-        self.per_pixel_stats = per_pixel_stats;
-        self.texel_total = 0;
-        if per_pixel_stats {
-            self.hit.fill(false);
-            self.texels.fill(0);
-        }
-        self.quads_x = self.width.div_ceil(2);
-        let quads_y = ((self.ry1 - self.ry0) as usize).div_ceil(2);
-        self.offsets.clear();
-        if pattern.samples() == 1 {
-            // Every quad samples its pixel centres: no hashing (the keys and offsets of
-            // every tile were 5 % of a nearest frame), and the raster loop steps its edge
-            // functions by whole quads.
-            self.uniform_offset = Some((ONE / 2, ONE / 2));
-            self.offsets
-                .resize(self.quads_x * quads_y, (ONE / 2, ONE / 2));
-            return;
-        }
-        self.uniform_offset = None;
-        let region = PixelRect {
-            x0: self.rx0,
-            y0: self.ry0,
-            x1: self.rx1,
-            y1: self.ry1,
-        };
-        let for_this = Some((region, pattern.seed()));
-        if self.keys_for != for_this {
-            self.keys.clear();
-            for qy in 0..quads_y {
-                for qx in 0..self.quads_x {
-                    let (x, y) = (self.rx0 + 2 * qx as i32, self.ry0 + 2 * qy as i32);
-                    self.keys.push(pattern.quad_key(x, y));
-                }
-            }
-            self.keys_for = for_this;
-        }
-        // (A loop, not `extend(map(..))`: the adaptor's fold stayed out of line, compiled
-        // for the baseline, 6 % of the 512-sample reference.)
-        for &key in &self.keys {
-            self.offsets.push(pattern.offset_of_quad(key, sample));
-        }
-    }
-
-    /// Writes a whole shaded quad whose top-left pixel is buffer index `base`: colour,
-    /// depth when the test is on, and its texels (added to the pixels' counts and hits, or
-    /// to the pass's total).
-    ///
-    /// # Safety
-    /// The whole quad lies in the region: `width >= 2` and `base + width + 2` is at most
-    /// the buffers' length (as for every quad whose four lanes the raster loop lets
-    /// through: the region starts on a quad boundary, [`PassBuffer::resize_for`], and the
-    /// mask's bounds or the interior run keep the quad's columns and rows inside it).
-    #[inline(always)]
-    unsafe fn write_quad(
-        &mut self,
-        base: usize,
-        color: [Vec4; 4],
-        texels: [u32; 4],
-        depth: Option<[f32; 4]>,
-    ) {
-        let w = self.width;
-        // SAFETY (each call): the caller's contract; the four buffers have one length.
-        let (top, bottom) = unsafe { quad_rows_mut(&mut self.color, base, w) };
-        *top = [color[0], color[1]];
-        *bottom = [color[2], color[3]];
-        if let Some(z) = depth {
-            let (top, bottom) = unsafe { quad_rows_mut(&mut self.depth, base, w) };
-            *top = [z[0], z[1]];
-            *bottom = [z[2], z[3]];
-        }
-        if !self.per_pixel_stats {
-            self.texel_total += texels.iter().map(|&t| t as u64).sum::<u64>();
-            return;
-        }
-        let (top, bottom) = unsafe { quad_rows_mut(&mut self.hit, base, w) };
-        *top = [true; 2];
-        *bottom = [true; 2];
-        let (top, bottom) = unsafe { quad_rows_mut(&mut self.texels, base, w) };
-        for (t, n) in top.iter_mut().chain(bottom.iter_mut()).zip(texels) {
-            *t = t.saturating_add(n);
-        }
-    }
-
-    /// The stored depths of the whole quad whose top-left pixel is buffer index `base`, in
-    /// lane order.
-    ///
-    /// # Safety
-    /// As [`PassBuffer::write_quad`]: the whole quad lies in the region.
-    #[inline(always)]
-    unsafe fn quad_depths(&self, base: usize) -> Vec4 {
-        let w = self.width;
-        debug_assert!(w >= 2 && base + w + 2 <= self.depth.len());
-        // SAFETY: the caller's contract.
-        unsafe {
-            let p = self.depth.as_ptr().add(base);
-            Vec4::new(*p, *p.add(1), *p.add(w), *p.add(w + 1))
-        }
-    }
-
-    /// Writes one shaded pixel at buffer index `at` (a lane of a partly covered quad), as
-    /// [`PassBuffer::write_quad`] writes a whole quad's.
-    #[inline(always)]
-    fn write_pixel(&mut self, at: usize, color: Vec4, texels: u32, depth: Option<f32>) {
-        self.color[at] = color;
-        if let Some(z) = depth {
-            self.depth[at] = z;
-        }
-        if !self.per_pixel_stats {
-            self.texel_total += texels as u64;
-            return;
-        }
-        self.hit[at] = true;
-        self.texels[at] = self.texels[at].saturating_add(texels);
-    }
-
-    /// The sample offset of the quad holding pixel (x, y) (inside the region).
-    #[inline(always)]
-    fn offset(&self, x: i32, y: i32) -> (i64, i64) {
-        let qx = ((x - self.rx0) >> 1) as usize;
-        let qy = ((y - self.ry0) >> 1) as usize;
-        self.offsets[qy * self.quads_x + qx]
     }
 }
 
@@ -267,6 +77,13 @@ impl PassBuffer {
 /// inside every edge ([`quad_span`]) instead of the whole bounding box; at one sample per
 /// pixel, the quads of a long row that lie wholly inside ([`interior_run`]) skip the
 /// coverage test.
+///
+/// A stage that pairs its quads ([`QuadStage::PAIRS`]: the scenes' mip modes) gets whole
+/// quads two at a time, each held after its depth test until the next whole quad of the
+/// triangle is ready (the two never share a pixel, so the order of their writes does not
+/// matter); the last one, if alone, is shaded by itself when the triangle is done. Why:
+/// one trilinear quad's chain of dependent work is longer than the core's reorder window,
+/// and two side by side took 5.20 ms a 1024x1024 frame where one at a time took 6.74.
 ///
 /// `depth_test`: the comparison when depth testing (and writing) is on.
 ///
@@ -316,6 +133,10 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
         [[0.0; 3]; 2]
     };
     let mut footprints = QuadFootprints::default();
+    // A whole quad shaded with the next whole one (`QuadStage::PAIRS`): its buffer index,
+    // footprints and depths.
+    let pairs = S::PAIRS && by_footprints && derivatives == Derivatives::Quad;
+    let mut waiting: Option<(usize, QuadFootprints, Option<[f32; 4]>)> = None;
     // Edge values step by whole quads: 2 pixels right. The sample offset's part of them,
     // a * ox + b * oy, is one constant at one sample per pixel, and otherwise lies within
     // `jitter_max` (offsets are within [0, ONE)).
@@ -481,6 +302,20 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
                     };
                 }
             }
+            if pairs && mask == 0b1111 {
+                let z = depth_test.is_some().then_some(z);
+                let Some((first, quad, first_z)) = waiting.take() else {
+                    waiting = Some((base, footprints, z));
+                    continue;
+                };
+                let [(c0, t0), (c1, t1)] = program.shade_footprints_pair([&quad, &footprints]);
+                // SAFETY: both are whole quads (as for the depth test above).
+                unsafe {
+                    pass.write_quad(first, c0, t0, first_z);
+                    pass.write_quad(base, c1, t1, z);
+                }
+                continue;
+            }
             let (colors, texels) = if by_footprints {
                 program.shade_footprints(mask, &footprints)
             } else {
@@ -509,26 +344,10 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
         }
         qy += 2;
     }
-}
-
-/// A whole quad's two rows of two pixels in `buf`, from its top-left `base`, rows `w`
-/// apart. Unchecked: the bounds checks of slicing the rows were a tenth of a nearest
-/// frame's instructions, and the raster loop's bounds already keep every whole quad in the
-/// region (checked in debug builds).
-///
-/// # Safety
-/// `w >= 2` and `base + w + 2 <= buf.len()`.
-#[inline(always)]
-unsafe fn quad_rows_mut<T>(buf: &mut [T], base: usize, w: usize) -> (&mut [T; 2], &mut [T; 2]) {
-    debug_assert!(w >= 2 && base + w + 2 <= buf.len());
-    // SAFETY: the caller's contract: both rows lie in `buf`, and they do not overlap
-    // (w >= 2).
-    unsafe {
-        let p = buf.as_mut_ptr();
-        (
-            &mut *(p.add(base) as *mut [T; 2]),
-            &mut *(p.add(base + w) as *mut [T; 2]),
-        )
+    if let Some((base, quad, z)) = waiting {
+        let (colors, texels) = program.shade_footprints(0b1111, &quad);
+        // SAFETY: a whole quad (as for the depth test above).
+        unsafe { pass.write_quad(base, colors, texels, z) };
     }
 }
 

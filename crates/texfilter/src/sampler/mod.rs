@@ -37,6 +37,7 @@ mod feline;
 mod filter_name;
 mod format;
 mod isotropic;
+mod isotropic_quad;
 mod level;
 mod lod;
 mod simd;
@@ -333,11 +334,38 @@ pub(crate) fn sample_quad_hot<const LOOKUP: u8, const V3: bool>(
     type F0 = format::Unorm8;
     let f = format::Unorm8;
     let out = match LOOKUP {
-        HotLookup::NEAREST => isotropic::sample_quad_level0_nearest::<F0, V3>(texture, f, quad),
-        HotLookup::BILINEAR => isotropic::sample_quad_level0_bilinear::<F0, V3>(texture, f, quad),
-        _ => isotropic::sample_quad::<F0, V3>(texture, f, sampler, quad, mask, true),
+        HotLookup::NEAREST => {
+            isotropic_quad::sample_quad_level0_nearest::<F0, V3>(texture, f, quad)
+        }
+        HotLookup::BILINEAR => {
+            isotropic_quad::sample_quad_level0_bilinear::<F0, V3>(texture, f, quad)
+        }
+        _ => isotropic_quad::sample_quad::<F0, V3>(texture, f, sampler, quad, mask, true),
     };
     finish_quad(f, out)
+}
+
+/// [`sample_quad_hot`] of two quads ([`HotLookup::ISOTROPIC`] side by side, stage by
+/// stage: `isotropic_quad::sample_quad_pair`; the other lookups one quad after the other).
+#[inline(always)]
+pub(crate) fn sample_quad_hot_pair<const LOOKUP: u8, const V3: bool>(
+    texture: &Texture,
+    sampler: &SamplerDescriptor,
+    quads: [&QuadFootprints; 2],
+    masks: [u8; 2],
+) -> [QuadSamples; 2] {
+    if LOOKUP != HotLookup::ISOTROPIC {
+        return [
+            sample_quad_hot::<LOOKUP, V3>(texture, sampler, quads[0], masks[0]),
+            sample_quad_hot::<LOOKUP, V3>(texture, sampler, quads[1], masks[1]),
+        ];
+    }
+    debug_assert_eq!(texture.format(), TexelFormat::Rgba8Unorm);
+    let f = format::Unorm8;
+    let [a, b] = isotropic_quad::sample_quad_pair::<format::Unorm8, V3>(
+        texture, f, sampler, quads, masks, true,
+    );
+    [finish_quad(f, a), finish_quad(f, b)]
 }
 
 /// The methods of [`sample_quad_short_inline`] (those whose lookups read a few texels),
@@ -453,11 +481,11 @@ fn sample_quad_raw_short<F: TexelRead>(
         // GL_LINEAR: four bilinear lookups in level 0, side by side.
         ShortFamily::Level0 {
             filter: FilterMode::Linear,
-        } if four_lane => isotropic::sample_quad_level0_bilinear::<F, false>(texture, f, quad),
+        } if four_lane => isotropic_quad::sample_quad_level0_bilinear::<F, false>(texture, f, quad),
         // GL_NEAREST: four lanes' coordinates and wraps together.
         ShortFamily::Level0 {
             filter: FilterMode::Nearest,
-        } if four_lane => isotropic::sample_quad_level0_nearest::<F, false>(texture, f, quad),
+        } if four_lane => isotropic_quad::sample_quad_level0_nearest::<F, false>(texture, f, quad),
         // A texture the four-lane lookups do not serve.
         ShortFamily::Level0 { filter } => QuadSamples::from_samples(&each_lane!(
             quad quad,
@@ -466,7 +494,7 @@ fn sample_quad_raw_short<F: TexelRead>(
         )),
         ShortFamily::Isotropic {
             formula: LodFormula::Length,
-        } => isotropic::sample_quad::<F, false>(texture, f, sampler, quad, mask, four_lane),
+        } => isotropic_quad::sample_quad::<F, false>(texture, f, sampler, quad, mask, four_lane),
         // The max-abs, min and mean formulas have no four-lane form.
         ShortFamily::Isotropic { formula } => QuadSamples::from_samples(&each_lane!(
             quad quad,

@@ -413,13 +413,17 @@ mod tests {
     fn the_direct_quad_stage_renders_what_the_dyn_program_renders() {
         // `Scene::frame` hands the tile loop the textured program itself (its quad stage
         // compiled into the loop, or a `HotStage` for nearest, bilinear and trilinear on
-        // this linear texture); drawn through `dyn Program` instead, as any program is,
-        // the image, texel counts and coverage must be the same bits. Every filter family,
-        // both derivative modes, a multi-sample resolve and the views.
+        // this linear texture, whose mip modes shade whole quads in pairs); drawn through
+        // `dyn Program` instead, as any program is, the image, texel counts and coverage
+        // must be the same bits. Every filter family, every mip mode, both derivative
+        // modes, a multi-sample resolve and the views.
         let scene = super::super::builtin("tunnel", ColorSpace::Linear).unwrap();
         let filters = [
             Filter::Nearest,
             Filter::Bilinear,
+            Filter::NearestMipNearest,
+            Filter::BilinearMipNearest,
+            Filter::NearestMipLinear,
             Filter::Trilinear,
             Filter::Anisotropic(16),
             Filter::Ewa(16),
@@ -456,7 +460,7 @@ mod tests {
                 }
             }
         }
-        assert_eq!(compared, 48);
+        assert_eq!(compared, 72);
     }
 
     #[test]

@@ -58,6 +58,22 @@ impl<const LOOKUP: u8, const V3: bool> QuadStage for HotStage<'_, LOOKUP, V3> {
         // The colour and cost views show the lookups as they are.
         (samples.colors, samples.texels)
     }
+
+    /// The isotropic lookups (the mip modes) pair their quads: their chains are the long
+    /// ones (nearest and bilinear, paired, were no faster).
+    const PAIRS: bool = LOOKUP == HotLookup::ISOTROPIC;
+
+    #[inline(always)]
+    fn shade_footprints_pair(&self, quads: [&QuadFootprints; 2]) -> [([Vec4; 4], [u32; 4]); 2] {
+        let program = self.0;
+        let [a, b] = sampler::sample_quad_hot_pair::<LOOKUP, V3>(
+            &program.texture,
+            &program.sampler,
+            quads,
+            [0b1111; 2],
+        );
+        [(a.colors, a.texels), (b.colors, b.texels)]
+    }
 }
 
 impl TexturedProgram {
