@@ -168,6 +168,34 @@ impl PassBuffer {
         }
     }
 
+    /// Writes the lanes in `mask` of a shaded quad whose top-left pixel is buffer index
+    /// `base`: all at once where every lane is set ([`PassBuffer::write_quad`]), else pixel
+    /// by pixel ([`PassBuffer::write_pixel`], bounds-checked).
+    ///
+    /// # Safety
+    /// Where `mask` has every lane set, [`PassBuffer::write_quad`]'s contract.
+    #[inline(always)]
+    pub(super) unsafe fn write_lanes(
+        &mut self,
+        base: usize,
+        mask: u8,
+        colors: [Vec4; 4],
+        texels: [u32; 4],
+        depth: Option<[f32; 4]>,
+    ) {
+        if mask == 0b1111 {
+            // SAFETY: the caller's contract.
+            unsafe { self.write_quad(base, colors, texels, depth) };
+            return;
+        }
+        for l in 0..4 {
+            if mask & (1 << l) != 0 {
+                let at = base + (l & 1) + (l >> 1) * self.width;
+                self.write_pixel(at, colors[l], texels[l], depth.map(|z| z[l]));
+            }
+        }
+    }
+
     /// The stored depths of the whole quad whose top-left pixel is buffer index `base`, in
     /// lane order.
     ///

@@ -41,16 +41,20 @@ pub(crate) trait QuadStage {
         unreachable!("shade_footprints on a stage that is not FOOTPRINTS_ONLY")
     }
 
-    /// Whether [`rasterize_into`] shades whole quads two at a time
+    /// Whether [`rasterize_into`] shades quads two at a time
     /// ([`QuadStage::shade_footprints_pair`]): for a stage whose lookups are long chains
     /// that the core can overlap when two quads' stages come side by side. Only with
     /// [`QuadStage::FOOTPRINTS_ONLY`].
     const PAIRS: bool = false;
 
-    /// [`QuadStage::shade_footprints`] of two whole quads (every lane in the mask), each as
-    /// that gives it. Called only where [`QuadStage::PAIRS`] is true.
-    fn shade_footprints_pair(&self, quads: [&QuadFootprints; 2]) -> [([Vec4; 4], [u32; 4]); 2] {
-        let _ = quads;
+    /// [`QuadStage::shade_footprints`] of two quads, each as that gives it. Called only
+    /// where [`QuadStage::PAIRS`] is true.
+    fn shade_footprints_pair(
+        &self,
+        masks: [u8; 2],
+        quads: [&QuadFootprints; 2],
+    ) -> [([Vec4; 4], [u32; 4]); 2] {
+        let _ = (masks, quads);
         unreachable!("shade_footprints_pair on a stage that does not pair quads")
     }
 }
@@ -78,10 +82,10 @@ impl QuadStage for dyn Program {
 /// pixel, the quads of a long row that lie wholly inside ([`interior_run`]) skip the
 /// coverage test.
 ///
-/// A stage that pairs its quads ([`QuadStage::PAIRS`]: the scenes' mip modes) gets whole
-/// quads two at a time, each held after its depth test until the next whole quad of the
-/// triangle is ready (the two never share a pixel, so the order of their writes does not
-/// matter); the last one, if alone, is shaded by itself when the triangle is done. Why:
+/// A stage that pairs its quads ([`QuadStage::PAIRS`]: the scenes' mip modes) gets them
+/// two at a time, each held after its depth test until the triangle's next quad is ready
+/// (the two never share a pixel, so the order of their writes does not matter); the last
+/// one, if alone, is shaded by itself when the triangle is done. Why:
 /// one trilinear quad's chain of dependent work is longer than the core's reorder window,
 /// and two side by side took 5.20 ms a 1024x1024 frame where one at a time took 6.74.
 ///
@@ -133,10 +137,10 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
         [[0.0; 3]; 2]
     };
     let mut footprints = QuadFootprints::default();
-    // A whole quad shaded with the next whole one (`QuadStage::PAIRS`): its buffer index,
+    // A quad shaded with the next one (`QuadStage::PAIRS`): its buffer index, mask,
     // footprints and depths.
     let pairs = S::PAIRS && by_footprints && derivatives == Derivatives::Quad;
-    let mut waiting: Option<(usize, QuadFootprints, Option<[f32; 4]>)> = None;
+    let mut waiting: Option<(usize, u8, QuadFootprints, Option<[f32; 4]>)> = None;
     // Edge values step by whole quads: 2 pixels right. The sample offset's part of them,
     // a * ox + b * oy, is one constant at one sample per pixel, and otherwise lies within
     // `jitter_max` (offsets are within [0, ONE)).
@@ -302,17 +306,19 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
                     };
                 }
             }
-            if pairs && mask == 0b1111 {
+            if pairs {
                 let z = depth_test.is_some().then_some(z);
-                let Some((first, quad, first_z)) = waiting.take() else {
-                    waiting = Some((base, footprints, z));
+                let Some((first, first_mask, quad, first_z)) = waiting.take() else {
+                    waiting = Some((base, mask, footprints, z));
                     continue;
                 };
-                let [(c0, t0), (c1, t1)] = program.shade_footprints_pair([&quad, &footprints]);
-                // SAFETY: both are whole quads (as for the depth test above).
+                let masks = [first_mask, mask];
+                let [(c0, t0), (c1, t1)] =
+                    program.shade_footprints_pair(masks, [&quad, &footprints]);
+                // SAFETY: as for the depth test above, for whole quads.
                 unsafe {
-                    pass.write_quad(first, c0, t0, first_z);
-                    pass.write_quad(base, c1, t1, z);
+                    pass.write_lanes(first, first_mask, c0, t0, first_z);
+                    pass.write_lanes(base, mask, c1, t1, z);
                 }
                 continue;
             }
@@ -331,23 +337,15 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
                 (colors, quad.texels())
             };
             let z = depth_test.is_some().then_some(z);
-            if mask == 0b1111 {
-                // SAFETY: as for the depth test above.
-                unsafe { pass.write_quad(base, colors, texels, z) };
-                continue;
-            }
-            for l in 0..4 {
-                if mask & (1 << l) != 0 {
-                    pass.write_pixel(index!(l), colors[l], texels[l], z.map(|z| z[l]));
-                }
-            }
+            // SAFETY: as for the depth test above, for a whole quad.
+            unsafe { pass.write_lanes(base, mask, colors, texels, z) };
         }
         qy += 2;
     }
-    if let Some((base, quad, z)) = waiting {
-        let (colors, texels) = program.shade_footprints(0b1111, &quad);
-        // SAFETY: a whole quad (as for the depth test above).
-        unsafe { pass.write_quad(base, colors, texels, z) };
+    if let Some((base, mask, quad, z)) = waiting {
+        let (colors, texels) = program.shade_footprints(mask, &quad);
+        // SAFETY: as for the depth test above, for a whole quad.
+        unsafe { pass.write_lanes(base, mask, colors, texels, z) };
     }
 }
 

@@ -64,13 +64,17 @@ impl<const LOOKUP: u8, const V3: bool> QuadStage for HotStage<'_, LOOKUP, V3> {
     const PAIRS: bool = LOOKUP == HotLookup::ISOTROPIC;
 
     #[inline(always)]
-    fn shade_footprints_pair(&self, quads: [&QuadFootprints; 2]) -> [([Vec4; 4], [u32; 4]); 2] {
+    fn shade_footprints_pair(
+        &self,
+        masks: [u8; 2],
+        quads: [&QuadFootprints; 2],
+    ) -> [([Vec4; 4], [u32; 4]); 2] {
         let program = self.0;
         let [a, b] = sampler::sample_quad_hot_pair::<LOOKUP, V3>(
             &program.texture,
             &program.sampler,
             quads,
-            [0b1111; 2],
+            masks,
         );
         [(a.colors, a.texels), (b.colors, b.texels)]
     }
