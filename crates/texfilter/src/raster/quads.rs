@@ -1,11 +1,11 @@
 //! The per-quad raster loop: one triangle into one sample pass of a tile.
 //!
-//! A [`PassBuffer`] (`pass_buffer.rs`) is a one-sample colour and depth buffer over a
-//! tile's region (the tile plus the pixel filter's margin). `rasterize_into` walks a triangle's bounding box in
-//! 2x2 quads, decides coverage with the exact integer edge functions, runs the depth test,
-//! interpolates the varyings perspective-correctly with their derivatives (quad
-//! differences or the analytic Jacobian), hands the quad to the program's fragment stage
-//! and writes the covered lanes. See `docs/design.md`, "Rasterization" and "Derivatives".
+//! A `PassBuffer` (`pass_buffer.rs`) is a one-sample colour and depth buffer over a
+//! tile's region (the tile plus the pixel filter's margin). `rasterize_into` walks a
+//! triangle's bounding box in 2x2 quads, decides coverage with the exact integer edge
+//! functions, runs the depth test, interpolates the varyings perspective-correctly with
+//! their derivatives (quad differences or the analytic Jacobian), hands the quad to the
+//! program's fragment stage and writes the covered lanes. See `docs/design.md`, "Rasterization" and "Derivatives".
 
 use glam::{Vec2, Vec4, Vec4Swizzles};
 
@@ -315,7 +315,8 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
                 let masks = [first_mask, mask];
                 let [(c0, t0), (c1, t1)] =
                     program.shade_footprints_pair(masks, [&quad, &footprints]);
-                // SAFETY: as for the depth test above, for whole quads.
+                // SAFETY: a full mask lies in the region (as at the depth test above); other masks
+                // are written checked.
                 unsafe {
                     pass.write_lanes(first, first_mask, c0, t0, first_z);
                     pass.write_lanes(base, mask, c1, t1, z);
@@ -337,14 +338,16 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
                 (colors, quad.texels())
             };
             let z = depth_test.is_some().then_some(z);
-            // SAFETY: as for the depth test above, for a whole quad.
+            // SAFETY: a full mask lies in the region (as at the depth test above); other
+            // masks are written checked.
             unsafe { pass.write_lanes(base, mask, colors, texels, z) };
         }
         qy += 2;
     }
     if let Some((base, mask, quad, z)) = waiting {
         let (colors, texels) = program.shade_footprints(mask, &quad);
-        // SAFETY: as for the depth test above, for a whole quad.
+        // SAFETY: a full mask lies in the region (as at the depth test above); other masks are
+        // written checked.
         unsafe { pass.write_lanes(base, mask, colors, texels, z) };
     }
 }

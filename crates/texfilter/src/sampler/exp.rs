@@ -17,13 +17,15 @@
 //! x86-64-v3 (AVX2 and FMA, so glibc takes that build too) it gives `f32::exp`'s bits for
 //! every float below the special range (|x| < 88 or so). I checked all 2^32 floats by
 //! hand on 2026-12-18 (Debian 12, glibc 2.36): no mismatches. The test below checks a
-//! strided subset of every float. The special lanes (large |x|, infinities, NaN) and CPUs
-//! without FMA take `f32::exp` itself.
+//! strided subset of every float. The special lanes (large |x|, infinities, NaN), CPUs
+//! without FMA and other C libraries than glibc take `f32::exp` itself. (A glibc told by
+//! `GLIBC_TUNABLES` to hide FMA from its own choice would take its other build, whose bits
+//! this need not match.)
 
 /// The table: 2^(i / 32) as doubles, i = 0..32, each less i << 47 in its bits, so that
 /// adding k << 47 to entry k mod 32 gives 2^(k / 32). (The test checks every entry
 /// against `2f64.powf`.)
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))]
 const POW2_TABLE: [u64; 32] = [
     0x3ff0000000000000,
     0x3fefd9b0d3158574,
@@ -60,14 +62,14 @@ const POW2_TABLE: [u64; 32] = [
 ];
 
 /// 32 / ln 2, rounded to a double.
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))]
 const INV_LN2_N: f64 = f64::from_bits(0x40471547652b82fe);
 /// 1.5 * 2^52: added to a double of magnitude below 2^51, it rounds it to an integer,
 /// which then sits in the low bits of the sum.
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))]
 const ROUNDING_SHIFT: f64 = f64::from_bits(0x4338000000000000);
 /// The cubic's coefficients of r^3, r^2 and r (its constant term is 1).
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))]
 const CUBIC: [f64; 3] = [
     f64::from_bits(0x3ebc6af84b912394),
     f64::from_bits(0x3f2ebfce50fac4f3),
@@ -78,7 +80,9 @@ const CUBIC: [f64; 3] = [
 /// by one otherwise (see the module's page).
 #[inline(always)]
 pub(super) fn exp8(x: [f32; 8]) -> [f32; 8] {
-    #[cfg(target_arch = "x86_64")]
+    // (glibc's algorithm: elsewhere `f32::exp` is another library's, whose bits it need not
+    // have.)
+    #[cfg(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))]
     if crate::cpu::has_v3() {
         // SAFETY: the CPU has AVX2 and FMA (has_v3).
         let (mut out, special) = unsafe { exp8_fma(x) };
@@ -106,7 +110,7 @@ pub(super) fn exp8(x: [f32; 8]) -> [f32; 8] {
 ///
 /// # Safety
 /// The CPU must have AVX2 and FMA.
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))]
 #[inline(always)]
 unsafe fn exp8_fma(x: [f32; 8]) -> ([f32; 8], u8) {
     use std::arch::x86_64::*;
@@ -132,7 +136,7 @@ unsafe fn exp8_fma(x: [f32; 8]) -> ([f32; 8], u8) {
 ///
 /// # Safety
 /// The CPU must have AVX2 and FMA.
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))]
 #[inline(always)]
 unsafe fn exp4_fma(x: std::arch::x86_64::__m256d) -> std::arch::x86_64::__m128 {
     use std::arch::x86_64::*;
@@ -166,6 +170,9 @@ unsafe fn exp4_fma(x: std::arch::x86_64::__m256d) -> std::arch::x86_64::__m128 {
 mod tests {
     use super::*;
 
+    /// (On glibc, whose `expf` the fast path reproduces, as `ellipse`'s `hypot` test; the
+    /// other platforms take `f32::exp` itself.)
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
     #[test]
     fn eight_exponentials_have_the_bits_of_f32_exp() {
         // Every 4093rd float (all signs and exponents, about a million), then every class
@@ -215,7 +222,7 @@ mod tests {
         assert!(checked > 1_000_000);
     }
 
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", target_os = "linux", target_env = "gnu"))]
     #[test]
     fn the_table_holds_the_powers_of_two() {
         for (i, &bits) in POW2_TABLE.iter().enumerate() {

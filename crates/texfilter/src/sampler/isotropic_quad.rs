@@ -14,7 +14,7 @@ use super::{lod, simd};
 use crate::lanes::{lanes_in, per_lane};
 use crate::texture::Texture;
 
-/// [`sample_level0`] with bilinear filtering for the lanes of a quad, four lookups side by
+/// [`super::isotropic::sample_level0`] with bilinear filtering for the lanes of a quad, four lookups side by
 /// side ([`two_levels`] in level 0 alone): what [`sample_quad_levels`] gives for every lane
 /// reading level 0 bilinearly and blending nothing, without its lane-by-lane level checks,
 /// which those fixed choices always pass. Requires [`simd::repeats`]. `V3`: the caller is
@@ -33,7 +33,7 @@ pub(super) fn sample_quad_level0_bilinear<F: TexelRead, const V3: bool>(
     }
 }
 
-/// [`sample_level0`] with nearest filtering for the lanes of a quad: the four lanes'
+/// [`super::isotropic::sample_level0`] with nearest filtering for the lanes of a quad: the four lanes'
 /// coordinates, floors and wraps as vectors ([`simd::nearest4`]), then each lane's texel.
 /// Requires [`simd::repeats`]. `V3`: the caller is x86-64-v3 code ([`simd::floor4`]).
 #[inline(always)]
@@ -54,7 +54,7 @@ pub(super) fn sample_quad_level0_nearest<F: TexelRead, const V3: bool>(
     }
 }
 
-/// The four lanes' lambdas (the `Length` formula, biased and clamped): [`lambda`] and
+/// The four lanes' lambdas (the `Length` formula, biased and clamped): [`super::isotropic::lambda`] and
 /// [`lod::bias_and_clamp`] lane by lane, computed as vectors with the same operations in
 /// the same order (one pass instead of four dependent chains). Lanes outside `mask` get
 /// the lambda of rho^2 = 1.
@@ -79,7 +79,8 @@ fn quad_lambdas(
     lod::bias_and_clamp4(lambda, sampler)
 }
 
-/// [`lambda`] (the `Length` formula) and [`sample_at_lod`] for the lanes of a quad: the four
+/// [`super::isotropic::lambda`] (the `Length` formula) and
+/// [`super::isotropic::sample_at_lod`] for the lanes of a quad: the four
 /// levels of detail computed together ([`quad_lambdas`]), then the lookups side by side
 /// where they can be (`four_lane`: [`simd::repeats`], worked out by the caller).
 #[inline(always)]

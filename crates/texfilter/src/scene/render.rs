@@ -412,8 +412,8 @@ mod tests {
     #[test]
     fn the_direct_quad_stage_renders_what_the_dyn_program_renders() {
         // `Scene::frame` hands the tile loop the textured program itself (its quad stage
-        // compiled into the loop, or a `HotStage` for nearest, bilinear and trilinear on
-        // this linear texture, whose mip modes shade whole quads in pairs); drawn through
+        // compiled into the loop, or a `HotStage` for nearest, bilinear and the mip modes on
+        // this linear texture, the mip modes shading their quads in pairs); drawn through
         // `dyn Program` instead, as any program is, the image, texel counts and coverage
         // must be the same bits. Every filter family, every mip mode, both derivative
         // modes, a multi-sample resolve and the views.

@@ -59,8 +59,9 @@ impl<const LOOKUP: u8, const V3: bool> QuadStage for HotStage<'_, LOOKUP, V3> {
         (samples.colors, samples.texels)
     }
 
-    /// The isotropic lookups (the mip modes) pair their quads: their chains are the long
-    /// ones (nearest and bilinear, paired, were no faster).
+    /// The isotropic lookups (the mip modes, and samplers without mipmaps whose two filters
+    /// differ) pair their quads: their chains are the long ones (nearest and bilinear,
+    /// paired, were no faster).
     const PAIRS: bool = LOOKUP == HotLookup::ISOTROPIC;
 
     #[inline(always)]

@@ -212,8 +212,8 @@ unsafe fn lookup<const N: usize>(table: &[f32; N], indices: __m256i) -> __m256 {
 ///   and 219 (five);
 /// - round fourteen: the weights gathered 146.0 ms, all loaded 151.9 (linear, nine runs);
 ///   one thread 298.7 and 310.5 (seven); sRGB 216.9 and 221.0, and 222.5 with the sRGB
-///   decodes gathered too (seven); the words gathered instead of the weights, 151.9
-///   against 144.0 (five).
+///   decodes gathered too (seven); in another run (five), the words gathered instead of
+///   the weights 151.9, all loaded 144.0, the weights gathered 144.7.
 ///
 /// # Safety
 /// Every index in range of `words`.

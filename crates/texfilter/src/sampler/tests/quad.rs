@@ -2,7 +2,7 @@
 //! bit for bit: `sample_quad` lane by lane, the `Repeat` fast paths against the general
 //! ones, and `simd`'s bilinear lookups and lane sums against their scalar forms.
 //!
-//! Why this file is long (~820 lines): every test here holds a fast path to the scalar
+//! Why this file is long (~890 lines): every test here holds a fast path to the scalar
 //! path bit for bit over the same classes of input (NaN, infinities, huge coordinates,
 //! every level); together they are the one place that says which fast path exists and what
 //! it must equal.
@@ -832,4 +832,63 @@ fn hot_lookups_equal_the_quad_lookups_bit_for_bit() {
         }
     }
     assert!(compared > 2 * 6 * 400 * 2, "{compared} lanes compared");
+}
+
+#[test]
+fn hot_pairs_equal_two_hot_lookups_bit_for_bit() {
+    // `sample_quad_hot_pair` (two quads stage by stage, the tile loop's pairs) must give what
+    // `sample_quad_hot` gives for each quad alone, in every masked lane: the isotropic mip
+    // modes, random quads of every scale (pairs whose lanes share a level and pairs whose do
+    // not, which take the lane-by-lane path), every mask, both code levels where the CPU has
+    // AVX2.
+    use crate::sampler::{sample_quad_hot, sample_quad_hot_pair, HotLookup, QuadFootprints};
+    let tex = rgba8_texture(
+        64,
+        64,
+        hashed_pixels(64 * 64, 2654435761),
+        ColorSpace::Linear,
+    );
+    let bits = |c: Vec4| c.to_array().map(f32::to_bits);
+    let masks = [0b1111, 0b0110, 0b1000, 0b1011, 0b1111];
+    let mut compared = 0;
+    for filter in [
+        Filter::Trilinear,
+        Filter::BilinearMipNearest,
+        Filter::NearestMipLinear,
+        Filter::NearestMipNearest,
+    ] {
+        let s = filter.sampler();
+        for q in 0..300u32 {
+            let quads = [q, q + 1000].map(|k| QuadFootprints::from_lanes(&quad_footprints(k)));
+            let pair_masks = [masks[q as usize % 5], masks[(q as usize / 5) % 5]];
+            const ISO: u8 = HotLookup::ISOTROPIC;
+            let mut runs = vec![(
+                sample_quad_hot_pair::<ISO, false>(&tex, &s, [&quads[0], &quads[1]], pair_masks),
+                [0, 1].map(|k| sample_quad_hot::<ISO, false>(&tex, &s, &quads[k], pair_masks[k])),
+            )];
+            if crate::cpu::has_v3() {
+                runs.push((
+                    sample_quad_hot_pair::<ISO, true>(&tex, &s, [&quads[0], &quads[1]], pair_masks),
+                    [0, 1]
+                        .map(|k| sample_quad_hot::<ISO, true>(&tex, &s, &quads[k], pair_masks[k])),
+                ));
+            }
+            for (pair, alone) in &runs {
+                for k in 0..2 {
+                    for l in (0..4).filter(|l| pair_masks[k] & (1 << l) != 0) {
+                        let at = (filter, q, k, l);
+                        assert_eq!(bits(pair[k].colors[l]), bits(alone[k].colors[l]), "{at:?}");
+                        assert_eq!(pair[k].texels[l], alone[k].texels[l], "texels {at:?}");
+                        assert_eq!(
+                            pair[k].lods[l].to_bits(),
+                            alone[k].lods[l].to_bits(),
+                            "{at:?}"
+                        );
+                        compared += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(compared > 4 * 300 * 2 * 2, "{compared} lanes compared");
 }
