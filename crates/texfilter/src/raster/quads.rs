@@ -338,9 +338,18 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
                 (colors, quad.texels())
             };
             let z = depth_test.is_some().then_some(z);
-            // SAFETY: a full mask lies in the region (as at the depth test above); other
-            // masks are written checked.
-            unsafe { pass.write_lanes(base, mask, colors, texels, z) };
+            // (Written out, not `write_lanes`: through it, the nearest and bilinear frames
+            // took 10 % longer, 2.07 against 1.88 ms and 3.17 against 2.90.)
+            if mask == 0b1111 {
+                // SAFETY: as for the depth test above.
+                unsafe { pass.write_quad(base, colors, texels, z) };
+                continue;
+            }
+            for l in 0..4 {
+                if mask & (1 << l) != 0 {
+                    pass.write_pixel(index!(l), colors[l], texels[l], z.map(|z| z[l]));
+                }
+            }
         }
         qy += 2;
     }
