@@ -33,6 +33,34 @@ pub(super) fn sample_quad_level0_bilinear<F: TexelRead, const V3: bool>(
     }
 }
 
+/// [`sample_quad_level0_bilinear`] of two quads, side by side in one pass of the AVX2
+/// kernel where it serves the texture ([`simd::bilinear4_two_quads`]), one after the other
+/// otherwise; each quad's results are its own call's.
+#[inline(always)]
+pub(super) fn sample_quad_level0_bilinear_pair<F: TexelRead, const V3: bool>(
+    texture: &Texture,
+    f: F,
+    quads: [&QuadFootprints; 2],
+) -> [QuadSamples; 2] {
+    #[cfg(target_arch = "x86_64")]
+    if let Some((a, b)) = simd::bilinear4_two_quads::<V3>(
+        texture.level(0),
+        (quads[0].u, quads[0].v),
+        (quads[1].u, quads[1].v),
+    ) {
+        let samples = |soa: &simd::Soa| QuadSamples {
+            colors: simd::colors(soa),
+            texels: [4; 4],
+            lods: [0.0; 4],
+        };
+        return [samples(&a), samples(&b)];
+    }
+    [
+        sample_quad_level0_bilinear::<F, V3>(texture, f, quads[0]),
+        sample_quad_level0_bilinear::<F, V3>(texture, f, quads[1]),
+    ]
+}
+
 /// [`super::isotropic::sample_level0`] with nearest filtering for the lanes of a quad: the four lanes'
 /// coordinates, floors and wraps as vectors ([`simd::nearest4`]), then each lane's texel.
 /// Requires [`simd::repeats`]. `V3`: the caller is x86-64-v3 code ([`simd::floor4`]).

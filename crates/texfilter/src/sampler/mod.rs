@@ -354,14 +354,20 @@ pub(crate) fn sample_quad_hot_pair<const LOOKUP: u8, const V3: bool>(
     quads: [&QuadFootprints; 2],
     masks: [u8; 2],
 ) -> [QuadSamples; 2] {
+    debug_assert_eq!(texture.format(), TexelFormat::Rgba8Unorm);
+    let f = format::Unorm8;
+    if LOOKUP == HotLookup::BILINEAR {
+        let [a, b] = isotropic_quad::sample_quad_level0_bilinear_pair::<format::Unorm8, V3>(
+            texture, f, quads,
+        );
+        return [finish_quad(f, a), finish_quad(f, b)];
+    }
     if LOOKUP != HotLookup::ISOTROPIC {
         return [
             sample_quad_hot::<LOOKUP, V3>(texture, sampler, quads[0], masks[0]),
             sample_quad_hot::<LOOKUP, V3>(texture, sampler, quads[1], masks[1]),
         ];
     }
-    debug_assert_eq!(texture.format(), TexelFormat::Rgba8Unorm);
-    let f = format::Unorm8;
     let [a, b] = isotropic_quad::sample_quad_pair::<format::Unorm8, V3>(
         texture, f, sampler, quads, masks, true,
     );

@@ -9,7 +9,7 @@
 //! operation for operation (`a * (1 - s) + b * s`, no fused multiply-adds), so results are
 //! bit-identical to it (tested in `sampler::tests`).
 //!
-//! Why this file is long (~690 lines): the four- and eight-lane kernels share their
+//! Why this file is long (~760 lines): the four- and eight-lane kernels share their
 //! coordinate arithmetic (floors, clamps, the mask and remainder wraps, `corner_indices4`),
 //! each written once here to match `super::level` operation for operation; split, the
 //! kernels would be read apart from the one helper their bit-identity rests on.
@@ -378,10 +378,6 @@ pub(super) fn bilinear4_two_levels<const V3: bool>(
 
 /// [`bilinear4_two_levels`]' kernel (an 8-bit level `hi`).
 ///
-/// Its helpers are local macros, not closures: a closure is a function of its own, which
-/// the compiler left out of line here, compiled without the v3 features and so with every
-/// intrinsic a call ([`crate::cpu`]).
-///
 /// # Safety
 /// The CPU must have AVX2.
 #[cfg(target_arch = "x86_64")]
@@ -392,7 +388,50 @@ pub(super) unsafe fn bilinear4_two_levels_avx2(
     u: Vec4,
     v: Vec4,
 ) -> (Soa, Soa) {
+    // SAFETY: the caller's contract.
+    unsafe { bilinear4_halves_avx2(hi, lo, (u, v), (u, v)) }
+}
+
+/// Bilinear lookups of two quads in one 8-bit level, side by side in the AVX2 kernel: quad
+/// a's lanes in its lower half, quad b's in its upper one (the kernel's two levels, both
+/// `level`), each lane's arithmetic [`bilinear4`]'s, so each quad's results are those of
+/// its own [`bilinear4_two_levels`] call. `None` where that kernel does not serve `level`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(super) fn bilinear4_two_quads<const V3: bool>(
+    level: &Level,
+    a: (Vec4, Vec4),
+    b: (Vec4, Vec4),
+) -> Option<(Soa, Soa)> {
+    use crate::texture::TexelFormat;
+    if level.format() != TexelFormat::Rgba8Unorm || !(V3 || crate::cpu::has_v3()) {
+        return None;
+    }
+    // SAFETY: the CPU has AVX2 (has_v3, or V3: the caller is v3 code).
+    Some(unsafe { bilinear4_halves_avx2(level, Some(level), a, b) })
+}
+
+/// The kernel of [`bilinear4_two_levels`] and [`bilinear4_two_quads`]: the lower half's
+/// lanes at (`lower.0`, `lower.1`) in `hi`, the upper half's at (`upper.0`, `upper.1`) in
+/// `lo` (or `hi`; without `lo` the halves must be the same coordinates, and the upper
+/// result is zeros).
+///
+/// Its helpers are local macros, not closures: a closure is a function of its own, which
+/// the compiler left out of line here, compiled without the v3 features and so with every
+/// intrinsic a call ([`crate::cpu`]).
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn bilinear4_halves_avx2(
+    hi: &Level,
+    lo: Option<&Level>,
+    lower: (Vec4, Vec4),
+    upper: (Vec4, Vec4),
+) -> (Soa, Soa) {
     use std::arch::x86_64::*;
+    debug_assert!(lo.is_some() || lower == upper);
     let second = lo.unwrap_or(hi);
     debug_assert_eq!(second.format(), hi.format());
     let (wh, hh) = (hi.width() as i32, hi.height() as i32);
@@ -415,8 +454,10 @@ pub(super) unsafe fn bilinear4_two_levels_avx2(
                 _mm256_set_m128i(_mm_set1_epi32($b), _mm_set1_epi32($a))
             };
         }
-        let (u, v) = (__m128::from(u), __m128::from(v));
-        let (u8, v8) = (_mm256_set_m128(u, u), _mm256_set_m128(v, v));
+        let (u8, v8) = (
+            _mm256_set_m128(upper.0.into(), lower.0.into()),
+            _mm256_set_m128(upper.1.into(), lower.1.into()),
+        );
         let half = _mm256_set1_ps(0.5);
         let x = _mm256_sub_ps(_mm256_mul_ps(u8, halves_ps!(wh as f32, wl as f32)), half);
         let y = _mm256_sub_ps(_mm256_mul_ps(v8, halves_ps!(hh as f32, hl as f32)), half);

@@ -60,9 +60,10 @@ impl<const LOOKUP: u8, const V3: bool> QuadStage for HotStage<'_, LOOKUP, V3> {
     }
 
     /// The isotropic lookups (the mip modes, and samplers without mipmaps whose two filters
-    /// differ) pair their quads: their chains are the long ones (nearest and bilinear,
-    /// paired, were no faster).
-    const PAIRS: bool = LOOKUP == HotLookup::ISOTROPIC;
+    /// differ) pair their quads stage by stage, bilinear in one pass of the AVX2 kernel
+    /// (3.00 -> 2.67 ms a 1024x1024 frame); nearest does not (its lookups one after the
+    /// other were no faster).
+    const PAIRS: bool = LOOKUP != HotLookup::NEAREST;
 
     #[inline(always)]
     fn shade_footprints_pair(

@@ -836,59 +836,74 @@ fn hot_lookups_equal_the_quad_lookups_bit_for_bit() {
 
 #[test]
 fn hot_pairs_equal_two_hot_lookups_bit_for_bit() {
-    // `sample_quad_hot_pair` (two quads stage by stage, the tile loop's pairs) must give what
-    // `sample_quad_hot` gives for each quad alone, in every masked lane: the isotropic mip
-    // modes, random quads of every scale (pairs whose lanes share a level and pairs whose do
-    // not, which take the lane-by-lane path), every mask, both code levels where the CPU has
-    // AVX2.
+    // `sample_quad_hot_pair` (two quads at once, the tile loop's pairs: the mip modes stage
+    // by stage, bilinear in one pass of the AVX2 kernel) must give what `sample_quad_hot`
+    // gives for each quad alone, in every masked lane: random quads of every scale (pairs
+    // whose lanes share a level and pairs whose do not, which take the lane-by-lane path),
+    // every mask, textures with power-of-two and other sides, both code levels where the
+    // CPU has AVX2.
     use crate::sampler::{sample_quad_hot, sample_quad_hot_pair, HotLookup, QuadFootprints};
-    let tex = rgba8_texture(
-        64,
-        64,
-        hashed_pixels(64 * 64, 2654435761),
-        ColorSpace::Linear,
-    );
+    let textures = [
+        rgba8_texture(
+            64,
+            64,
+            hashed_pixels(64 * 64, 2654435761),
+            ColorSpace::Linear,
+        ),
+        rgba8_texture(48, 20, hashed_pixels(48 * 20, 40503), ColorSpace::Linear),
+    ];
     let bits = |c: Vec4| c.to_array().map(f32::to_bits);
     let masks = [0b1111, 0b0110, 0b1000, 0b1011, 0b1111];
     let mut compared = 0;
-    for filter in [
-        Filter::Trilinear,
-        Filter::BilinearMipNearest,
-        Filter::NearestMipLinear,
-        Filter::NearestMipNearest,
-    ] {
-        let s = filter.sampler();
-        for q in 0..300u32 {
-            let quads = [q, q + 1000].map(|k| QuadFootprints::from_lanes(&quad_footprints(k)));
-            let pair_masks = [masks[q as usize % 5], masks[(q as usize / 5) % 5]];
-            const ISO: u8 = HotLookup::ISOTROPIC;
+    const ISO: u8 = HotLookup::ISOTROPIC;
+    const BIL: u8 = HotLookup::BILINEAR;
+    macro_rules! runs {
+        ($lookup:expr, $tex:expr, $s:expr, $quads:expr, $masks:expr) => {{
+            let (tex, s, quads, m) = ($tex, $s, $quads, $masks);
             let mut runs = vec![(
-                sample_quad_hot_pair::<ISO, false>(&tex, &s, [&quads[0], &quads[1]], pair_masks),
-                [0, 1].map(|k| sample_quad_hot::<ISO, false>(&tex, &s, &quads[k], pair_masks[k])),
+                sample_quad_hot_pair::<{ $lookup }, false>(tex, s, [&quads[0], &quads[1]], m),
+                [0, 1].map(|k| sample_quad_hot::<{ $lookup }, false>(tex, s, &quads[k], m[k])),
             )];
             if crate::cpu::has_v3() {
                 runs.push((
-                    sample_quad_hot_pair::<ISO, true>(&tex, &s, [&quads[0], &quads[1]], pair_masks),
-                    [0, 1]
-                        .map(|k| sample_quad_hot::<ISO, true>(&tex, &s, &quads[k], pair_masks[k])),
+                    sample_quad_hot_pair::<{ $lookup }, true>(tex, s, [&quads[0], &quads[1]], m),
+                    [0, 1].map(|k| sample_quad_hot::<{ $lookup }, true>(tex, s, &quads[k], m[k])),
                 ));
             }
-            for (pair, alone) in &runs {
-                for k in 0..2 {
-                    for l in (0..4).filter(|l| pair_masks[k] & (1 << l) != 0) {
-                        let at = (filter, q, k, l);
-                        assert_eq!(bits(pair[k].colors[l]), bits(alone[k].colors[l]), "{at:?}");
-                        assert_eq!(pair[k].texels[l], alone[k].texels[l], "texels {at:?}");
-                        assert_eq!(
-                            pair[k].lods[l].to_bits(),
-                            alone[k].lods[l].to_bits(),
-                            "{at:?}"
-                        );
-                        compared += 1;
+            runs
+        }};
+    }
+    for tex in &textures {
+        for filter in [
+            Filter::Bilinear,
+            Filter::Trilinear,
+            Filter::BilinearMipNearest,
+            Filter::NearestMipLinear,
+            Filter::NearestMipNearest,
+        ] {
+            let s = filter.sampler();
+            for q in 0..300u32 {
+                let quads = [q, q + 1000].map(|k| QuadFootprints::from_lanes(&quad_footprints(k)));
+                let pair_masks = [masks[q as usize % 5], masks[(q as usize / 5) % 5]];
+                let runs = if filter == Filter::Bilinear {
+                    runs!(BIL, tex, &s, &quads, pair_masks)
+                } else {
+                    runs!(ISO, tex, &s, &quads, pair_masks)
+                };
+                for (pair, alone) in &runs {
+                    for k in 0..2 {
+                        for l in (0..4).filter(|l| pair_masks[k] & (1 << l) != 0) {
+                            let at = (filter, q, k, l);
+                            let (p, a) = (&pair[k], &alone[k]);
+                            assert_eq!(bits(p.colors[l]), bits(a.colors[l]), "{at:?}");
+                            assert_eq!(p.texels[l], a.texels[l], "texels {at:?}");
+                            assert_eq!(p.lods[l].to_bits(), a.lods[l].to_bits(), "{at:?}");
+                            compared += 1;
+                        }
                     }
                 }
             }
         }
     }
-    assert!(compared > 4 * 300 * 2 * 2, "{compared} lanes compared");
+    assert!(compared > 2 * 5 * 300 * 2 * 2, "{compared} lanes compared");
 }
