@@ -431,7 +431,14 @@ unsafe fn bilinear4_halves_avx2(
     upper: (Vec4, Vec4),
 ) -> (Soa, Soa) {
     use std::arch::x86_64::*;
-    debug_assert!(lo.is_some() || lower == upper);
+    // (Bits, not `==`: NaN coordinates are the same coordinates.)
+    let bits = |(u, v): (Vec4, Vec4)| {
+        (
+            u.to_array().map(f32::to_bits),
+            v.to_array().map(f32::to_bits),
+        )
+    };
+    debug_assert!(lo.is_some() || bits(lower) == bits(upper));
     let second = lo.unwrap_or(hi);
     debug_assert_eq!(second.format(), hi.format());
     let (wh, hh) = (hi.width() as i32, hi.height() as i32);
