@@ -67,7 +67,9 @@ impl PassBuffer {
         let n = self.width * (region.y1 - region.y0) as usize;
         (self.rx0, self.ry0, self.rx1, self.ry1) = (region.x0, region.y0, region.x1, region.y1);
         self.color.resize(n, Vec4::ZERO);
-        self.depth.resize(n, 1.0);
+        // Padded by a row and two: every quad with a lane in the region has all four of
+        // its lanes' indices in the buffer ([`PassBuffer::quad_depths`]).
+        self.depth.resize(n + self.width + 2, 1.0);
         self.hit.resize(n, false);
         self.texels.resize(n, 0);
     }
@@ -196,15 +198,17 @@ impl PassBuffer {
         }
     }
 
-    /// The stored depths of the whole quad whose top-left pixel is buffer index `base`, in
-    /// lane order.
+    /// The stored depths at the four lanes of the quad whose top-left pixel is buffer index
+    /// `base`, in lane order. A lane outside the region reads another pixel's depth or the
+    /// buffer's padding: the caller masks it off.
     ///
     /// # Safety
-    /// As [`PassBuffer::write_quad`]: the whole quad lies in the region.
+    /// `base` is a pixel of the region (`base < width * rows`): the depth buffer's padding
+    /// ([`PassBuffer::resize_for`]) then holds the other three lanes' indices.
     #[inline(always)]
     pub(super) unsafe fn quad_depths(&self, base: usize) -> Vec4 {
         let w = self.width;
-        debug_assert!(w >= 2 && base + w + 2 <= self.depth.len());
+        debug_assert!(base + w + 2 <= self.depth.len());
         // SAFETY: the caller's contract.
         unsafe {
             let p = self.depth.as_ptr().add(base);

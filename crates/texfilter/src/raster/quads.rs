@@ -120,6 +120,9 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
         std::array::from_fn(|i| lane_offsets.iter().map(|o| o[i]).min().unwrap_or(0) - tri.bias[i]);
     let highest: [i64; 3] =
         std::array::from_fn(|i| lane_offsets.iter().map(|o| o[i]).max().unwrap_or(0) - tri.bias[i]);
+    // Per edge, each lane's offset minus the bias: lane l is inside edge i iff
+    // w00[i] + biased[i][l] >= 0 (`lanes_inside`).
+    let biased: [[i64; 4]; 3] = std::array::from_fn(|i| lane_offsets.map(|o| o[i] - tri.bias[i]));
     // Barycentric steps from lane 0 to the others (exact multiples of dbdx and dbdy).
     let lane_dx = Vec4::new(0.0, 1.0, 0.0, 1.0);
     let lane_dy = Vec4::new(0.0, 0.0, 1.0, 1.0);
@@ -193,24 +196,9 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
             let mut mask = if run_first <= k && k < run_end {
                 0b1111
             } else {
-                // (Written out, not `any`/`all`: see `lanes::LanesIn`.)
-                let outside = |i: usize| w00[i] + highest[i] < 0;
-                if outside(0) || outside(1) || outside(2) {
-                    continue; // every lane outside one edge
-                }
                 let cols = (qx >= bx0) as u8 | (((qx + 1 < x1) as u8) << 1);
                 let bounds = row_mask & (cols | (cols << 2));
-                let inside = |i: usize| w00[i] + lowest[i] >= 0;
-                let mask = if inside(0) && inside(1) && inside(2) {
-                    0b1111
-                } else {
-                    let mut m = 0u8;
-                    for (l, o) in lane_offsets.iter().enumerate() {
-                        let w: [i64; 3] = std::array::from_fn(|i| w00[i] + o[i]);
-                        m |= (tri.inside(&w) as u8) << l;
-                    }
-                    m
-                } & bounds;
+                let mask = lanes_inside(&w00, &biased) & bounds;
                 if mask == 0 {
                     continue;
                 }
@@ -254,7 +242,8 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
                 }
             }
             // The quad's top-left pixel in the pass buffer; lane l's is `index!(l)` (a lane
-            // past the region's last row or column has its mask bit clear and is never read).
+            // past the region's last row or column has its mask bit clear and is never
+            // written).
             let base = row_base + 2 * k as usize;
             let width = pass.width;
             macro_rules! index {
@@ -263,19 +252,13 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
                 };
             }
             if let Some(func) = depth_test {
-                if mask == 0b1111 {
-                    // The whole quad: one compare. SAFETY: a quad with every lane set lies
-                    // in the region (`write_quad`'s contract: the bounds are in the mask,
-                    // or in the interior run's, and the region starts on a quad boundary).
-                    let stored = unsafe { pass.quad_depths(base) };
-                    mask = func.passes4(Vec4::from_array(z), stored);
-                } else {
-                    for (l, &z) in z.iter().enumerate() {
-                        if mask & (1 << l) != 0 && !func.passes(z, pass.depth[index!(l)]) {
-                            mask &= !(1 << l);
-                        }
-                    }
-                }
+                // All four lanes' stored depths, whatever the mask: one compare, no branch
+                // per lane (a lane outside the mask reads some other pixel's depth, or the
+                // buffer's padding, and its result is masked off). SAFETY: `base` is the
+                // top-left pixel of a quad with a lane in the region
+                // (`PassBuffer::quad_depths`' contract).
+                let stored = unsafe { pass.quad_depths(base) };
+                mask &= func.passes4(Vec4::from_array(z), stored);
             }
             if mask == 0 {
                 continue;
@@ -358,6 +341,59 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
         // SAFETY: a full mask lies in the region (as at the depth test above); other masks are
         // written checked.
         unsafe { pass.write_lanes(base, mask, colors, texels, z) };
+    }
+}
+
+/// The lanes of a quad inside all three edges: bit l set where every
+/// `w00[i] + biased[i][l]` is not negative (`biased`: each lane's offset from lane 0 minus
+/// the edge's top-left bias).
+///
+/// Without a branch: OR-ing the three values leaves a lane's sign bit set exactly when one
+/// of them is negative. The tests it replaces (every lane outside one edge, every lane
+/// inside all, else lane by lane) branched three ways on each quad, which the quads along
+/// a mesh's edges take in no pattern. With them, and the depth test's lane-by-lane branches
+/// (now one compare, `rasterize_into`), the spider's 1024x1024 trilinear frame had 375,000
+/// mispredicted branches in its raster loop; without, 321,000 (callgrind's branch
+/// simulation, one thread), and took 5 % less time.
+///
+/// On x86-64 in SSE2 (every x86-64 CPU has it, so the baseline copy of the raster loop
+/// may use it too): two lanes to a register, the sign bits taken by `movmskpd`. The
+/// compiler left the scalar form scalar, 43 instructions a quad.
+#[inline(always)]
+pub(super) fn lanes_inside(w00: &[i64; 3], biased: &[[i64; 4]; 3]) -> u8 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::*;
+        // SAFETY: SSE2 is part of x86-64; the loads read the arrays' own elements.
+        unsafe {
+            // Edge i's values at lanes 0-1 and 2-3. (A macro, not a closure: see
+            // `lanes::per_lane`.)
+            macro_rules! edge {
+                ($i:expr) => {{
+                    let w = _mm_set1_epi64x(w00[$i]);
+                    let o = biased[$i].as_ptr() as *const __m128i;
+                    (
+                        _mm_add_epi64(w, _mm_loadu_si128(o)),
+                        _mm_add_epi64(w, _mm_loadu_si128(o.add(1))),
+                    )
+                }};
+            }
+            let ((a0, a1), (b0, b1), (c0, c1)) = (edge!(0), edge!(1), edge!(2));
+            let low = _mm_or_si128(_mm_or_si128(a0, b0), c0);
+            let high = _mm_or_si128(_mm_or_si128(a1, b1), c1);
+            let outside = _mm_movemask_pd(_mm_castsi128_pd(low))
+                | (_mm_movemask_pd(_mm_castsi128_pd(high)) << 2);
+            !(outside as u8) & 0b1111
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let mut outside = 0u8;
+        for l in 0..4 {
+            let any = (w00[0] + biased[0][l]) | (w00[1] + biased[1][l]) | (w00[2] + biased[2][l]);
+            outside |= ((any as u64 >> 63) as u8) << l;
+        }
+        !outside & 0b1111
     }
 }
 

@@ -1,7 +1,8 @@
 //! The fixed-point snap, the sample pattern and the sample spread against independent
 //! computations, the four-lane depth test against the scalar one, and the raster loop's
-//! row spans against their definition.
+//! row spans and quad coverage against their definitions.
 
+use super::quads::lanes_inside;
 use super::spans::{interior_run, quad_span};
 use super::*;
 
@@ -270,4 +271,52 @@ fn interior_run_is_exactly_the_wholly_inside_quads() {
         inside > 10_000 && outside > 10_000,
         "{inside} inside, {outside} outside"
     );
+}
+
+#[test]
+fn quad_coverage_is_each_lane_tested_by_the_top_left_rule() {
+    // Against `SetupTriangle::inside`, lane by lane, for edge values around zero (where the
+    // bias decides) and up to the largest a frame can have.
+    let mut rng = Lcg(13);
+    let mut seen = [0u32; 16];
+    for case in 0..50_000 {
+        let scale = [4, ONE, 40 * ONE, 1 << 30][case % 4];
+        let a: [i64; 3] = std::array::from_fn(|_| rng.next(scale));
+        let b: [i64; 3] = std::array::from_fn(|_| rng.next(scale));
+        let bias: [i64; 3] = std::array::from_fn(|_| rng.next(2).abs().min(1));
+        let w00: [i64; 3] = std::array::from_fn(|_| rng.next(scale * ONE));
+        let tri = SetupTriangle {
+            a,
+            b,
+            c: [0; 3],
+            bias,
+            bbox: [0; 4],
+            z: [0.0; 3],
+            q: [1.0; 3],
+            draw: 0,
+            dbdx: [0.0; 3],
+            dbdy: [0.0; 3],
+            inv_area: 1.0,
+        };
+        let lane_offsets: [[i64; 3]; 4] = [
+            [0; 3],
+            a.map(|a| a * ONE),
+            b.map(|b| b * ONE),
+            std::array::from_fn(|i| (a[i] + b[i]) * ONE),
+        ];
+        let biased: [[i64; 4]; 3] = std::array::from_fn(|i| lane_offsets.map(|o| o[i] - bias[i]));
+        let mut expected = 0u8;
+        for (l, o) in lane_offsets.iter().enumerate() {
+            let w: [i64; 3] = std::array::from_fn(|i| w00[i] + o[i]);
+            expected |= (tri.inside(&w) as u8) << l;
+        }
+        let mask = lanes_inside(&w00, &biased);
+        assert_eq!(
+            mask, expected,
+            "case {case}: w00 {w00:?}, a {a:?}, b {b:?}, bias {bias:?}"
+        );
+        seen[mask as usize] += 1;
+    }
+    // Every mask occurs, each of them often enough to mean something.
+    assert!(seen.iter().all(|&n| n > 20), "{seen:?}");
 }
