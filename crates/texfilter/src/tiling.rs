@@ -23,6 +23,9 @@ pub(crate) struct TileGrid {
     pub h: i32,
     pub tiles_x: i32,
     pub tiles_y: i32,
+    /// The framebuffer's size in pixels.
+    pub width: i32,
+    pub height: i32,
 }
 
 impl TileGrid {
@@ -33,7 +36,17 @@ impl TileGrid {
             h,
             tiles_x: (width + w - 1) / w,
             tiles_y: (height + h - 1) / h,
+            width,
+            height,
         }
+    }
+
+    /// The columns `rx0..rx1` of the region rendered for the tiles of column `tx`
+    /// ([`TileRect::region`]), and its rows for the tiles of row `ty`.
+    fn region_span(size: i32, tile: i32, t: i32, margin: i32) -> (i32, i32) {
+        let start = t * tile;
+        let end = (start + tile).min(size);
+        (((start - margin).max(0)) & !1, (end + margin).min(size))
     }
 
     pub fn count(&self) -> i32 {
@@ -59,15 +72,17 @@ impl TileRect {
         let (tx, ty) = (t % grid.tiles_x, t / grid.tiles_x);
         let (x0, y0) = (tx * grid.w, ty * grid.h);
         let (x1, y1) = ((x0 + grid.w).min(w), (y0 + grid.h).min(h));
+        let (rx0, rx1) = TileGrid::region_span(w, grid.w, tx, margin);
+        let (ry0, ry1) = TileGrid::region_span(h, grid.h, ty, margin);
         TileRect {
             x0,
             y0,
             x1,
             y1,
-            rx0: ((x0 - margin).max(0)) & !1,
-            ry0: ((y0 - margin).max(0)) & !1,
-            rx1: (x1 + margin).min(w),
-            ry1: (y1 + margin).min(h),
+            rx0,
+            ry0,
+            rx1,
+            ry1,
         }
     }
 
@@ -216,8 +231,15 @@ impl<'a> Iterator for BinTriangles<'a> {
 }
 
 /// For every tile of `grid`, the ids of the triangles whose bounding box, grown by
-/// `margin` pixels, touches it (in triangle order, which is draw order), into `bins`
-/// (resized to the tile count; each bin's buffer reused).
+/// `margin` pixels, touches it and that can cover a sample of the tile's region (in
+/// triangle order, which is draw order), into `bins` (resized to the tile count; each bin's
+/// buffer reused).
+///
+/// A triangle whose bounds reach over several tiles is tested against each tile's region
+/// ([`SetupTriangle::may_cover`]) and left out of the bins of those it cannot reach: a
+/// third of the spider mesh's (triangle, tile) pairs at 1024x1024, the thin legs'
+/// bounding boxes over tiles beside them, covered no quad, and their calls walked a third
+/// of the raster loop's rows. Leaving one out changes no pixel: it has no sample there.
 pub(crate) fn bin_triangles(
     triangles: &TriangleList,
     grid: &TileGrid,
@@ -234,9 +256,18 @@ pub(crate) fn bin_triangles(
         let ty0 = ((y0 - margin).max(0) / grid.h).min(grid.tiles_y - 1);
         let tx1 = ((x1 - 1 + margin) / grid.w).min(grid.tiles_x - 1);
         let ty1 = ((y1 - 1 + margin) / grid.h).min(grid.tiles_y - 1);
+        if tx0 == tx1 && ty0 == ty1 {
+            // One tile: its bounds hold a sample of the region (setup keeps no others).
+            bins[(ty0 * grid.tiles_x + tx0) as usize].push(id);
+            continue;
+        }
         for ty in ty0..=ty1 {
+            let (ry0, ry1) = TileGrid::region_span(grid.height, grid.h, ty, margin);
             for tx in tx0..=tx1 {
-                bins[(ty * grid.tiles_x + tx) as usize].push(id);
+                let (rx0, rx1) = TileGrid::region_span(grid.width, grid.w, tx, margin);
+                if t.may_cover(rx0, ry0, rx1, ry1) {
+                    bins[(ty * grid.tiles_x + tx) as usize].push(id);
+                }
             }
         }
     }

@@ -325,6 +325,34 @@ impl SetupTriangle {
         std::array::from_fn(|i| self.a[i] * px + self.b[i] * py + self.c[i])
     }
 
+    /// Whether a sample anywhere in the pixels `x0..x1` x `y0..y1` can be inside: false
+    /// when one edge is outside over the whole rectangle (its largest value there, at the
+    /// corner its coefficients' signs point to, is below the top-left bias). Conservative:
+    /// true does not mean a sample is inside.
+    ///
+    /// ```
+    /// use texfilter::raster::{CullMode, SampleSpread, SetupTriangle, Viewport, WindowVertex};
+    /// let v = |x, y| WindowVertex { x, y, z: 0.5, q: 1.0 };
+    /// let viewport = Viewport { width: 64, height: 64, samples: SampleSpread::CENTRE };
+    /// // A thin diagonal from the top left to the bottom right.
+    /// let corners = [v(0.0, 0.0), v(64.0, 63.0), v(64.0, 64.0)];
+    /// let tri = SetupTriangle::new(corners, [&[]; 3], CullMode::None, viewport, 0, &mut Vec::new())
+    ///     .unwrap();
+    /// assert!(tri.may_cover(0, 0, 16, 16)); // on the diagonal
+    /// assert!(!tri.may_cover(32, 0, 64, 16)); // above it, inside its bounds
+    /// assert!(!tri.may_cover(0, 48, 16, 64)); // below it
+    /// ```
+    pub fn may_cover(&self, x0: i32, y0: i32, x1: i32, y1: i32) -> bool {
+        let (lx, hx) = (x0 as i64 * ONE, x1 as i64 * ONE - 1);
+        let (ly, hy) = (y0 as i64 * ONE, y1 as i64 * ONE - 1);
+        let reaches = |i: usize| {
+            let x = if self.a[i] > 0 { hx } else { lx };
+            let y = if self.b[i] > 0 { hy } else { ly };
+            self.a[i] * x + self.b[i] * y + self.c[i] - self.bias[i] >= 0
+        };
+        reaches(0) && reaches(1) && reaches(2)
+    }
+
     /// Whether edge values `w` are inside under the top-left rule.
     #[inline(always)]
     pub fn inside(&self, w: &[i64; 3]) -> bool {

@@ -320,3 +320,66 @@ fn quad_coverage_is_each_lane_tested_by_the_top_left_rule() {
     // Every mask occurs, each of them often enough to mean something.
     assert!(seen.iter().all(|&n| n > 20), "{seen:?}");
 }
+
+#[test]
+fn may_cover_is_true_wherever_a_sample_is_inside() {
+    // Random triangles over a 64x64 frame and random pixel rectangles: wherever a sample of
+    // the rectangle (every pixel's centre and corners, and jittered positions) is inside the
+    // triangle by the raster loop's own test, `may_cover` must say so.
+    let mut rng = Lcg(17);
+    let viewport = Viewport {
+        width: 64,
+        height: 64,
+        samples: SampleSpread::ANYWHERE,
+    };
+    let (mut rejected, mut kept) = (0, 0);
+    for case in 0..3000 {
+        let coord = |rng: &mut Lcg| rng.next(48) as f32 + 32.0 + rng.next(100) as f32 / 101.0;
+        let corners = [0; 3].map(|_| WindowVertex {
+            x: coord(&mut rng),
+            y: coord(&mut rng),
+            z: 0.5,
+            q: 1.0,
+        });
+        let Some(tri) = SetupTriangle::new(
+            corners,
+            [&[]; 3],
+            CullMode::None,
+            viewport,
+            0,
+            &mut Vec::new(),
+        ) else {
+            continue;
+        };
+        for _ in 0..8 {
+            let (x0, y0) = (rng.next(32) + 32, rng.next(32) + 32);
+            let (x1, y1) = (x0 + 1 + rng.next(16).abs(), y0 + 1 + rng.next(16).abs());
+            let mut offsets = vec![(0, 0), (ONE / 2, ONE / 2), (ONE - 1, ONE - 1), (0, ONE - 1)];
+            offsets
+                .extend((0..4).map(|_| (rng.next(ONE / 2) + ONE / 2, rng.next(ONE / 2) + ONE / 2)));
+            let covered = (x0..x1).any(|x| {
+                (y0..y1).any(|y| {
+                    offsets.iter().any(|&(ox, oy)| {
+                        let w = tri.edges_at(x * ONE + ox.min(ONE - 1), y * ONE + oy.min(ONE - 1));
+                        tri.inside(&w)
+                    })
+                })
+            });
+            let may = tri.may_cover(x0 as i32, y0 as i32, x1 as i32, y1 as i32);
+            assert!(
+                may || !covered,
+                "case {case}: ({x0}, {y0})..({x1}, {y1}) dropped"
+            );
+            if may {
+                kept += 1;
+            } else {
+                rejected += 1;
+            }
+        }
+    }
+    // It must also do its job: rectangles beside a triangle are left out.
+    assert!(
+        rejected > 3000 && kept > 3000,
+        "{rejected} rejected, {kept} kept"
+    );
+}
