@@ -389,8 +389,9 @@ pub(super) fn lanes_inside(w00: &[i64; 3], biased: &[[i64; 4]; 3]) -> u8 {
     #[cfg(not(target_arch = "x86_64"))]
     {
         let mut outside = 0u8;
-        for l in 0..4 {
-            let any = (w00[0] + biased[0][l]) | (w00[1] + biased[1][l]) | (w00[2] + biased[2][l]);
+        let lanes = biased[0].iter().zip(&biased[1]).zip(&biased[2]);
+        for (l, ((o0, o1), o2)) in lanes.enumerate() {
+            let any = (w00[0] + o0) | (w00[1] + o1) | (w00[2] + o2);
             outside |= ((any as u64 >> 63) as u8) << l;
         }
         !outside & 0b1111

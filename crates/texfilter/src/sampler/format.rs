@@ -54,7 +54,8 @@ pub(super) trait TexelRead: Copy {
     ///
     /// A promise the unsafe kernels rely on: `Some` only from the readers of
     /// [`TexelFormat::Rgba8Unorm`] and [`TexelFormat::Rgba8UnormSrgb`], whose levels store
-    /// one four-byte word per texel.
+    /// one four-byte word per texel. (Read by the x86-64 walk only.)
+    #[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
     #[inline(always)]
     fn rgba8_decode(&self) -> Option<Rgba8Decode> {
         None
@@ -64,6 +65,7 @@ pub(super) trait TexelRead: Copy {
 /// Raw channels of an RGBA8 word ([`TexelRead::rgba8_decode`]): the bytes as 0..255
 /// floats, or the colour bytes through an sRGB decode table (alpha as 0..255).
 #[derive(Clone, Copy)]
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 pub(super) enum Rgba8Decode {
     Unorm,
     Srgb(&'static [f32; 256]),

@@ -136,7 +136,7 @@ fn to_i32(x: f32) -> i32 {
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
-        if x.is_nan() || x >= 2147483648.0 || x < -2147483648.0 {
+        if x.is_nan() || !(-2147483648.0..2147483648.0).contains(&x) {
             i32::MIN
         } else {
             x as i32

@@ -758,7 +758,7 @@ pub(super) fn to_i32x4(x: Vec4) -> [i32; 4] {
     #[cfg(not(target_arch = "x86_64"))]
     {
         x.to_array().map(|v| {
-            if v.is_nan() || v >= 2147483648.0 || v < -2147483648.0 {
+            if v.is_nan() || !(-2147483648.0..2147483648.0).contains(&v) {
                 i32::MIN
             } else {
                 v as i32
