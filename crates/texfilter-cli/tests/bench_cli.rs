@@ -287,3 +287,74 @@ fn warmup_renders_the_frames_asked_and_more_to_fill_the_time_floor() {
     assert_eq!(run("3", "0"), 3);
     assert!(run("2", "300") > 2);
 }
+
+/// `bench/ab.py`, the side-by-side timing of builds, run on this binary twice: one row per
+/// filter and binary, the first binary's ratios exactly 1, the others' positive; and a
+/// clear refusal of a single binary or of one that fails.
+#[test]
+fn ab_script_tables_every_filter_and_binary() {
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../../bench/ab.py");
+    let bin = env!("CARGO_BIN_EXE_texfilter");
+    let ab = |args: &[&str]| {
+        Command::new("python3")
+            .arg(script)
+            .args(args)
+            .output()
+            .expect("python3 runs bench/ab.py")
+    };
+    let bench = [
+        "--",
+        "--size",
+        "16x16",
+        "--filters",
+        "nearest,trilinear",
+        "--frames",
+        "2",
+        "--warmup",
+        "0",
+        "--warmup-ms",
+        "0",
+        "--threads",
+        "1",
+    ];
+    let args: Vec<&str> = ["--rounds", "2", bin, bin]
+        .iter()
+        .chain(&bench)
+        .copied()
+        .collect();
+    let out = ab(&args);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: Vec<Vec<&str>> = stdout
+        .lines()
+        .filter(|l| l.starts_with("nearest") || l.starts_with("trilinear"))
+        .map(|l| l.split_whitespace().collect())
+        .collect();
+    assert_eq!(rows.len(), 4, "two filters x two binaries:\n{stdout}");
+    for (k, row) in rows.iter().enumerate() {
+        // filter, "(1t)", binary, median, ratio, fastest, ratio
+        assert_eq!(row.len(), 7, "{row:?}");
+        let n: Vec<f64> = [3, 4, 5, 6]
+            .map(|i| row[i].parse().expect("a number"))
+            .into();
+        assert!(n.iter().all(|&x| x > 0.0 && x.is_finite()), "{row:?}");
+        if k % 2 == 0 {
+            assert_eq!(
+                (n[1], n[3]),
+                (1.0, 1.0),
+                "the baseline's own ratios: {row:?}"
+            );
+        }
+    }
+    // One binary is not a comparison; a failing one stops the run with its error.
+    let one: Vec<&str> = [bin].iter().chain(&bench).copied().collect();
+    assert_eq!(ab(&one).status.code(), Some(2));
+    let bad: Vec<&str> = ["--rounds", "1", bin, bin, "--", "--frames", "0"].to_vec();
+    let out = ab(&bad);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("exited 2"));
+}
