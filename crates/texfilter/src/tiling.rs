@@ -1,7 +1,8 @@
 //! Screen tiles and triangle binning: the unit of parallel work.
 //!
 //! The image is cut into tiles ([`TileGrid`]); every set-up triangle is listed in the bin
-//! of each tile its bounding box (grown by the pixel filter's margin) touches. A tile is
+//! of each tile its bounding box (grown by the pixel filter's margin) touches and whose
+//! region it can reach ([`bin_triangles`]). A tile is
 //! then rendered by one task from its bin alone, so tiles never share pixels and the
 //! result does not depend on which thread renders which tile.
 
@@ -233,7 +234,11 @@ impl<'a> Iterator for BinTriangles<'a> {
 /// For every tile of `grid`, the ids of the triangles whose bounding box, grown by
 /// `margin` pixels, touches it and that can cover a sample of the tile's region (in
 /// triangle order, which is draw order), into `bins` (resized to the tile count; each bin's
-/// buffer reused).
+/// buffer reused); and in `reached`, per tile, whether any triangle's grown bounding box
+/// touches it, whether or not it is binned there. Only a tile no bounding box reaches is
+/// written as the clear colour without a pass (`Frame::render_tile_body`): one whose
+/// triangles were all left out still runs its passes, whose resolve gives the clear
+/// colour within a few ulps rather than exactly, as it did before they were left out.
 ///
 /// A triangle whose bounds reach over several tiles is tested against each tile's region
 /// ([`SetupTriangle::may_cover`]) and left out of the bins of those it cannot reach: a
@@ -245,11 +250,14 @@ pub(crate) fn bin_triangles(
     grid: &TileGrid,
     margin: i32,
     bins: &mut Vec<Vec<u32>>,
+    reached: &mut Vec<bool>,
 ) {
     bins.resize_with(grid.count() as usize, Vec::new);
     for bin in bins.iter_mut() {
         bin.clear();
     }
+    reached.clear();
+    reached.resize(grid.count() as usize, false);
     for (id, t) in triangles.iter() {
         let [x0, y0, x1, y1] = t.bbox;
         let tx0 = ((x0 - margin).max(0) / grid.w).min(grid.tiles_x - 1);
@@ -258,15 +266,19 @@ pub(crate) fn bin_triangles(
         let ty1 = ((y1 - 1 + margin) / grid.h).min(grid.tiles_y - 1);
         if tx0 == tx1 && ty0 == ty1 {
             // One tile: its bounds hold a sample of the region (setup keeps no others).
-            bins[(ty0 * grid.tiles_x + tx0) as usize].push(id);
+            let t = (ty0 * grid.tiles_x + tx0) as usize;
+            bins[t].push(id);
+            reached[t] = true;
             continue;
         }
         for ty in ty0..=ty1 {
             let (ry0, ry1) = TileGrid::region_span(grid.height, grid.h, ty, margin);
             for tx in tx0..=tx1 {
                 let (rx0, rx1) = TileGrid::region_span(grid.width, grid.w, tx, margin);
+                let tile = (ty * grid.tiles_x + tx) as usize;
+                reached[tile] = true;
                 if t.may_cover(rx0, ry0, rx1, ry1) {
-                    bins[(ty * grid.tiles_x + tx) as usize].push(id);
+                    bins[tile].push(id);
                 }
             }
         }
@@ -400,8 +412,80 @@ mod tests {
         let mut list = TriangleList::default();
         list.push_chunk(chunk([0])); // pixels 1..9 square
         let mut bins = vec![vec![7, 8, 9]; 40];
-        bin_triangles(&list, &TileGrid::new(16, 16, 0), 0, &mut bins);
+        let mut reached = vec![false; 3];
+        bin_triangles(&list, &TileGrid::new(16, 16, 0), 0, &mut bins, &mut reached);
         // One column of 64x16 tiles: the triangle in tile 0 alone.
         assert_eq!(bins, vec![vec![0u32]]);
+        assert_eq!(reached, vec![true]);
+    }
+
+    #[test]
+    fn reached_tiles_are_those_a_grown_bounding_box_touches() {
+        // Thin triangles over a 200x100 frame (the legs of a mesh), with and without a
+        // filter margin: `reached` must be exactly the tiles a triangle's grown bounds
+        // touch (the tiles that may not be written as the clear colour without a pass),
+        // each bin a subset of them, and some of those tiles' bins left empty.
+        let (w, h) = (200, 100);
+        let v = |x: f32, y: f32| WindowVertex {
+            x,
+            y,
+            z: 0.5,
+            q: 1.0,
+        };
+        let viewport = Viewport {
+            width: w as u32,
+            height: h as u32,
+            samples: SampleSpread::ANYWHERE,
+        };
+        let mut chunk = SetupChunk::default();
+        chunk.clear(0);
+        for k in 0..12 {
+            let (x, y) = (5.0 + 15.0 * k as f32, 3.0 + 7.0 * k as f32);
+            let corners = [v(x, y), v(x + 190.0 - 14.0 * k as f32, 95.0), v(x + 2.0, y)];
+            let t = SetupTriangle::new(
+                corners,
+                [&[]; 3],
+                CullMode::None,
+                viewport,
+                0,
+                &mut chunk.varyings,
+            );
+            chunk.triangles.extend(t);
+        }
+        let mut list = TriangleList::default();
+        list.push_chunk(chunk);
+        let mut emptied = 0;
+        for margin in [0, 2] {
+            let grid = TileGrid::new(w, h, margin);
+            let (mut bins, mut reached) = (Vec::new(), Vec::new());
+            bin_triangles(&list, &grid, margin, &mut bins, &mut reached);
+            for t in 0..grid.count() {
+                let (tx, ty) = (t % grid.tiles_x, t / grid.tiles_x);
+                let (x0, y0) = (tx * grid.w, ty * grid.h);
+                let (x1, y1) = ((x0 + grid.w).min(w), (y0 + grid.h).min(h));
+                let touching: Vec<u32> = list
+                    .iter()
+                    .filter(|(_, tri)| {
+                        let [bx0, by0, bx1, by1] = tri.bbox;
+                        bx0 - margin < x1
+                            && x0 < bx1 + margin
+                            && by0 - margin < y1
+                            && y0 < by1 + margin
+                    })
+                    .map(|(id, _)| id)
+                    .collect();
+                let t = t as usize;
+                assert_eq!(
+                    reached[t],
+                    !touching.is_empty(),
+                    "margin {margin}, tile {t}"
+                );
+                assert!(bins[t].iter().all(|id| touching.contains(id)), "tile {t}");
+                if reached[t] && bins[t].is_empty() {
+                    emptied += 1;
+                }
+            }
+        }
+        assert!(emptied > 0, "no tile had all its triangles left out");
     }
 }
