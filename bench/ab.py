@@ -28,7 +28,10 @@ import sys
 def bench_once(binary, bench_args):
     """One `bench --json` run: {filter: (median ms, fastest frame ms)}."""
     cmd = [binary, "bench", "--json", *bench_args]
-    done = subprocess.run(cmd, capture_output=True, text=True)
+    try:
+        done = subprocess.run(cmd, capture_output=True, text=True)
+    except OSError as e:
+        sys.exit(f"ab.py: cannot run {binary}: {e}")
     if done.returncode != 0:
         sys.exit(f"ab.py: {' '.join(cmd)} exited {done.returncode}:\n{done.stderr}")
     try:
@@ -61,14 +64,17 @@ def main():
     if args.rounds < 1:
         parser.error("--rounds must be at least 1")
 
-    times = {b: {} for b in args.binaries}
+    # Keyed by place, not path: the same binary given twice (an A/A run, which shows the
+    # noise floor) keeps two sets of runs.
+    builds = list(enumerate(args.binaries))
+    times = {i: {} for i, _ in builds}
     for r in range(args.rounds):
-        for b in rotated(args.binaries, r):
+        for i, b in rotated(builds, r):
             for filt, ms in bench_once(b, bench_args).items():
-                times[b].setdefault(filt, []).append(ms)
+                times[i].setdefault(filt, []).append(ms)
         print(f"round {r + 1}/{args.rounds} done", file=sys.stderr)
 
-    base = args.binaries[0]
+    base = 0
     print(
         f"{args.rounds} rounds. median: the median of the runs' median frame times; "
         "fastest: the fastest frame of all runs (ms); ratios to the first binary's"
@@ -79,14 +85,15 @@ def main():
     for filt in times[base]:
         base_median = statistics.median(m for m, _ in times[base][filt])
         base_fastest = min(f for _, f in times[base][filt])
-        for b in args.binaries:
-            runs = times[b].get(filt)
+        for i, b in builds:
+            runs = times[i].get(filt)
             if not runs:
                 continue
             median = statistics.median(m for m, _ in runs)
             fastest = min(f for _, f in runs)
+            label = f"{i + 1}:{b[-30:]}"
             print(
-                f"{filt:<26} {b[-32:]:<32} {median:9.3f} {median / base_median:7.3f} "
+                f"{filt:<26} {label:<32} {median:9.3f} {median / base_median:7.3f} "
                 f"{fastest:9.3f} {fastest / base_fastest:7.3f}"
             )
 

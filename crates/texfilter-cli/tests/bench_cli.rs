@@ -342,6 +342,8 @@ fn ab_script_tables_every_filter_and_binary() {
             .map(|i| row[i].parse().expect("a number"))
             .into();
         assert!(n.iter().all(|&x| x > 0.0 && x.is_finite()), "{row:?}");
+        // Each build keeps its own runs, labelled by its place (the same path twice).
+        assert!(row[2].starts_with(["1:", "2:"][k % 2]), "{row:?}");
         if k % 2 == 0 {
             assert_eq!(
                 (n[1], n[3]),
@@ -357,4 +359,13 @@ fn ab_script_tables_every_filter_and_binary() {
     let out = ab(&bad);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("exited 2"));
+    // So does a binary that is not there.
+    let missing: Vec<&str> = ["--rounds", "1", "/nonexistent/texfilter", bin].to_vec();
+    let out = ab(&missing);
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("cannot run /nonexistent/texfilter"),
+        "{stderr}"
+    );
 }

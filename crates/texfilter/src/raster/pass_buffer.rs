@@ -136,7 +136,7 @@ impl PassBuffer {
     ///
     /// # Safety
     /// The whole quad lies in the region: `width >= 2` and `base + width + 2` is at most
-    /// the buffers' length (as for every quad whose four lanes the raster loop lets
+    /// the colour buffer's length, the shortest (as for every quad whose four lanes the raster loop lets
     /// through: the region starts on a quad boundary, [`PassBuffer::resize_for`], and the
     /// mask's bounds or the interior run keep the quad's columns and rows inside it).
     #[inline(always)]
@@ -148,7 +148,8 @@ impl PassBuffer {
         depth: Option<[f32; 4]>,
     ) {
         let w = self.width;
-        // SAFETY (each call): the caller's contract; the four buffers have one length.
+        // SAFETY (each call): the caller's contract; the depth buffer is at least as long as
+        // the others (its padding).
         let (top, bottom) = unsafe { quad_rows_mut(&mut self.color, base, w) };
         *top = [color[0], color[1]];
         *bottom = [color[2], color[3]];

@@ -69,10 +69,10 @@ impl QuadStage for dyn Program {
 /// Rasterizes one triangle into the pass buffer at sample `sample` of each pixel: quads,
 /// coverage, depth test, interpolation and derivatives, then the fragment stage.
 ///
-/// Per quad, the three edge functions are evaluated once at lane 0; their extremes over
-/// the four lanes (lane offsets are whole pixels) decide "all outside" and "all inside"
-/// with one compare per edge, so only quads on an edge test lanes one by one (coverage
-/// stays exact: integer edge values). Barycentrics, depth and the varyings are then
+/// Per quad, the three edge functions are evaluated once at lane 0; lane offsets are whole
+/// pixels, so every lane's values follow by adding constants, and the four lanes'
+/// coverage is one branch-free test ([`lanes_inside`]; exact: integer edge values), as is
+/// the depth test (one four-lane compare). Barycentrics, depth and the varyings are then
 /// computed for the four lanes as vectors: lane 0's barycentrics from its exact edge
 /// values, the other lanes' by adding whole-pixel steps, within an ulp or so of their own.
 ///
@@ -298,8 +298,9 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
                 let masks = [first_mask, mask];
                 let [(c0, t0), (c1, t1)] =
                     program.shade_footprints_pair(masks, [&quad, &footprints]);
-                // SAFETY: a full mask lies in the region (as at the depth test above); other masks
-                // are written checked.
+                // SAFETY: a full mask lies in the region (`PassBuffer::write_quad`'s contract:
+                // the bounds are in the mask, or in the interior run's, and the region starts
+                // on a quad boundary); other masks are written checked.
                 unsafe {
                     pass.write_lanes(first, first_mask, c0, t0, first_z);
                     pass.write_lanes(base, mask, c1, t1, z);
@@ -324,7 +325,8 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
             // (Written out, not `write_lanes`: through it, the nearest and bilinear frames
             // took 10 % longer, 2.07 against 1.88 ms and 3.17 against 2.90.)
             if mask == 0b1111 {
-                // SAFETY: as for the depth test above.
+                // SAFETY: a full mask lies in the region (`PassBuffer::write_quad`'s contract,
+                // as for the pairs above).
                 unsafe { pass.write_quad(base, colors, texels, z) };
                 continue;
             }
@@ -338,8 +340,8 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
     }
     if let Some((base, mask, quad, z)) = waiting {
         let (colors, texels) = program.shade_footprints(mask, &quad);
-        // SAFETY: a full mask lies in the region (as at the depth test above); other masks are
-        // written checked.
+        // SAFETY: a full mask lies in the region (`PassBuffer::write_quad`'s contract, as in
+        // the loop); other masks are written checked.
         unsafe { pass.write_lanes(base, mask, colors, texels, z) };
     }
 }
