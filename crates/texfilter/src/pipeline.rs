@@ -31,7 +31,7 @@ use crate::mesh::Mesh;
 use crate::raster::quads::{rasterize_into, PassBuffer};
 use crate::raster::{CullMode, SamplePattern, SampleSpread, SetupTriangle, Viewport, WindowVertex};
 use crate::resolve::{FilterTable, TileAccumulator};
-use crate::tiling::{bin_triangles, SetupChunk, TileGrid, TileRect, TriangleList};
+use crate::tiling::{bin_triangles, Bins, SetupChunk, TileGrid, TileRect, TriangleList};
 use crate::{Error, Result};
 
 pub use crate::lanes::MAX_VARYINGS;
@@ -145,10 +145,7 @@ struct SetupScratch {
     /// layout.
     vertices: Vec<f32>,
     triangles: TriangleList,
-    bins: Vec<Vec<u32>>,
-    /// Per tile: whether some triangle's margin-widened bounding box touches it
-    /// ([`bin_triangles`]).
-    reached: Vec<bool>,
+    bins: Bins,
 }
 
 impl Frame {
@@ -296,13 +293,12 @@ impl Frame {
         let mut kept = self.scratch.try_lock().ok();
         let scratch = kept.as_deref_mut().unwrap_or(&mut own);
         self.setup_triangles(scratch);
-        let (triangles, bins, reached) =
-            (&scratch.triangles, &mut scratch.bins, &mut scratch.reached);
+        let (triangles, bins) = (&scratch.triangles, &mut scratch.bins);
         let (w, h) = (self.settings.width as i32, self.settings.height as i32);
         let margin = self.settings.pixel_filter.margin();
         let grid = TileGrid::new(w, h, margin);
-        bin_triangles(triangles, &grid, margin, bins, reached);
-        let (bins, reached) = (&*bins, &*reached);
+        bin_triangles(triangles, &grid, margin, bins);
+        let bins = &*bins;
         let total = grid.count() as u64;
         let done = AtomicU64::new(0);
         let weights = FilterTable::new(self.settings.pixel_filter);
@@ -316,9 +312,7 @@ impl Frame {
             .for_each(|t| {
                 let rect = TileRect::new(&grid, t, w, h, margin);
                 with_pass_buffer(|pass| {
-                    // No bin for a tile that no triangle's bounds reach.
-                    let bin = reached[t as usize].then_some(&bins[t as usize][..]);
-                    self.render_tile(pass, &rect, triangles, bin, &weights, writer)
+                    self.render_tile(pass, &rect, triangles, bins.get(t), &weights, writer)
                 });
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
             });
@@ -408,9 +402,7 @@ impl Frame {
     }
 
     /// Renders one tile: every pass of its samples (clear, rasterize, shade), the resolve
-    /// and the write-out, as x86-64-v3 code where the CPU has it ([`crate::cpu`]). `bin`:
-    /// the tile's triangles, `None` where no triangle's bounds reach it ([`bin_triangles`]'s
-    /// `reached`), which is then written as the clear colour without a pass.
+    /// and the write-out, as x86-64-v3 code where the CPU has it ([`crate::cpu`]).
     fn render_tile(
         &self,
         pass: &mut PassBuffer,
@@ -483,9 +475,6 @@ impl Frame {
         let s = &self.settings;
         let pattern = SamplePattern::new(s.samples_per_pixel, s.seed);
         pass.resize_for(rect.region());
-        // (An empty bin of a tile that some triangle's bounds reach still runs its passes:
-        // their resolve gives the clear colour within a few ulps, not exactly, and skipping
-        // them would change those bits.)
         let Some(bin) = bin else {
             self.write_clear_tile(pass, rect, out);
             return;

@@ -231,14 +231,31 @@ impl<'a> Iterator for BinTriangles<'a> {
     }
 }
 
+/// The triangles of each tile ([`bin_triangles`]), and which tiles some triangle's bounds
+/// reach.
+#[derive(Default)]
+pub(crate) struct Bins {
+    lists: Vec<Vec<u32>>,
+    reached: Vec<bool>,
+}
+
+impl Bins {
+    /// Tile `t`'s triangle ids, `None` where no triangle's margin-widened bounding box
+    /// touches it: only such a tile is written as the clear colour without a pass. A tile
+    /// that some bounds reach but whose triangles were all left out runs its passes, with
+    /// none: their resolve gives the clear colour within a few ulps, not exactly, and
+    /// writing it exactly would change those bits.
+    pub fn get(&self, t: i32) -> Option<&[u32]> {
+        let t = t as usize;
+        self.reached[t].then_some(&self.lists[t][..])
+    }
+}
+
 /// For every tile of `grid`, the ids of the triangles whose bounding box, grown by
 /// `margin` pixels, touches it and that can cover a sample of the tile's region (in
 /// triangle order, which is draw order), into `bins` (resized to the tile count; each bin's
-/// buffer reused); and in `reached`, per tile, whether any triangle's grown bounding box
-/// touches it, whether or not it is binned there. Only a tile no bounding box reaches is
-/// written as the clear colour without a pass (`Frame::render_tile_body`): one whose
-/// triangles were all left out still runs its passes, whose resolve gives the clear
-/// colour within a few ulps rather than exactly, as it did before they were left out.
+/// buffer reused), and per tile whether any triangle's grown bounding box touches it,
+/// binned there or not ([`Bins::get`]).
 ///
 /// A triangle whose bounds reach over several tiles is tested against each tile's region
 /// ([`SetupTriangle::may_cover`]) and left out of the bins of those it cannot reach: a
@@ -249,9 +266,12 @@ pub(crate) fn bin_triangles(
     triangles: &TriangleList,
     grid: &TileGrid,
     margin: i32,
-    bins: &mut Vec<Vec<u32>>,
-    reached: &mut Vec<bool>,
+    bins: &mut Bins,
 ) {
+    let Bins {
+        lists: bins,
+        reached,
+    } = bins;
     bins.resize_with(grid.count() as usize, Vec::new);
     for bin in bins.iter_mut() {
         bin.clear();
@@ -411,12 +431,13 @@ mod tests {
     fn bins_reused_for_another_grid_hold_only_the_new_frame() {
         let mut list = TriangleList::default();
         list.push_chunk(chunk([0])); // pixels 1..9 square
-        let mut bins = vec![vec![7, 8, 9]; 40];
-        let mut reached = vec![false; 3];
-        bin_triangles(&list, &TileGrid::new(16, 16, 0), 0, &mut bins, &mut reached);
+        let mut bins = Bins {
+            lists: vec![vec![7, 8, 9]; 40],
+            reached: vec![false; 3],
+        };
+        bin_triangles(&list, &TileGrid::new(16, 16, 0), 0, &mut bins);
         // One column of 64x16 tiles: the triangle in tile 0 alone.
-        assert_eq!(bins, vec![vec![0u32]]);
-        assert_eq!(reached, vec![true]);
+        assert_eq!((bins.lists, bins.reached), (vec![vec![0u32]], vec![true]));
     }
 
     #[test]
@@ -457,8 +478,12 @@ mod tests {
         let mut emptied = 0;
         for margin in [0, 2] {
             let grid = TileGrid::new(w, h, margin);
-            let (mut bins, mut reached) = (Vec::new(), Vec::new());
-            bin_triangles(&list, &grid, margin, &mut bins, &mut reached);
+            let mut binned = Bins::default();
+            bin_triangles(&list, &grid, margin, &mut binned);
+            let Bins {
+                lists: bins,
+                reached,
+            } = binned;
             for t in 0..grid.count() {
                 let (tx, ty) = (t % grid.tiles_x, t / grid.tiles_x);
                 let (x0, y0) = (tx * grid.w, ty * grid.h);
