@@ -297,7 +297,7 @@ impl Frame {
         let (w, h) = (self.settings.width as i32, self.settings.height as i32);
         let margin = self.settings.pixel_filter.margin();
         let grid = TileGrid::new(w, h, margin);
-        bin_triangles(triangles, &grid, margin, bins);
+        bin_triangles(triangles, &grid, bins);
         let bins = &*bins;
         let total = grid.count() as u64;
         let done = AtomicU64::new(0);
@@ -310,7 +310,7 @@ impl Frame {
             .into_par_iter()
             .with_max_len(1)
             .for_each(|t| {
-                let rect = TileRect::new(&grid, t, w, h, margin);
+                let rect = TileRect::new(&grid, t);
                 with_pass_buffer(|pass| {
                     self.render_tile(pass, &rect, triangles, bins.get(t), &weights, writer)
                 });

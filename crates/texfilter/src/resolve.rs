@@ -504,7 +504,7 @@ mod tests {
                 let pattern = SamplePattern::new(16, 99);
                 let grid = TileGrid::new(w, h, m);
                 for t in 0..grid.count() {
-                    let r = TileRect::new(&grid, t, w, h, m);
+                    let r = TileRect::new(&grid, t);
                     let mut acc = TileAccumulator::new(&r, filter, &table);
                     let n = acc.color.len();
                     let (mut color, mut weight_sum) = (vec![Vec4::ZERO; n], vec![0.0f32; n]);

@@ -27,6 +27,8 @@ pub(crate) struct TileGrid {
     /// The framebuffer's size in pixels.
     pub width: i32,
     pub height: i32,
+    /// The pixel filter's margin: each tile's region reaches this far past it.
+    pub margin: i32,
 }
 
 impl TileGrid {
@@ -39,20 +41,32 @@ impl TileGrid {
             tiles_y: (height + h - 1) / h,
             width,
             height,
+            margin,
         }
     }
 
     /// The columns `rx0..rx1` of the region rendered for the tiles of column `tx`
-    /// ([`TileRect::region`]), and its rows for the tiles of row `ty`.
-    fn region_span(size: i32, tile: i32, t: i32, margin: i32) -> (i32, i32) {
-        let start = t * tile;
-        let end = (start + tile).min(size);
-        (((start - margin).max(0)) & !1, (end + margin).min(size))
+    /// ([`TileRect::region`]).
+    fn region_cols(&self, tx: i32) -> (i32, i32) {
+        region_span(self.width, self.w, tx, self.margin)
+    }
+
+    /// The rows `ry0..ry1` of the region rendered for the tiles of row `ty`.
+    fn region_rows(&self, ty: i32) -> (i32, i32) {
+        region_span(self.height, self.h, ty, self.margin)
     }
 
     pub fn count(&self) -> i32 {
         self.tiles_x * self.tiles_y
     }
+}
+
+/// Along one axis of `size` pixels cut into tiles of `tile`: tile `t`'s region, grown by
+/// `margin` and clipped, from a quad boundary.
+fn region_span(size: i32, tile: i32, t: i32, margin: i32) -> (i32, i32) {
+    let start = t * tile;
+    let end = (start + tile).min(size);
+    (((start - margin).max(0)) & !1, (end + margin).min(size))
 }
 
 /// A tile and the region rendered for it (the tile plus the filter margin, aligned to
@@ -69,12 +83,15 @@ pub(crate) struct TileRect {
 }
 
 impl TileRect {
-    pub fn new(grid: &TileGrid, t: i32, w: i32, h: i32, margin: i32) -> Self {
+    pub fn new(grid: &TileGrid, t: i32) -> Self {
         let (tx, ty) = (t % grid.tiles_x, t / grid.tiles_x);
         let (x0, y0) = (tx * grid.w, ty * grid.h);
-        let (x1, y1) = ((x0 + grid.w).min(w), (y0 + grid.h).min(h));
-        let (rx0, rx1) = TileGrid::region_span(w, grid.w, tx, margin);
-        let (ry0, ry1) = TileGrid::region_span(h, grid.h, ty, margin);
+        let (x1, y1) = (
+            (x0 + grid.w).min(grid.width),
+            (y0 + grid.h).min(grid.height),
+        );
+        let (rx0, rx1) = grid.region_cols(tx);
+        let (ry0, ry1) = grid.region_rows(ty);
         TileRect {
             x0,
             y0,
@@ -252,7 +269,7 @@ impl Bins {
 }
 
 /// For every tile of `grid`, the ids of the triangles whose bounding box, grown by
-/// `margin` pixels, touches it and that can cover a sample of the tile's region (in
+/// the grid's margin, touches it and that can cover a sample of the tile's region (in
 /// triangle order, which is draw order), into `bins` (resized to the tile count; each bin's
 /// buffer reused), and per tile whether any triangle's grown bounding box touches it,
 /// binned there or not ([`Bins::get`]).
@@ -262,12 +279,8 @@ impl Bins {
 /// third of the spider mesh's (triangle, tile) pairs at 1024x1024, the thin legs'
 /// bounding boxes over tiles beside them, covered no quad, and their calls walked a third
 /// of the raster loop's rows. Leaving one out changes no pixel: it has no sample there.
-pub(crate) fn bin_triangles(
-    triangles: &TriangleList,
-    grid: &TileGrid,
-    margin: i32,
-    bins: &mut Bins,
-) {
+pub(crate) fn bin_triangles(triangles: &TriangleList, grid: &TileGrid, bins: &mut Bins) {
+    let margin = grid.margin;
     let Bins {
         lists: bins,
         reached,
@@ -292,9 +305,9 @@ pub(crate) fn bin_triangles(
             continue;
         }
         for ty in ty0..=ty1 {
-            let (ry0, ry1) = TileGrid::region_span(grid.height, grid.h, ty, margin);
+            let (ry0, ry1) = grid.region_rows(ty);
             for tx in tx0..=tx1 {
-                let (rx0, rx1) = TileGrid::region_span(grid.width, grid.w, tx, margin);
+                let (rx0, rx1) = grid.region_cols(tx);
                 let tile = (ty * grid.tiles_x + tx) as usize;
                 reached[tile] = true;
                 if t.may_cover(rx0, ry0, rx1, ry1) {
@@ -435,7 +448,7 @@ mod tests {
             lists: vec![vec![7, 8, 9]; 40],
             reached: vec![false; 3],
         };
-        bin_triangles(&list, &TileGrid::new(16, 16, 0), 0, &mut bins);
+        bin_triangles(&list, &TileGrid::new(16, 16, 0), &mut bins);
         // One column of 64x16 tiles: the triangle in tile 0 alone.
         assert_eq!((bins.lists, bins.reached), (vec![vec![0u32]], vec![true]));
     }
@@ -479,7 +492,7 @@ mod tests {
         for margin in [0, 2] {
             let grid = TileGrid::new(w, h, margin);
             let mut binned = Bins::default();
-            bin_triangles(&list, &grid, margin, &mut binned);
+            bin_triangles(&list, &grid, &mut binned);
             let Bins {
                 lists: bins,
                 reached,

@@ -192,6 +192,17 @@ impl Lcg {
     }
 }
 
+/// Each lane's edge-value offsets from lane 0 for edge coefficients `a` and `b` (lane l
+/// is pixel (l & 1, l >> 1) of the quad), as the raster loop defines them.
+fn lane_offsets(a: &[i64; 3], b: &[i64; 3]) -> [[i64; 3]; 4] {
+    [
+        [0; 3],
+        a.map(|a| a * ONE),
+        b.map(|b| b * ONE),
+        std::array::from_fn(|i| (a[i] + b[i]) * ONE),
+    ]
+}
+
 #[test]
 fn quad_span_keeps_every_quad_not_wholly_outside() {
     // Against the definition, quad by quad: a quad outside the span must be outside one
@@ -236,12 +247,7 @@ fn interior_run_is_exactly_the_wholly_inside_quads() {
         let b: [i64; 3] = std::array::from_fn(|_| rng.next(scale));
         let bias: [i64; 3] = std::array::from_fn(|_| rng.next(2).abs().min(1));
         let row_w: [i64; 3] = std::array::from_fn(|_| rng.next(scale * 64 * ONE));
-        let lane_offsets: [[i64; 3]; 4] = [
-            [0; 3],
-            a.map(|a| a * ONE),
-            b.map(|b| b * ONE),
-            std::array::from_fn(|i| (a[i] + b[i]) * ONE),
-        ];
+        let lane_offsets = lane_offsets(&a, &b);
         let lowest: [i64; 3] =
             std::array::from_fn(|i| lane_offsets.iter().map(|o| o[i]).min().unwrap_or(0) - bias[i]);
         let step = a.map(|a| 2 * ONE * a);
@@ -298,12 +304,7 @@ fn quad_coverage_is_each_lane_tested_by_the_top_left_rule() {
             dbdy: [0.0; 3],
             inv_area: 1.0,
         };
-        let lane_offsets: [[i64; 3]; 4] = [
-            [0; 3],
-            a.map(|a| a * ONE),
-            b.map(|b| b * ONE),
-            std::array::from_fn(|i| (a[i] + b[i]) * ONE),
-        ];
+        let lane_offsets = lane_offsets(&a, &b);
         let biased: [[i64; 4]; 3] = std::array::from_fn(|i| lane_offsets.map(|o| o[i] - bias[i]));
         let mut expected = 0u8;
         for (l, o) in lane_offsets.iter().enumerate() {

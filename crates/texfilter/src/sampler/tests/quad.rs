@@ -20,6 +20,7 @@ use crate::sampler::{
 };
 #[cfg(target_arch = "x86_64")]
 use crate::texture::TexelFormat;
+use crate::texture::Texture;
 
 #[test]
 fn quad_lookups_equal_single_lookups_bit_for_bit() {
@@ -760,14 +761,10 @@ fn the_v3_floor_is_glams_floor_bit_for_bit() {
     }
 }
 
-#[test]
-fn hot_lookups_equal_the_quad_lookups_bit_for_bit() {
-    // `sample_quad_hot` (the tile loop's hot stages), with `V3` false and, where the CPU has
-    // AVX2, true, must give `sample_quad`'s colours and texel counts in every masked lane:
-    // the filters it serves, on 8-bit linear textures with power-of-two and other sides,
-    // over random quads of every scale and every mask.
-    use crate::sampler::{sample_quad_hot, HotLookup, QuadFootprints, ShortMethod};
-    let textures = [
+/// The hot lookups' tests' textures: 8-bit linear, one with power-of-two sides and one
+/// without.
+fn hot_textures() -> [Texture; 2] {
+    [
         rgba8_texture(
             64,
             64,
@@ -775,7 +772,17 @@ fn hot_lookups_equal_the_quad_lookups_bit_for_bit() {
             ColorSpace::Linear,
         ),
         rgba8_texture(48, 20, hashed_pixels(48 * 20, 40503), ColorSpace::Linear),
-    ];
+    ]
+}
+
+#[test]
+fn hot_lookups_equal_the_quad_lookups_bit_for_bit() {
+    // `sample_quad_hot` (the tile loop's hot stages), with `V3` false and, where the CPU has
+    // AVX2, true, must give `sample_quad`'s colours and texel counts in every masked lane:
+    // the filters it serves, on 8-bit linear textures with power-of-two and other sides,
+    // over random quads of every scale and every mask.
+    use crate::sampler::{sample_quad_hot, HotLookup, QuadFootprints, ShortMethod};
+    let textures = hot_textures();
     let filters = [
         (Filter::Nearest, HotLookup::Nearest),
         (Filter::Bilinear, HotLookup::Bilinear),
@@ -843,15 +850,7 @@ fn hot_pairs_equal_two_hot_lookups_bit_for_bit() {
     // every mask, textures with power-of-two and other sides, both code levels where the
     // CPU has AVX2.
     use crate::sampler::{sample_quad_hot, sample_quad_hot_pair, HotLookup, QuadFootprints};
-    let textures = [
-        rgba8_texture(
-            64,
-            64,
-            hashed_pixels(64 * 64, 2654435761),
-            ColorSpace::Linear,
-        ),
-        rgba8_texture(48, 20, hashed_pixels(48 * 20, 40503), ColorSpace::Linear),
-    ];
+    let textures = hot_textures();
     let bits = |c: Vec4| c.to_array().map(f32::to_bits);
     let masks = [0b1111, 0b0110, 0b1000, 0b1011, 0b1111];
     let mut compared = 0;
