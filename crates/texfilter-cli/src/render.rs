@@ -40,7 +40,9 @@ pub struct RenderArgs {
     /// colour, as the homework asks).
     #[arg(long, default_value = "color")]
     pub view: String,
-    /// Output PNG.
+    /// Output file: PNG (8-bit, encoded in the scene's colour space), or, named `*.exr`,
+    /// OpenEXR of the float image as rendered, 32-bit linear RGBA (the cost view: texels
+    /// per pixel in R, G and B) for exact comparisons and HDR tools.
     #[arg(short, long)]
     pub output: PathBuf,
 }
@@ -71,7 +73,11 @@ pub fn run(a: RenderArgs) -> Result<()> {
         bar.set_position(done);
     });
     bar.finish_and_clear();
-    texfilter::framebuffer::save_png(&picture(&scene, view, &image), &a.output)?;
+    if is_exr(&a.output) {
+        save_float_picture(view, &image, &a.output)?;
+    } else {
+        texfilter::framebuffer::save_png(&picture(&scene, view, &image), &a.output)?;
+    }
     eprintln!(
         "wrote {} ({}x{}, {}, {:.1} texels per pixel)",
         a.output.display(),
@@ -115,6 +121,30 @@ pub fn picture(scene: &Scene, view: View, image: &RenderedImage) -> image::RgbaI
         }
         _ => encode_parallel(image, scene.color_space()),
     }
+}
+
+/// Whether `path` names an OpenEXR file (`.exr`, any case).
+fn is_exr(path: &std::path::Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("exr"))
+}
+
+/// The float picture of a render, as `texfilter render -o *.exr` writes it: the linear
+/// colour as rendered, except the cost view, whose texels per pixel fill R, G and B (exact:
+/// counts below 2^24), alpha 1.
+fn save_float_picture(view: View, image: &RenderedImage, path: &std::path::Path) -> Result<()> {
+    match view {
+        View::Cost => {
+            let counts: Vec<glam::Vec4> = image
+                .texels
+                .iter()
+                .map(|&t| glam::Vec4::new(t as f32, t as f32, t as f32, 1.0))
+                .collect();
+            texfilter::framebuffer::save_exr(image.width, image.height, &counts, path)?;
+        }
+        _ => image.save_exr(path)?,
+    }
+    Ok(())
 }
 
 /// [`RenderedImage::to_rgba8`] with the same bytes, bands of rows encoded in parallel (a

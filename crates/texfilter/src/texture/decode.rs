@@ -84,6 +84,7 @@ impl Texture {
             let mut r = image::ImageReader::new(std::io::Cursor::new(bytes))
                 .with_guessed_format()
                 .map_err(|e| Error::file(name, format!("cannot read texture: {e}")))?;
+            refuse_exr(r.format(), name)?;
             r.limits(image_limits);
             Ok::<_, Error>(r)
         };
@@ -120,6 +121,19 @@ impl Texture {
             .map_err(|e| Error::file(name, e))?;
         Ok(Texture::from_level(base, color_space, filter))
     }
+}
+
+/// OpenEXR is an output format here (`texfilter render -o out.exr`, the float image), not
+/// a texture format: textures are 8-bit, and the EXR decoder is left out of the inputs that
+/// the fuzz target and the bad-input tests cover, so a file of it is refused by name.
+fn refuse_exr(format: Option<image::ImageFormat>, name: &Path) -> Result<()> {
+    if format == Some(image::ImageFormat::OpenExr) {
+        return Err(Error::file(
+            name,
+            "OpenEXR textures are not supported (textures are 8-bit: PNG, JPEG, ...)",
+        ));
+    }
+    Ok(())
 }
 
 /// RGBA bytes as texels, in the same allocation when it allows (an 8192x8192 texture's
