@@ -34,6 +34,8 @@ import subprocess
 import sys
 import tempfile
 
+import hostload  # bench/mesa/hostload.py: the rest of the host's load over the run
+
 # (key for --only, GL mode for glbench, texfilter filter, label[, scene]). EWA has no GL
 # mode: it is set against GL's best, 16x anisotropic. The scene is grazing-plane unless a
 # fifth element names another: the tessellated plane draws the same picture from 2 million
@@ -360,6 +362,7 @@ def main():
              "--reference-frames >= 0")
 
     started = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    load_before = hostload.snapshot()
     rows = measure(a)
     reference = None
     if a.reference_frames and "reference" in a.only:
@@ -373,6 +376,7 @@ def main():
     if not a.no_scaling and "scaling" in a.only:
         print("  trilinear per pixel, 256x256 to 4096x4096 ...", file=sys.stderr)
         scaling = scaling_bench(a)
+    load = hostload.other_load(load_before, hostload.snapshot())
     lp = rows[0]["mesa"]["llvmpipe"] if rows else {"version": "-", "renderer": "not run"}
     header = (f"grazing-plane {a.size} unless the row names another scene, --color linear, median of "
               f"{a.frames} frames after {a.warmup} "
@@ -381,6 +385,7 @@ def main():
               f"one round); threads: "
               f"{a.threads or 'all cores'}\n"
               f"date: {started}; machine: {machine()}\n"
+              f"{hostload.describe(load)}\n"
               f"Mesa: {lp['version']}, {lp['renderer']} / softpipe; texfilter commit {git_commit()}\n"
               f"diff: absolute 8-bit difference over R, G, B of the whole image (max / mean)")
     if a.only != set(keys):
@@ -389,7 +394,7 @@ def main():
     print(text)
     write_atomic(os.path.join(a.out, "table.md"), text)
     results = {"date": started, "machine": machine(), "size": a.size, "rows": rows, "reference": reference,
-               "memory": memory, "peak_memory": peak, "scaling": scaling}
+               "memory": memory, "peak_memory": peak, "scaling": scaling, "host_load": load}
     write_atomic(os.path.join(a.out, "results.json"), json.dumps(results, indent=1))
 
 

@@ -369,3 +369,26 @@ fn ab_script_tables_every_filter_and_binary() {
         "{stderr}"
     );
 }
+
+/// bench/mesa/hostload.py, which bench/mesa/run.sh's header uses to flag a run taken on a
+/// busy host: its unit tests (bench/mesa/test_hostload.py), run here because run.sh itself
+/// needs Mesa and is not part of the suite.
+#[test]
+fn host_load_of_a_mesa_run_is_tested() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../bench/mesa");
+    let out = Command::new("python3")
+        .args([
+            "-m",
+            "unittest",
+            "discover",
+            "-s",
+            dir,
+            "-p",
+            "test_hostload.py",
+        ])
+        .output()
+        .expect("python3 runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("Ran 6 tests"), "{stderr}");
+}
