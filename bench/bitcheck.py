@@ -8,23 +8,30 @@ binaries and compares the files:
 - scenes: the four built-in scenes, a 64x64 tessellated plane, and the spider of
   bench/mesa/spider.toml when its mesh is installed (bench/mesa/setup.sh), which has
   overdraw and partly covered quads;
-- every filter, and the views color, mip-level, mip-level-continuous and cost;
+- twelve filters (each family, at 4x and 16x for the anisotropic ones), and the views
+  color, mip-level, mip-level-continuous and cost;
 - three option sets: sRGB on all cores; linear colour on one thread; analytic derivatives
-  at 4 samples per pixel with the tent filter;
+  at 4 samples per pixel with the tent filter, in linear colour;
 - each case as OpenEXR (`render -o *.exr`: the float image exactly, and the cost view's
   texel counts), and the colour view also as PNG (the 8-bit encoding).
 
 The EXR is what catches a change of the float image's last bits, which the 8-bit PNG
 rounds away (round fifteen's binning bug changed only those). A build from before
-`render -o *.exr` existed writes PNG bytes into a `.exr` name; give `--png-only` to compare
-against one (then only that 8-bit check is made).
+`render -o *.exr` existed writes PNG bytes into a `.exr` name (a first render of each
+binary checks); give `--png-only` to compare against one (then only the 8-bit check is
+made). The EXR bytes are a function of the floats for one version of the `exr` crate
+(crates/texfilter-cli/src/exr_file.rs): builds with different versions of it may differ in
+bytes where the floats do not.
 
     cargo build --release && cp target/release/texfilter /tmp/texfilter-old
     # ... change, rebuild ...
     bench/bitcheck.py /tmp/texfilter-old target/release/texfilter
 
-Exit status: 0 when every file is identical, 1 when some differ (they are listed, and
-kept under --out), 2 when a render fails or the arguments are wrong.
+The whole matrix writes about 4.7 GB (the spider's EXR files are 15 MB each), under --out
+or a temporary folder that is removed unless some files differ.
+
+Exit status: 0 when every file is identical, 1 when some differ (they are listed, and the
+folder holding them named), 2 when a render fails or the arguments are wrong.
 """
 
 import argparse
@@ -52,7 +59,7 @@ OPTION_SETS = {
     "analytic-4spp-tent": ["--derivatives", "analytic", "--spp", "4", "--pixel-filter", "tent",
                            "--color", "linear"],
 }
-PNG_MAGIC = b"\x89PNG"
+EXR_MAGIC = b"\x76\x2f\x31\x01"
 
 
 def cases(scenes, filters, views, png_only):
@@ -71,7 +78,10 @@ def cases(scenes, filters, views, png_only):
 
 
 def render(binary, args, path, extra):
-    """One `render`; None when it worked, else what went wrong."""
+    """One `render` into `path` (a file left there by an earlier run is removed first, so
+    it cannot be compared); None when it worked, else what went wrong."""
+    if os.path.exists(path):
+        os.remove(path)
     cmd = [binary, "render", *args, *extra, "-o", path]
     try:
         done = subprocess.run(cmd, capture_output=True, text=True)
@@ -79,6 +89,24 @@ def render(binary, args, path, extra):
         return f"cannot run {binary}: {e}"
     if done.returncode != 0:
         return f"{' '.join(cmd)} exited {done.returncode}: {done.stderr.strip()}"
+    if not os.path.isfile(path):
+        return f"{' '.join(cmd)} exited 0 but wrote no {path}"
+    return None
+
+
+def writes_exr(binary, folder):
+    """Whether `binary` writes OpenEXR for `-o *.exr` (a build from before it writes PNG):
+    None when it does, else what went wrong."""
+    path = os.path.join(folder, "probe.exr")
+    err = render(binary, ["--size", "8x8"], path, [])
+    if err is not None:
+        return err
+    with open(path, "rb") as f:
+        magic = f.read(4)
+    os.remove(path)
+    if magic != EXR_MAGIC:
+        return (f"{binary} writes no OpenEXR for -o *.exr (a build from before EXR output): "
+                "compare with --png-only")
     return None
 
 
@@ -90,7 +118,7 @@ def main():
                    "temporary folder, removed when every file is identical")
     p.add_argument("--scenes", help=f"comma-separated scenes (default: {','.join(SCENES)}, "
                    "and bench/mesa/spider.toml when its mesh is installed)")
-    p.add_argument("--filters", help="comma-separated filters (default: all twelve)")
+    p.add_argument("--filters", help=f"comma-separated filters (default: {','.join(FILTERS)})")
     p.add_argument("--views", help=f"comma-separated views (default: {','.join(VIEWS)})")
     p.add_argument("--size", help="render every scene at WxH instead of its own size")
     p.add_argument("--png-only", action="store_true",
@@ -106,13 +134,43 @@ def main():
     split = lambda s, default: s.split(",") if s else default
     default_scenes = SCENES + ([SPIDER] if os.path.exists(SPIDER_MESH) else [])
     scenes = split(a.scenes, default_scenes)
+    labels = [os.path.splitext(os.path.basename(s))[0].replace(":", "-") for s in scenes]
+    if len(set(labels)) != len(labels):
+        p.error(f"scenes whose file names are alike would share output files: {', '.join(scenes)}")
     todo = list(cases(scenes, split(a.filters, FILTERS), split(a.views, VIEWS), a.png_only))
+    if not todo:
+        p.error("no case to compare (--png-only compares the color view only)")
     extra = ["--size", a.size] if a.size else []
 
     out = a.out or tempfile.mkdtemp(prefix="texfilter-bitcheck-")
+    different = 0
+    try:
+        different = compare(a, scenes, todo, extra, out)
+    finally:
+        # The files are kept to look at when some differ; a temporary folder is removed
+        # otherwise, also when a render fails.
+        if not a.out and not different:
+            shutil.rmtree(out, ignore_errors=True)
+    if different:
+        print(f"the renders are kept in {out}", file=sys.stderr)
+        sys.exit(1)
+
+
+def fail(message):
+    print(f"bitcheck.py: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
+def compare(a, scenes, todo, extra, out):
+    """Renders and compares every case under `out` (exits 2 when a render fails): how many
+    cases differ."""
     dirs = {side: os.path.join(out, side) for side in ("old", "new")}
     for d in dirs.values():
         os.makedirs(d, exist_ok=True)
+    if not a.png_only:
+        for side, binary in (("old", a.old), ("new", a.new)):
+            if (err := writes_exr(binary, dirs[side])) is not None:
+                fail(err)
     jobs = [(binary, args, os.path.join(dirs[side], name))
             for name, args in todo for side, binary in (("old", a.old), ("new", a.new))]
     failures = []
@@ -124,31 +182,16 @@ def main():
             if k % 50 == 0 or k == len(futures):
                 print(f"{k}/{len(futures)} renders", file=sys.stderr)
     if failures:
-        print(f"bitcheck.py: {len(failures)} renders failed; the first:\n{failures[0]}",
-              file=sys.stderr)
-        sys.exit(2)
+        fail(f"{len(failures)} renders failed; the first:\n{failures[0]}")
 
-    different = []
-    for name, _ in todo:
-        old, new = (os.path.join(dirs[s], name) for s in ("old", "new"))
-        if name.endswith(".exr"):
-            with open(old, "rb") as f:
-                if f.read(4) == PNG_MAGIC:
-                    print(f"bitcheck.py: {a.old} writes PNG, not OpenEXR, for -o *.exr (a "
-                          "build from before EXR output): compare with --png-only",
-                          file=sys.stderr)
-                    sys.exit(2)
-        if not filecmp.cmp(old, new, shallow=False):
-            different.append(name)
+    different = [name for name, _ in todo
+                 if not filecmp.cmp(*(os.path.join(dirs[s], name) for s in ("old", "new")),
+                                    shallow=False)]
     for name in different:
         print(f"DIFFERENT {name}")
     print(f"{len(todo) - len(different)} identical, {len(different)} different "
           f"({len(todo)} cases: {len(scenes)} scenes)")
-    if different:
-        print(f"the renders are kept in {out}", file=sys.stderr)
-        sys.exit(1)
-    if not a.out:
-        shutil.rmtree(out)
+    return len(different)
 
 
 if __name__ == "__main__":

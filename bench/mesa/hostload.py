@@ -6,7 +6,8 @@ takes a snapshot of /proc/stat's CPU time and of its own and its children's CPU 
 before and after the run; the difference is what the rest of the host used. The table's
 header reports it, and a run whose other processes kept more than BUSY of the cores busy
 (or whose hypervisor stole more than BUSY of their time) is flagged: its ratios are less
-reliable, because the two sides of a ratio need not have seen the same load.
+reliable, because the two sides of a ratio need not have seen the same load. It counts
+every CPU of the machine, also those outside the run's affinity mask.
 """
 
 import os
@@ -59,7 +60,9 @@ def other_load(before, after):
     total = (after["stat"][2] - before["stat"][2]) / hz
     wall = after["wall_s"] - before["wall_s"]
     own = after["own_s"] - before["own_s"]
-    capacity = max(total, wall * before["cores"], 1e-9)
+    # The CPUs /proc/stat counts (in a container it may count fewer than os.cpu_count());
+    # the wall clock times the cores only if its ticks did not move.
+    capacity = total if total > 0 else max(wall * before["cores"], 1e-9)
     other = max(0.0, busy - own) / capacity
     stolen = max(0.0, steal) / capacity
     return {"other": round(other, 4), "steal": round(stolen, 4),
@@ -70,8 +73,8 @@ def describe(load):
     """One line for the table's header."""
     if load is None:
         return "host load: unknown (no /proc/stat)"
-    line = (f"host load: other processes kept {100 * load['other']:.0f} % of the cores busy "
-            f"during the run, {100 * load['steal']:.0f} % stolen")
+    line = (f"host load: other processes kept {100 * load['other']:.1f} % of the cores busy "
+            f"during the run, {100 * load['steal']:.1f} % stolen")
     if load["busy"]:
         line += (f"; BUSY HOST (above {100 * BUSY:.0f} %): the ratios are less reliable, "
                  "rerun when it is quieter")

@@ -44,6 +44,15 @@ class HostLoad(unittest.TestCase):
         self.assertEqual(load["other"], 0.0)
         self.assertFalse(load["busy"])
 
+    def test_the_capacity_is_the_ticks_counted(self):
+        # /proc/stat counting one CPU (a container) while the machine has two: 10 s of
+        # capacity, 5 s of it others'.
+        load = hostload.other_load(snap(0, 0, 0, 0.0, 0.0), snap(600, 0, 1000, 1.0, 10.0))
+        self.assertEqual(load["other"], 0.5)
+        # Ticks that did not move: the wall clock times the cores.
+        load = hostload.other_load(snap(5, 0, 7, 0.0, 0.0), snap(5, 0, 7, 0.0, 10.0))
+        self.assertEqual(load, {"other": 0.0, "steal": 0.0, "busy": False})
+
     def test_without_proc_stat_the_load_is_unknown(self):
         none = {"stat": None, "own_s": 0.0, "wall_s": 0.0, "tick_hz": 100, "cores": 2}
         self.assertIsNone(hostload.other_load(none, snap(1, 0, 2, 0.0, 1.0)))
@@ -52,15 +61,19 @@ class HostLoad(unittest.TestCase):
     def test_the_header_line_names_a_busy_host(self):
         quiet = hostload.describe({"other": 0.02, "steal": 0.0, "busy": False})
         busy = hostload.describe({"other": 0.31, "steal": 0.0, "busy": True})
-        self.assertIn("2 %", quiet)
+        self.assertIn("2.0 %", quiet)
         self.assertNotIn("BUSY", quiet)
-        self.assertIn("31 %", busy)
+        self.assertIn("31.0 %", busy)
         self.assertIn("BUSY HOST", busy)
 
     def test_a_snapshot_counts_our_own_cpu_time(self):
+        def own():
+            t = os.times()
+            return t.user + t.system + t.children_user + t.children_system
+
         before = hostload.snapshot()
         x = 0
-        while os.times().user + os.times().system < before["own_s"] + 0.05:
+        while own() < before["own_s"] + 0.05:
             x += 1
         after = hostload.snapshot()
         self.assertGreaterEqual(after["own_s"] - before["own_s"], 0.05)

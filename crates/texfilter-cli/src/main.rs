@@ -7,6 +7,7 @@ mod bench;
 mod compare;
 mod demo;
 mod export;
+mod exr_file;
 mod render;
 mod score;
 mod serve;
@@ -27,7 +28,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Render a scene with one filter (or a visualization of it) to a PNG.
+    /// Render a scene with one filter (or a visualization of it) to a PNG, or to OpenEXR (the float image) for an output named *.exr.
     Render(render::RenderArgs),
     /// Render every filter and the supersampled reference of a scene; write the report.
     Compare(compare::CompareArgs),

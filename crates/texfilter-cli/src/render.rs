@@ -1,4 +1,4 @@
-//! `texfilter render`: one scene, one filter, one PNG.
+//! `texfilter render`: one scene, one filter, one PNG (or OpenEXR of the float image).
 
 use std::path::PathBuf;
 
@@ -73,7 +73,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
         bar.set_position(done);
     });
     bar.finish_and_clear();
-    if is_exr(&a.output) {
+    if crate::exr_file::is_exr(&a.output) {
         save_float_picture(view, &image, &a.output)?;
     } else {
         texfilter::framebuffer::save_png(&picture(&scene, view, &image), &a.output)?;
@@ -123,12 +123,6 @@ pub fn picture(scene: &Scene, view: View, image: &RenderedImage) -> image::RgbaI
     }
 }
 
-/// Whether `path` names an OpenEXR file (`.exr`, any case).
-fn is_exr(path: &std::path::Path) -> bool {
-    path.extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("exr"))
-}
-
 /// The float picture of a render, as `texfilter render -o *.exr` writes it: the linear
 /// colour as rendered, except the cost view, whose texels per pixel fill R, G and B (exact:
 /// counts below 2^24), alpha 1.
@@ -140,9 +134,9 @@ fn save_float_picture(view: View, image: &RenderedImage, path: &std::path::Path)
                 .iter()
                 .map(|&t| glam::Vec4::new(t as f32, t as f32, t as f32, 1.0))
                 .collect();
-            texfilter::framebuffer::save_exr(image.width, image.height, &counts, path)?;
+            crate::exr_file::save_exr(image.width, image.height, &counts, path)?;
         }
-        _ => image.save_exr(path)?,
+        _ => crate::exr_file::save_exr(image.width, image.height, &image.pixels, path)?,
     }
     Ok(())
 }

@@ -390,5 +390,5 @@ fn host_load_of_a_mesa_run_is_tested() {
         .expect("python3 runs");
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
-    assert!(stderr.contains("Ran 6 tests"), "{stderr}");
+    assert!(stderr.contains("Ran 7 tests"), "{stderr}");
 }

@@ -132,5 +132,30 @@ fn a_baseline_without_exr_output_needs_png_only() {
         "{}",
         text(&o.stderr)
     );
+    // A binary that exits 0 and writes nothing, into a folder holding an earlier run's
+    // files: an error, not "identical" over the stale files.
+    let out = dir.join("reused");
+    let o = bitcheck(BIN, BIN, &["--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let silent = script(&dir, "texfilter-silent", "#!/bin/sh\nexit 0\n");
+    for png_only in [false, true] {
+        let mut extra = vec!["--out", out.to_str().unwrap()];
+        if png_only {
+            extra.push("--png-only");
+        }
+        let o = bitcheck(BIN, &silent, &extra);
+        assert_eq!(o.status.code(), Some(2), "{}", text(&o.stdout));
+        assert!(text(&o.stderr).contains("wrote no"), "{}", text(&o.stderr));
+    }
+    // Nothing to compare, or two scenes that would share files, is a usage error.
+    let o = bitcheck(BIN, BIN, &["--png-only", "--views", "cost"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stdout));
+    let o = bitcheck(BIN, BIN, &["--scenes", "a/x.toml,b/x.toml"]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o.stdout));
+    assert!(
+        text(&o.stderr).contains("share output files"),
+        "{}",
+        text(&o.stderr)
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }

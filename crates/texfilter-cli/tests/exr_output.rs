@@ -21,17 +21,32 @@ fn temp(name: &str) -> PathBuf {
     std::env::temp_dir().join(format!("texfilter-exr-{}-{name}", std::process::id()))
 }
 
-/// `render` with `args` into `name` under the temp dir, decoded as RGBA f32.
-fn render_exr(name: &str, args: &[&str]) -> image::Rgba32FImage {
+/// `render` with `args` into `name` under the temp dir, read back by the `exr` crate: the
+/// size and the RGBA floats, row-major.
+fn render_exr(name: &str, args: &[&str]) -> ((usize, usize), Vec<[f32; 4]>) {
     let path = temp(name);
     let p = path.to_str().unwrap();
     let mut all = vec!["render", "-o", p];
     all.extend_from_slice(args);
     let o = texfilter(&all);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let img = image::open(&path).expect("an OpenEXR file").into_rgba32f();
+    let image = exr::prelude::read_first_rgba_layer_from_file(
+        &path,
+        |size, _| {
+            (
+                size.width(),
+                vec![[0.0f32; 4]; size.width() * size.height()],
+            )
+        },
+        |(w, out): &mut (usize, Vec<[f32; 4]>), pos, (r, g, b, a): (f32, f32, f32, f32)| {
+            out[pos.y() * *w + pos.x()] = [r, g, b, a];
+        },
+    )
+    .expect("an OpenEXR file");
     std::fs::remove_file(&path).unwrap();
-    img
+    let size = image.layer_data.size;
+    let (_, pixels) = image.layer_data.channel_data.pixels;
+    ((size.width(), size.height()), pixels)
 }
 
 /// The library's own float render of the grazing plane at 48x40, trilinear, 4 samples per
@@ -64,10 +79,10 @@ const FLAGS: [&str; 10] = [
 
 #[test]
 fn exr_holds_the_float_image_bit_for_bit() {
-    let img = render_exr("color.EXR", &FLAGS);
+    let (size, pixels) = render_exr("color.EXR", &FLAGS);
     let expected = library_render(View::Color);
-    assert_eq!(img.dimensions(), (48, 40));
-    let got: Vec<u32> = img.as_raw().iter().map(|v| v.to_bits()).collect();
+    assert_eq!(size, (48, 40));
+    let got: Vec<u32> = pixels.iter().flatten().map(|v| v.to_bits()).collect();
     let want: Vec<u32> = expected
         .pixels
         .iter()
@@ -77,9 +92,9 @@ fn exr_holds_the_float_image_bit_for_bit() {
     assert!(got == want, "the file's floats are not the render's");
     // Floats an 8-bit PNG could not hold: the greys toward the horizon and the filtered
     // edges lie between the 256 codes (the sky, the alpha and the near checker lie on them).
-    let off_code = img
-        .as_raw()
+    let off_code = pixels
         .iter()
+        .flatten()
         .filter(|&&v| (v * 255.0 - (v * 255.0).round()).abs() > 1e-3)
         .count();
     assert!(off_code >= 100, "{off_code} values off the 8-bit codes");
@@ -89,11 +104,12 @@ fn exr_holds_the_float_image_bit_for_bit() {
 fn exr_of_the_cost_view_holds_texels_per_pixel() {
     let mut flags = FLAGS.to_vec();
     flags.extend(["--view", "cost"]);
-    let img = render_exr("cost.exr", &flags);
+    let (_, pixels) = render_exr("cost.exr", &flags);
     let expected = library_render(View::Cost);
     let mut distinct = std::collections::BTreeSet::new();
-    for (p, &t) in img.pixels().zip(&expected.texels) {
-        assert_eq!(p.0, [t as f32, t as f32, t as f32, 1.0]);
+    assert_eq!(pixels.len(), expected.texels.len());
+    for (p, &t) in pixels.iter().zip(&expected.texels) {
+        assert_eq!(*p, [t as f32, t as f32, t as f32, 1.0]);
         distinct.insert(t);
     }
     assert!(
@@ -122,6 +138,12 @@ fn exr_is_refused_as_a_texture_and_bad_outputs_write_nothing() {
         "{stderr}"
     );
     assert!(!out.exists());
+    // Nor is it scored as a picture: `score` reads 8-bit images (an EXR's linear floats
+    // would be scaled without encoding and scored wrongly).
+    let o = texfilter(&["score", "--size", "8x8", exr.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains(exr.to_str().unwrap()), "{stderr}");
     std::fs::remove_file(&exr).unwrap();
     // An EXR into a folder that is not there: a failure while writing (exit 1, as for a
     // PNG: `main`'s codes), the path named, no file.

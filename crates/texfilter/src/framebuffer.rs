@@ -93,11 +93,6 @@ impl RenderedImage {
     pub fn save_png(&self, path: &Path, encoding: ColorSpace) -> Result<()> {
         save_png(&self.to_rgba8(encoding), path)
     }
-
-    /// Writes the linear float colour as a 32-bit float OpenEXR file (see [`save_exr`]).
-    pub fn save_exr(&self, path: &Path) -> Result<()> {
-        save_exr(self.width, self.height, &self.pixels, path)
-    }
 }
 
 /// A GL-like 8-bit frame: every pixel encoded to RGBA8 as its tile finishes, so a frame
@@ -141,24 +136,6 @@ impl Rgba8Frame {
     pub fn save_png(&self, path: &Path) -> Result<()> {
         save_png(&self.to_image(), path)
     }
-}
-
-/// Writes linear RGBA floats (`width * height` of them, row-major, row 0 at the top) to
-/// `path` as a 32-bit float OpenEXR file, atomically (as [`save_png`]). Every value is
-/// written as it is, so two renders' files are the same bytes exactly when their float
-/// images are the same bits: what a check of bit identity between builds compares, which
-/// the 8-bit PNG (256 values a channel) cannot.
-pub fn save_exr(width: u32, height: u32, pixels: &[Vec4], path: &Path) -> Result<()> {
-    let floats: Vec<f32> = pixels.iter().flat_map(|p| p.to_array()).collect();
-    let img = image::Rgba32FImage::from_raw(width, height, floats)
-        .ok_or_else(|| Error::file(path, "pixel count is not width x height"))?;
-    let mut bytes = Vec::new();
-    img.write_to(
-        &mut std::io::Cursor::new(&mut bytes),
-        image::ImageFormat::OpenExr,
-    )
-    .map_err(|e| Error::file(path, format!("cannot encode OpenEXR: {e}")))?;
-    write_atomic(path, &bytes)
 }
 
 /// Writes `img` to `path` as PNG, atomically: to a temporary name beside it first, renamed

@@ -50,7 +50,8 @@ impl Default for TextureLimits {
 }
 
 impl Texture {
-    /// Loads an image file (anything the `image` crate decodes: PNG, JPEG, ...).
+    /// Loads an image file (what the `image` crate decodes as built here: PNG, JPEG, BMP,
+    /// GIF, TGA, TIFF, WebP, Radiance HDR, QOI; not OpenEXR).
     ///
     /// Errors name the file: missing, unreadable, corrupt, empty, or above `limits` or the
     /// texel budget of [`texel_limit`] (see [`Texture::decode`]).
@@ -124,13 +125,15 @@ impl Texture {
 }
 
 /// OpenEXR is an output format here (`texfilter render -o out.exr`, the float image), not
-/// a texture format: textures are 8-bit, and the EXR decoder is left out of the inputs that
-/// the fuzz target and the bad-input tests cover, so a file of it is refused by name.
+/// a texture format: the `image` crate is built without its EXR decoder, which would be
+/// one more decoder of untrusted files beside those the fuzz target covers. A file of it
+/// is refused by name with that reason, not the decoder's "unsupported format".
 fn refuse_exr(format: Option<image::ImageFormat>, name: &Path) -> Result<()> {
     if format == Some(image::ImageFormat::OpenExr) {
         return Err(Error::file(
             name,
-            "OpenEXR textures are not supported (textures are 8-bit: PNG, JPEG, ...)",
+            "OpenEXR is not read as a texture (it is texfilter's float output format): \
+             convert it to PNG",
         ));
     }
     Ok(())
