@@ -176,6 +176,12 @@ pub(super) fn sample_quad_pair<F: TexelRead, const V3: bool>(
     let lambda_b = quad_lambdas(texture, sampler, quads[1], masks[1]);
     let a = QuadLevels::of::<V3>(texture, sampler, masks[0], lambda_a, four_lane);
     let b = QuadLevels::of::<V3>(texture, sampler, masks[1], lambda_b, four_lane);
+    #[cfg(target_arch = "x86_64")]
+    if let (Some(a), Some(b)) = (&a, &b) {
+        if let Some(pair) = QuadLevels::bilinear_pair::<V3>(texture, sampler, [a, b], quads) {
+            return pair;
+        }
+    }
     macro_rules! lookups {
         ($levels:expr, $k:expr, $lambdas:expr) => {
             match $levels {
@@ -335,6 +341,45 @@ impl QuadLevels {
             texels: BILINEAR_TEXELS[(blending & 15) as usize],
             lods: self.lods.to_array(),
         }
+    }
+
+    /// Two quads' bilinear lookups in one pass of the AVX2 kernel
+    /// ([`simd::bilinear4_two_quads`]), where both read the same one level and blend
+    /// nothing (the mip-nearest modes nearly everywhere, trilinear where it magnifies);
+    /// `None` otherwise. Each quad's results are its own [`QuadLevels::bilinear`]'s: the
+    /// kernel's lanes do the arithmetic of a one-level pass, whose upper half repeats the
+    /// lower one's coordinates and is thrown away.
+    ///
+    /// Why: one pass for two quads instead of two half-used ones. The level-0 bilinear
+    /// filter had this pairing and the mip-nearest one did not, so that
+    /// bilinear-mip-nearest, which reads as many texels, took 1.9 times bilinear's time on
+    /// the grazing plane, and 66 % more instructions.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    fn bilinear_pair<const V3: bool>(
+        texture: &Texture,
+        sampler: &SamplerDescriptor,
+        [a, b]: [&QuadLevels; 2],
+        quads: [&QuadFootprints; 2],
+    ) -> Option<[QuadSamples; 2]> {
+        if sampler.min_filter != FilterMode::Linear
+            || a.blending != 0
+            || b.blending != 0
+            || a.hi != b.hi
+        {
+            return None;
+        }
+        let (ca, cb) = simd::bilinear4_two_quads::<V3>(
+            texture.level(a.hi),
+            (quads[0].u, quads[0].v),
+            (quads[1].u, quads[1].v),
+        )?;
+        let samples = |levels: &QuadLevels, soa: &simd::Soa| QuadSamples {
+            colors: simd::colors(soa),
+            texels: BILINEAR_TEXELS[0],
+            lods: levels.lods.to_array(),
+        };
+        Some([samples(a, &ca), samples(b, &cb)])
     }
 
     /// Nearest lookups in the chosen levels, the four lanes' texel indices as vectors

@@ -846,7 +846,8 @@ fn hot_pairs_equal_two_hot_lookups_bit_for_bit() {
     // `sample_quad_hot_pair` (two quads at once, the tile loop's pairs: the mip modes stage
     // by stage, bilinear in one pass of the AVX2 kernel) must give what `sample_quad_hot`
     // gives for each quad alone, in every masked lane: random quads of every scale (pairs
-    // whose lanes share a level and pairs whose do not, which take the lane-by-lane path),
+    // whose lanes share a level and pairs whose do not, which take the lane-by-lane path;
+    // pairs of quads that share their levels, which one-level pairs read in one pass),
     // every mask, textures with power-of-two and other sides, both code levels where the
     // CPU has AVX2.
     use crate::sampler::{sample_quad_hot, sample_quad_hot_pair, HotLookup, QuadFootprints};
@@ -882,7 +883,18 @@ fn hot_pairs_equal_two_hot_lookups_bit_for_bit() {
         ] {
             let s = filter.sampler();
             for q in 0..300u32 {
-                let quads = [q, q + 1000].map(|k| QuadFootprints::from_lanes(&quad_footprints(k)));
+                let mut quads =
+                    [q, q + 1000].map(|k| QuadFootprints::from_lanes(&quad_footprints(k)));
+                if q % 3 == 0 {
+                    // A neighbour of the same scale: the same derivatives, so the same
+                    // levels and blends (the mip-nearest modes' and magnified trilinear
+                    // pairs, one pass of the AVX2 kernel for both quads).
+                    quads[1] = QuadFootprints {
+                        u: quads[0].u + Vec4::splat(0.371),
+                        v: quads[0].v - Vec4::splat(0.113),
+                        ..quads[0]
+                    };
+                }
                 let pair_masks = [masks[q as usize % 5], masks[(q as usize / 5) % 5]];
                 let runs = if filter == Filter::Bilinear {
                     runs!(BIL, tex, &s, &quads, pair_masks)
