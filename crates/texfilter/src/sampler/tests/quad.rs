@@ -895,6 +895,19 @@ fn hot_pairs_equal_two_hot_lookups_bit_for_bit() {
                         ..quads[0]
                     };
                 }
+                if q % 7 == 1 {
+                    // Lanes whose rho^2 is NaN, zero or infinite, in either quad of the
+                    // pair: their log2 takes `f32::log2` (NaN magnifies; the fast log2's
+                    // bit tricks would give some 128 for it).
+                    let odd = Vec4::new(f32::NAN, 0.0, f32::INFINITY, 0.25);
+                    quads[q as usize % 2] = QuadFootprints {
+                        du_dx: odd,
+                        dv_dx: odd,
+                        du_dy: odd,
+                        dv_dy: odd,
+                        ..quads[q as usize % 2]
+                    };
+                }
                 let pair_masks = [masks[q as usize % 5], masks[(q as usize / 5) % 5]];
                 let runs = if filter == Filter::Bilinear {
                     runs!(BIL, tex, &s, &quads, pair_masks)
