@@ -62,15 +62,19 @@ OPTION_SETS = {
 EXR_MAGIC = b"\x76\x2f\x31\x01"
 
 
+def label(scene):
+    """The start of a scene's file names: `tessellated-plane-64`, `spider` (for spider.toml)."""
+    return os.path.splitext(os.path.basename(scene))[0].replace(":", "-")
+
+
 def cases(scenes, filters, views, png_only):
     """(name, render args) of every case: EXR of each, PNG of the colour view."""
     for scene in scenes:
-        label = os.path.splitext(os.path.basename(scene))[0].replace(":", "-")
         for filt in filters:
             for view in views:
                 for opt, flags in OPTION_SETS.items():
                     args = ["--scene", scene, "--filter", filt, "--view", view, *flags]
-                    stem = f"{label}-{filt}-{view}-{opt}"
+                    stem = f"{label(scene)}-{filt}-{view}-{opt}"
                     if not png_only:
                         yield f"{stem}.exr", args
                     if view == "color":
@@ -134,8 +138,7 @@ def main():
     split = lambda s, default: s.split(",") if s else default
     default_scenes = SCENES + ([SPIDER] if os.path.exists(SPIDER_MESH) else [])
     scenes = split(a.scenes, default_scenes)
-    labels = [os.path.splitext(os.path.basename(s))[0].replace(":", "-") for s in scenes]
-    if len(set(labels)) != len(labels):
+    if len({label(s) for s in scenes}) != len(scenes):
         p.error(f"scenes whose file names are alike would share output files: {', '.join(scenes)}")
     todo = list(cases(scenes, split(a.filters, FILTERS), split(a.views, VIEWS), a.png_only))
     if not todo:

@@ -24,9 +24,11 @@ const ENCODING: Encoding = Encoding {
 /// Whether `path` names an OpenEXR file: its name ends in `.exr`, any case (`.exr` alone
 /// too, which `Path::extension` does not see).
 pub fn is_exr(path: &Path) -> bool {
+    // By bytes: a name's last four bytes need not end a character ("€€"), and need not be
+    // UTF-8 at all.
     path.file_name()
-        .and_then(|n| n.to_str())
-        .is_some_and(|n| n.len() >= 4 && n[n.len() - 4..].eq_ignore_ascii_case(".exr"))
+        .map(|n| n.as_encoded_bytes())
+        .is_some_and(|n| n.len() >= 4 && n[n.len() - 4..].eq_ignore_ascii_case(b".exr"))
 }
 
 /// Writes `width * height` linear RGBA pixels (row-major, row 0 at the top) to `path`,
@@ -61,6 +63,8 @@ mod tests {
             ("c.exr.png", false),
             ("exr", false),
             ("d.png", false),
+            ("\u{20ac}\u{20ac}", false),
+            ("\u{20ac}.exr", true),
         ] {
             assert_eq!(is_exr(Path::new(name)), exr, "{name}");
         }

@@ -127,18 +127,19 @@ pub fn picture(scene: &Scene, view: View, image: &RenderedImage) -> image::RgbaI
 /// colour as rendered, except the cost view, whose texels per pixel fill R, G and B (exact:
 /// counts below 2^24), alpha 1.
 fn save_float_picture(view: View, image: &RenderedImage, path: &std::path::Path) -> Result<()> {
-    match view {
+    let counts: Vec<glam::Vec4>;
+    let pixels = match view {
         View::Cost => {
-            let counts: Vec<glam::Vec4> = image
+            counts = image
                 .texels
                 .iter()
                 .map(|&t| glam::Vec4::new(t as f32, t as f32, t as f32, 1.0))
                 .collect();
-            crate::exr_file::save_exr(image.width, image.height, &counts, path)?;
+            &counts
         }
-        _ => crate::exr_file::save_exr(image.width, image.height, &image.pixels, path)?,
-    }
-    Ok(())
+        _ => &image.pixels,
+    };
+    crate::exr_file::save_exr(image.width, image.height, pixels, path)
 }
 
 /// [`RenderedImage::to_rgba8`] with the same bytes, bands of rows encoded in parallel (a
