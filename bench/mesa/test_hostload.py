@@ -71,9 +71,12 @@ class HostLoad(unittest.TestCase):
             t = os.times()
             return t.user + t.system + t.children_user + t.children_system
 
+        # Spin for 60 ms of CPU and ask the snapshot to see at least 50:
+        # the margin keeps float rounding of the two sums (0.0499999...)
+        # from failing a test that measured exactly what it should.
         before = hostload.snapshot()
         x = 0
-        while own() < before["own_s"] + 0.05:
+        while own() < before["own_s"] + 0.06:
             x += 1
         after = hostload.snapshot()
         self.assertGreaterEqual(after["own_s"] - before["own_s"], 0.05)
