@@ -428,7 +428,12 @@ fn uniform_level(level: Vec4, mask: u8) -> Option<usize> {
         level.to_array()[(mask.trailing_zeros() & 3) as usize]
     };
     let same = level.cmpeq(Vec4::splat(hi)).bitmask() as u8;
-    (same & mask == mask).then_some(hi as usize)
+    debug_assert!((0.0..=64.0).contains(&hi) && hi.fract() == 0.0);
+    // SAFETY: every lane of `level` is a whole number in [0, 64] (the constructors'
+    // selects give every lane one, masked or not), which converts exactly. (`as usize`
+    // saturates: 14 instructions a quad for its range and NaN tests; this is one.)
+    let hi = unsafe { hi.to_int_unchecked::<u32>() } as usize;
+    (same & mask == mask).then_some(hi)
 }
 
 /// Texels each lane reads for every set of blending lanes (bit l: lane l blends two
