@@ -188,7 +188,43 @@ fn to_i32x8(x: f32x8) -> i32x8 {
     }
 }
 
-/// `i.rem_euclid(n)` of four lanes (n > 0): the scalar path's `level::wrap`, lane by lane.
+/// A side of a level, `n` texels, with `1 / n` in f64 ([`rem4`]'s reciprocal, worked out
+/// when the level is made: [`Level::inv_size`]).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Side {
+    n: i32,
+    inv: f64,
+}
+
+impl Side {
+    /// A side of `n` texels (n > 0), its reciprocal as `Level` computes it.
+    #[cfg(test)]
+    pub(super) fn new(n: i32) -> Self {
+        Side {
+            n,
+            inv: 1.0 / n as f64,
+        }
+    }
+
+    /// Level `l`'s width and height.
+    #[inline(always)]
+    fn of(l: &Level) -> (Side, Side) {
+        let [inv_w, inv_h] = l.inv_size();
+        (
+            Side {
+                n: l.width() as i32,
+                inv: inv_w,
+            },
+            Side {
+                n: l.height() as i32,
+                inv: inv_h,
+            },
+        )
+    }
+}
+
+/// `i.rem_euclid(n)` of four lanes (n > 0, the side's texels): the scalar path's
+/// `level::wrap`, lane by lane.
 ///
 /// With AVX the four remainders come from a multiply by the f64 reciprocal: the quotient
 /// `floor(i * (1 / n))` is the true one or one less (the product's error, below
@@ -198,7 +234,8 @@ fn to_i32x8(x: f32x8) -> i32x8 {
 /// checks every lane against `rem_euclid`. Without AVX, one division per lane. `V3`: the
 /// caller is x86-64-v3 code, so the CPU is not asked ([`floor4`]).
 #[inline(always)]
-pub(super) fn rem4<const V3: bool>(i: [i32; 4], n: i32) -> [i32; 4] {
+pub(super) fn rem4<const V3: bool>(i: [i32; 4], side: Side) -> [i32; 4] {
+    let n = side.n;
     #[cfg(target_arch = "x86_64")]
     if V3 || crate::cpu::has_v3() {
         use std::arch::x86_64::*;
@@ -208,7 +245,7 @@ pub(super) fn rem4<const V3: bool>(i: [i32; 4], n: i32) -> [i32; 4] {
             let i: __m128i = std::mem::transmute::<[i32; 4], __m128i>(i);
             let q = _mm256_floor_pd(_mm256_mul_pd(
                 _mm256_cvtepi32_pd(i),
-                _mm256_set1_pd(1.0 / n as f64),
+                _mm256_set1_pd(side.inv),
             ));
             // q is within i32 (|q| <= |i|): the conversion is exact.
             let q = _mm256_cvttpd_epi32(q);
@@ -225,12 +262,13 @@ pub(super) fn rem4<const V3: bool>(i: [i32; 4], n: i32) -> [i32; 4] {
 /// Four coordinates wrapped by `Repeat` along a side of `n` texels: a mask for a power of
 /// two, [`rem4`] otherwise (`level::wrap_coordinate`, lane by lane).
 #[inline(always)]
-fn wrap4<const V3: bool>(i: [i32; 4], n: i32) -> [i32; 4] {
+fn wrap4<const V3: bool>(i: [i32; 4], side: Side) -> [i32; 4] {
+    let n = side.n;
     if n & (n - 1) == 0 {
         let m = n - 1;
         return per_lane!(|k| i[k] & m);
     }
-    rem4::<V3>(i, n)
+    rem4::<V3>(i, side)
 }
 
 /// The two texel columns (or rows) of four bilinear lookups along a side of `n` texels
@@ -238,7 +276,8 @@ fn wrap4<const V3: bool>(i: [i32; 4], n: i32) -> [i32; 4] {
 /// lane by lane (`wrap_pair`): a power-of-two side masks `i` and `i + 1`; any other side
 /// wraps `i` with a remainder and finds the second from the first.
 #[inline(always)]
-fn repeat_pairs4<const V3: bool>(i: [i32; 4], n: i32) -> ([i32; 4], [i32; 4]) {
+fn repeat_pairs4<const V3: bool>(i: [i32; 4], side: Side) -> ([i32; 4], [i32; 4]) {
+    let n = side.n;
     if n & (n - 1) == 0 {
         let m = n - 1;
         return (
@@ -246,7 +285,7 @@ fn repeat_pairs4<const V3: bool>(i: [i32; 4], n: i32) -> ([i32; 4], [i32; 4]) {
             per_lane!(|k| i[k].wrapping_add(1) & m),
         );
     }
-    let first = rem4::<V3>(i, n);
+    let first = rem4::<V3>(i, side);
     let second = per_lane!(|k| {
         let b = first[k] + 1;
         if b == n {
@@ -287,7 +326,9 @@ fn clamp_coordinates(x: Vec4) -> Vec4 {
 /// clamped first it is 0.) Indices are below 2^31 (levels hold fewer texels:
 /// `texture::check_texel_count`).
 #[inline(always)]
-fn corner_indices4<const V3: bool>(x0: Vec4, y0: Vec4, w: i32, h: i32) -> [[u32; 4]; 4] {
+fn corner_indices4<const V3: bool>(x0: Vec4, y0: Vec4, l: &Level) -> [[u32; 4]; 4] {
+    let (sw, sh) = Side::of(l);
+    let (w, h) = (sw.n, sh.n);
     let both_pow2 = (w & (w - 1)) | (h & (h - 1)) == 0;
     let (ix, iy) = if both_pow2 {
         (to_i32x4(x0), to_i32x4(y0))
@@ -297,8 +338,8 @@ fn corner_indices4<const V3: bool>(x0: Vec4, y0: Vec4, w: i32, h: i32) -> [[u32;
             to_i32x4(clamp_coordinates(y0)),
         )
     };
-    let (xa, xb) = repeat_pairs4::<V3>(ix, w);
-    let (ya, yb) = repeat_pairs4::<V3>(iy, h);
+    let (xa, xb) = repeat_pairs4::<V3>(ix, sw);
+    let (ya, yb) = repeat_pairs4::<V3>(iy, sh);
     let w = w as u32;
     let (ra, rb) = (
         per_lane!(|k| ya[k] as u32 * w),
@@ -322,7 +363,7 @@ pub(super) fn bilinear4<F: TexelRead>(l: &Level, f: F, u: Vec4, v: Vec4) -> Soa 
     let y = v * h as f32 - Vec4::splat(0.5);
     let (x0, y0) = (x.floor(), y.floor());
     let (s, t) = (x - x0, y - y0);
-    let [i00, i10, i01, i11] = corner_indices4::<false>(x0, y0, w, h);
+    let [i00, i10, i01, i11] = corner_indices4::<false>(x0, y0, l);
     // SAFETY: wrapped coordinates lie in [0, w) x [0, h), so every index is in the level.
     let (c00, c10, c01, c11) = unsafe {
         (
@@ -513,9 +554,9 @@ unsafe fn bilinear4_halves_avx2(
                 };
             }
             // (`true`: this kernel runs only where the CPU has AVX2.)
-            let of_hi = corner_indices4::<true>(lower!(x0), lower!(y0), wh, hh);
+            let of_hi = corner_indices4::<true>(lower!(x0), lower!(y0), hi);
             let of_lo = if lo.is_some() {
-                corner_indices4::<true>(upper!(x0), upper!(y0), wl, hl)
+                corner_indices4::<true>(upper!(x0), upper!(y0), second)
             } else {
                 [[0; 4]; 4]
             };
@@ -527,7 +568,13 @@ unsafe fn bilinear4_halves_avx2(
                     )
                 };
             }
-            ([both!(0), both!(1), both!(2), both!(3)], false)
+            let corners = [both!(0), both!(1), both!(2), both!(3)];
+            // Each row's right texel next to its left one in every lane (its left column is
+            // not the level's last): `corner_indices4` gives 10 = 00 + 1 exactly then (the
+            // rows' columns are the same pair), and a 64-bit read at 00 ends inside the row.
+            let next = _mm256_add_epi32(corners[0], _mm256_set1_epi32(1));
+            let adjacent = _mm256_movemask_epi8(_mm256_cmpeq_epi32(next, corners[1])) == -1;
+            (corners, lo.is_some() && adjacent)
         };
         let (hi_base, lo_base) = (
             hi.rgba8_texels().as_ptr() as *const i32,
@@ -652,7 +699,8 @@ pub(super) fn nearest4<const V3: bool>(l: &Level, u: Vec4, v: Vec4) -> [u32; 4] 
     let (w, h) = (l.width() as i32, l.height() as i32);
     let ix = to_i32x4(clamp_coordinates(floor4::<V3>(u * w as f32)));
     let iy = to_i32x4(clamp_coordinates(floor4::<V3>(v * h as f32)));
-    let (x, y) = (wrap4::<V3>(ix, w), wrap4::<V3>(iy, h));
+    let (sw, sh) = Side::of(l);
+    let (x, y) = (wrap4::<V3>(ix, sw), wrap4::<V3>(iy, sh));
     // Below 2^31 (levels hold fewer texels: `texture::check_texel_count`).
     per_lane!(|i| y[i] as u32 * w as u32 + x[i] as u32)
 }

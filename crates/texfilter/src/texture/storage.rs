@@ -50,6 +50,10 @@ impl TexelFormat {
 pub struct Level {
     width: u32,
     height: u32,
+    /// `1 / width` and `1 / height` in f64, for the samplers' remainder wraps of sides that
+    /// are not powers of two (`sampler::simd::rem4`; dividing per lookup was 4 divisions
+    /// a quad of a trilinear frame of the spider's 768x768 texture).
+    inv_size: [f64; 2],
     format: TexelFormat,
     /// The texels of the 8-bit formats (empty otherwise).
     rgba8: Vec<[u8; 4]>,
@@ -65,6 +69,7 @@ impl Level {
         Ok(Level {
             width,
             height,
+            inv_size: [1.0 / width as f64, 1.0 / height as f64],
             format: TexelFormat::Rgba32Float,
             rgba8: Vec::new(),
             float: texels,
@@ -92,6 +97,7 @@ impl Level {
         Ok(Level {
             width,
             height,
+            inv_size: [1.0 / width as f64, 1.0 / height as f64],
             format: TexelFormat::rgba8(space),
             rgba8: texels,
             float: Vec::new(),
@@ -108,6 +114,12 @@ impl Level {
     #[inline(always)]
     pub fn height(&self) -> u32 {
         self.height
+    }
+
+    /// `1 / width` and `1 / height`, rounded to f64.
+    #[inline(always)]
+    pub(crate) fn inv_size(&self) -> [f64; 2] {
+        self.inv_size
     }
 
     /// How the texels are stored.

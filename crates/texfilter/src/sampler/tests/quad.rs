@@ -599,9 +599,10 @@ fn four_lane_remainders_equal_rem_euclid() {
         for four in values.chunks(4) {
             let i: [i32; 4] = four.try_into().unwrap();
             let want = i.map(|i| i.rem_euclid(n));
-            assert_eq!(simd::rem4::<false>(i, n), want, "{i:?} mod {n}");
+            let side = simd::Side::new(n);
+            assert_eq!(simd::rem4::<false>(i, side), want, "{i:?} mod {n}");
             if crate::cpu::has_v3() {
-                assert_eq!(simd::rem4::<true>(i, n), want, "{i:?} mod {n}, v3");
+                assert_eq!(simd::rem4::<true>(i, side), want, "{i:?} mod {n}, v3");
             }
         }
     }
