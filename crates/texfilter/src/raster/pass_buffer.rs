@@ -66,9 +66,10 @@ impl PassBuffer {
         self.width = (region.x1 - region.x0) as usize;
         let n = self.width * (region.y1 - region.y0) as usize;
         (self.rx0, self.ry0, self.rx1, self.ry1) = (region.x0, region.y0, region.x1, region.y1);
-        self.color.resize(n, Vec4::ZERO);
-        // Padded by a row and two: every quad with a lane in the region has all four of
-        // its lanes' indices in the buffer ([`PassBuffer::quad_depths`]).
+        // Both padded by a row and two: every quad with a lane in the region has all four
+        // of its lanes' indices in the buffer ([`PassBuffer::quad_depths`],
+        // [`PassBuffer::write_partial_quad`]). The rows read back are the region's alone.
+        self.color.resize(n + self.width + 2, Vec4::ZERO);
         self.depth.resize(n + self.width + 2, 1.0);
         self.hit.resize(n, false);
         self.texels.resize(n, 0);
@@ -191,12 +192,67 @@ impl PassBuffer {
             unsafe { self.write_quad(base, colors, texels, depth) };
             return;
         }
+        #[cfg(target_arch = "x86_64")]
+        if !self.per_pixel_stats && base < self.width * (self.ry1 - self.ry0) as usize {
+            // SAFETY: `base` is a pixel of the region (just checked), and the colour and
+            // depth buffers are padded for the rest of its quad.
+            unsafe { self.write_partial_quad(base, mask, colors, texels, depth) };
+            return;
+        }
         for l in 0..4 {
             if mask & (1 << l) != 0 {
                 let at = base + (l & 1) + (l >> 1) * self.width;
                 self.write_pixel(at, colors[l], texels[l], depth.map(|z| z[l]));
             }
         }
+    }
+
+    /// [`PassBuffer::write_lanes`] of a partly covered quad into a pass that keeps no
+    /// per-pixel counts, without a branch per lane: each of the quad's four pixels is
+    /// rewritten, with its old colour and depth where its lane is not in `mask` (masks and
+    /// blends, where the lane-by-lane writes' branches, in no pattern along a mesh's
+    /// edges, were mispredicted).
+    ///
+    /// # Safety
+    /// `base` is a pixel of the region (`base < width * rows`), so that the padding of the
+    /// colour and depth buffers ([`PassBuffer::resize_for`]) holds the quad's other lanes.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn write_partial_quad(
+        &mut self,
+        base: usize,
+        mask: u8,
+        colors: [Vec4; 4],
+        texels: [u32; 4],
+        depth: Option<[f32; 4]>,
+    ) {
+        use std::arch::x86_64::*;
+        debug_assert!(!self.per_pixel_stats);
+        let w = self.width;
+        debug_assert!(base + w + 2 <= self.color.len() && base + w + 2 <= self.depth.len());
+        // Lane l's mask: all ones where it is in `mask`.
+        let lane = |l: u8| 0u32.wrapping_sub(((mask >> l) & 1) as u32);
+        let lanes = [lane(0), lane(1), lane(2), lane(3)];
+        // SAFETY: SSE2 is part of the x86_64 baseline; the quad's four indices lie in both
+        // buffers (the caller's contract), and no other reference to them is live.
+        unsafe {
+            let color = self.color.as_mut_ptr() as *mut __m128;
+            for (l, c) in colors.into_iter().enumerate() {
+                let at = color.add(base + (l & 1) + (l >> 1) * w);
+                let m = _mm_castsi128_ps(_mm_set1_epi32(lanes[l] as i32));
+                let c = _mm_or_ps(_mm_and_ps(m, c.into()), _mm_andnot_ps(m, *at));
+                *at = c;
+            }
+            if let Some(z) = depth {
+                let d = self.depth.as_mut_ptr() as *mut u32;
+                for l in 0..4 {
+                    let at = d.add(base + (l & 1) + (l >> 1) * w);
+                    *at = (z[l].to_bits() & lanes[l]) | (*at & !lanes[l]);
+                }
+            }
+        }
+        let texel = |l: usize| (texels[l] & lanes[l]) as u64;
+        self.texel_total += (texel(0) + texel(1)) + (texel(2) + texel(3));
     }
 
     /// The stored depths at the four lanes of the quad whose top-left pixel is buffer index

@@ -330,6 +330,12 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
                 unsafe { pass.write_quad(base, colors, texels, z) };
                 continue;
             }
+            if !pass.per_pixel_stats {
+                // SAFETY: as for the pairs above (`write_lanes` checks a partial quad's
+                // `base` before it writes the quad whole).
+                unsafe { pass.write_lanes(base, mask, colors, texels, z) };
+                continue;
+            }
             for l in 0..4 {
                 if mask & (1 << l) != 0 {
                     pass.write_pixel(index!(l), colors[l], texels[l], z.map(|z| z[l]));
