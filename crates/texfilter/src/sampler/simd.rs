@@ -486,10 +486,10 @@ unsafe fn bilinear4_halves_avx2(
     let (wl, hl) = (second.width() as i32, second.height() as i32);
     let all_pow2 = (wh & (wh - 1)) | (hh & (hh - 1)) | (wl & (wl - 1)) | (hl & (hl - 1)) == 0;
     // SAFETY: the CPU has AVX2 (the caller's contract). Every gathered index is a
-    // masked coordinate pair of its own level (`(y & (h - 1)) << log2 w | (x & (w - 1))`),
-    // below that level's texel count, and a 64-bit pair read starts at a column below the
-    // level's last, so it ends inside the row; the glam, array and arch vector types have
-    // the same size.
+    // wrapped coordinate pair of its own level (masked, `(y & (h - 1)) << log2 w |
+    // (x & (w - 1))`, or from `corner_indices4`), below that level's texel count, and a
+    // 64-bit pair read starts at a column below the level's last, so it ends inside the
+    // row; the glam, array and arch vector types have the same size.
     unsafe {
         // Per-half constants: the low 128 bits for `hi`, the high for `lo`.
         macro_rules! halves_ps {
