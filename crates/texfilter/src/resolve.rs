@@ -271,7 +271,9 @@ impl<'a> TileAccumulator<'a> {
         // quad's weights.
         let last_col = col0(to - 1) + 2;
         assert!(y > pass.ry0 && self.x0 + from as i32 > pass.rx0);
-        assert!(last_col < pass.width && (rows[2] + 1) * pass.width <= pass.color.len());
+        // (Against the region's rows: the colour buffer is padded past them.)
+        let region_pixels = pass.width * (pass.ry1 - pass.ry0) as usize;
+        assert!(last_col < pass.width && (rows[2] + 1) * pass.width <= region_pixels);
         // (Every quad read is a region quad; the eight-quad loads of `splat_eight_3x3`
         // reach at most seven past one, into the planes' padding of eight.)
         let stride = self.planes_stride;

@@ -137,9 +137,11 @@ impl PassBuffer {
     ///
     /// # Safety
     /// The whole quad lies in the region: `width >= 2` and `base + width + 2` is at most
-    /// the colour buffer's length, the shortest (as for every quad whose four lanes the raster loop lets
-    /// through: the region starts on a quad boundary, [`PassBuffer::resize_for`], and the
-    /// mask's bounds or the interior run keep the quad's columns and rows inside it).
+    /// the region's pixel count, `width * rows` (the length of `hit` and `texels`; the
+    /// colour and depth buffers are longer, padded), as for every quad whose four lanes the
+    /// raster loop lets through: the region starts on a quad boundary
+    /// ([`PassBuffer::resize_for`]), and the mask's bounds or the interior run keep the
+    /// quad's columns and rows inside it.
     #[inline(always)]
     pub(super) unsafe fn write_quad(
         &mut self,
@@ -173,8 +175,11 @@ impl PassBuffer {
     }
 
     /// Writes the lanes in `mask` of a shaded quad whose top-left pixel is buffer index
-    /// `base`: all at once where every lane is set ([`PassBuffer::write_quad`]), else pixel
-    /// by pixel ([`PassBuffer::write_pixel`], bounds-checked).
+    /// `base`: all at once where every lane is set ([`PassBuffer::write_quad`]); else, in a
+    /// pass without per-pixel counts on x86-64, the quad's four pixels with the others'
+    /// old values ([`PassBuffer::write_partial_quad`], after checking that `base` is a
+    /// pixel of the region), and otherwise pixel by pixel ([`PassBuffer::write_pixel`],
+    /// bounds-checked).
     ///
     /// # Safety
     /// Where `mask` has every lane set, [`PassBuffer::write_quad`]'s contract.

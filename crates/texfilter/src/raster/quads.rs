@@ -300,7 +300,7 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
                     program.shade_footprints_pair(masks, [&quad, &footprints]);
                 // SAFETY: a full mask lies in the region (`PassBuffer::write_quad`'s contract:
                 // the bounds are in the mask, or in the interior run's, and the region starts
-                // on a quad boundary); other masks are written checked.
+                // on a quad boundary); `write_lanes` checks what it needs of other masks.
                 unsafe {
                     pass.write_lanes(first, first_mask, c0, t0, first_z);
                     pass.write_lanes(base, mask, c1, t1, z);
@@ -323,7 +323,8 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
             };
             let z = depth_test.is_some().then_some(z);
             // (Written out, not `write_lanes`: through it, the nearest and bilinear frames
-            // took 10 % longer, 2.07 against 1.88 ms and 3.17 against 2.90.)
+            // took 10 % longer, 2.07 against 1.88 ms and 3.17 against 2.90; but a partly
+            // covered quad of a pass without per-pixel counts takes its branch-free write.)
             if mask == 0b1111 {
                 // SAFETY: a full mask lies in the region (`PassBuffer::write_quad`'s contract,
                 // as for the pairs above).
@@ -347,7 +348,7 @@ pub(crate) fn rasterize_into<S: QuadStage + ?Sized>(
     if let Some((base, mask, quad, z)) = waiting {
         let (colors, texels) = program.shade_footprints(mask, &quad);
         // SAFETY: a full mask lies in the region (`PassBuffer::write_quad`'s contract, as in
-        // the loop); other masks are written checked.
+        // the loop); `write_lanes` checks what it needs of other masks.
         unsafe { pass.write_lanes(base, mask, colors, texels, z) };
     }
 }
