@@ -664,9 +664,18 @@ fn four_lane_lookups_on_sides_that_are_not_powers_of_two_equal_the_scalar_ones()
         for level in 0..tex.level_count() {
             let l = tex.level(level);
             levels_seen += 1;
-            for q in 0..300u32 {
+            for q in 0..302u32 {
                 let u: [f32; 4] = std::array::from_fn(|k| coordinate(4 * q + k as u32));
                 let v: [f32; 4] = std::array::from_fn(|k| coordinate(4 * q + k as u32 + 11));
+                // Two quads by design, not by chance: every lane well inside both levels
+                // (each row's two texels adjacent, the AVX2 kernel's pair gathers, where the
+                // levels are wider than a texel), and one lane on the last column (not
+                // adjacent: the 32-bit gathers).
+                let (u, v) = match q {
+                    300 => ([0.25, 0.26, 0.24, 0.3], [0.25, 0.3, 0.26, 0.24]),
+                    301 => ([0.25, 0.999, 0.5, 0.3], [0.25, 0.3, 0.26, 0.24]),
+                    _ => (u, v),
+                };
                 let (u4, v4) = (Vec4::from_array(u), Vec4::from_array(v));
                 with_format!(tex, f => {
                     let four = simd::colors(&simd::bilinear4(l, f, u4, v4));
